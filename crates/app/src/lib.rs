@@ -1,0 +1,3 @@
+//! Front ends of `mediancut`: the command line ([`cli`]).
+
+pub mod cli;

@@ -1,0 +1,1 @@
+//! Bounding volume hierarchy (not yet implemented: see issue 3).

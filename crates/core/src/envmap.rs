@@ -1,0 +1,557 @@
+//! Equirectangular environment maps: texels, the direction <-> texel mapping,
+//! exact per-pixel solid angles, and the EXR / Radiance loaders.
+//!
+//! The mapping is fixed by `DESIGN.md` (Mitsuba 3's `envmap` convention):
+//!
+//! - direction to texture: `u = atan2(x, -z) / 2pi` wrapped into [0, 1), `v = acos(y) / pi`
+//! - texture to direction: `phi = 2pi u`, `theta = pi v`,
+//!   `d = (sin theta sin phi, cos theta, -sin theta cos phi)`
+//! - row 0 is the top (+Y); the image centre looks along +Z, `u = 0.25` along +X.
+//!
+//! Map values are radiance; for lighting the map is piecewise constant over
+//! its pixels. A map is stored in its own frame ("map space"); the optional
+//! rotation about +Y and the radiance scale live in [`EnvTransform`] and are
+//! applied identically by both kinds of lighting.
+
+use std::f64::consts::PI;
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::{Path, PathBuf};
+
+use glam::{Mat3, Vec2, Vec3};
+
+/// The largest map we accept, in texels (16384 x 8192). Checked against the
+/// file's header before any pixel memory is allocated.
+pub const MAX_TEXELS: u64 = 16384 * 8192;
+/// The largest width or height we accept.
+pub const MAX_DIMENSION: u32 = 65536;
+
+/// Errors from loading an environment map. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvMapError {
+    #[error("{path}: cannot read the file: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(
+        "{path}: unknown image format (expected an OpenEXR file or a Radiance .hdr file; the first bytes are neither)"
+    )]
+    UnknownFormat { path: PathBuf },
+    #[error("{path}: not a valid OpenEXR file: {message}")]
+    Exr { path: PathBuf, message: String },
+    #[error("{path}: not a valid Radiance .hdr file: {message}")]
+    Hdr { path: PathBuf, message: String },
+    #[error(
+        "{path}: the map is {width}x{height}; maps above {max} texels are refused (downsample it first)"
+    )]
+    TooLarge {
+        path: PathBuf,
+        width: u64,
+        height: u64,
+        max: u64,
+    },
+    #[error("{path}: the map has no pixels ({width}x{height})")]
+    Empty {
+        path: PathBuf,
+        width: u32,
+        height: u32,
+    },
+    #[error("{path}: no usable colour channels (found {found}; expected R, G, B or a single Y channel)")]
+    NoColorChannels { path: PathBuf, found: String },
+    #[error("{path}: the decoder failed unexpectedly on this file (it is probably corrupt)")]
+    DecoderPanic { path: PathBuf },
+}
+
+/// Something about a map worth telling the user once, which did not stop the load.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EnvMapWarning {
+    /// Texels that were NaN, infinite or negative; they are treated as zero.
+    InvalidTexels { count: u64 },
+    /// The map is not 2:1. It is still used: the mapping is defined in (u, v)
+    /// and the solid angles are exact for any size, but texels are not square in angle.
+    NotTwoToOne { width: u32, height: u32 },
+}
+
+impl std::fmt::Display for EnvMapWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EnvMapWarning::InvalidTexels { count } => write!(
+                f,
+                "{count} texels are NaN, infinite or negative; they are treated as zero"
+            ),
+            EnvMapWarning::NotTwoToOne { width, height } => write!(
+                f,
+                "the map is {width}x{height}, not 2:1; it is used as an equirectangular map anyway"
+            ),
+        }
+    }
+}
+
+/// An equirectangular environment map of linear RGB radiance.
+#[derive(Debug, Clone)]
+pub struct EnvMap {
+    width: u32,
+    height: u32,
+    /// Row-major from the top-left, `height` rows of `width` texels.
+    texels: Vec<[f32; 3]>,
+    /// Where the map came from (a path, or the name of a generator).
+    pub name: String,
+    /// Warnings found while building the map; print them once.
+    pub warnings: Vec<EnvMapWarning>,
+}
+
+impl EnvMap {
+    /// Build a map from texels, sanitising them: NaN, infinite and negative
+    /// components become zero and are counted in [`EnvMap::warnings`].
+    ///
+    /// # Panics
+    /// If `texels.len() != width * height` or a dimension is zero: this is a
+    /// programming error, not user input (the loaders check files first).
+    pub fn from_texels(
+        name: impl Into<String>,
+        width: u32,
+        height: u32,
+        mut texels: Vec<[f32; 3]>,
+    ) -> Self {
+        assert!(width > 0 && height > 0, "an environment map needs pixels");
+        assert_eq!(texels.len(), width as usize * height as usize);
+        let mut invalid = 0u64;
+        for t in &mut texels {
+            let mut bad = false;
+            for c in t.iter_mut() {
+                if !c.is_finite() || *c < 0.0 {
+                    *c = 0.0;
+                    bad = true;
+                }
+            }
+            invalid += bad as u64;
+        }
+        let mut warnings = Vec::new();
+        if invalid > 0 {
+            warnings.push(EnvMapWarning::InvalidTexels { count: invalid });
+        }
+        if width != 2 * height {
+            warnings.push(EnvMapWarning::NotTwoToOne { width, height });
+        }
+        EnvMap {
+            width,
+            height,
+            texels,
+            name: name.into(),
+            warnings,
+        }
+    }
+
+    /// A map of constant radiance.
+    pub fn uniform(width: u32, height: u32, radiance: [f32; 3]) -> Self {
+        Self::from_texels(
+            format!("uniform {radiance:?}"),
+            width,
+            height,
+            vec![radiance; width as usize * height as usize],
+        )
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// Texels row-major from the top-left.
+    pub fn texels(&self) -> &[[f32; 3]] {
+        &self.texels
+    }
+    #[inline]
+    pub fn texel(&self, x: u32, y: u32) -> [f32; 3] {
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+    pub fn texel_mut(&mut self, x: u32, y: u32) -> &mut [f32; 3] {
+        &mut self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// Exact solid angle of every pixel in row `y`:
+    /// `(2pi / W) (cos(pi y / H) - cos(pi (y+1) / H))`.
+    #[inline]
+    pub fn row_solid_angle(&self, y: u32) -> f64 {
+        row_solid_angle(self.width, self.height, y)
+    }
+
+    /// The radiance the map holds for a map-space direction (nearest texel:
+    /// the piecewise-constant function both lightings integrate).
+    pub fn radiance(&self, direction_map: Vec3) -> [f32; 3] {
+        let (x, y) = self.texel_of(direction_to_uv(direction_map));
+        self.texel(x, y)
+    }
+
+    /// The pixel that covers texture coordinates `uv`.
+    #[inline]
+    pub fn texel_of(&self, uv: Vec2) -> (u32, u32) {
+        let x = ((uv.x * self.width as f32) as i64).clamp(0, self.width as i64 - 1) as u32;
+        let y = ((uv.y * self.height as f32) as i64).clamp(0, self.height as i64 - 1) as u32;
+        (x, y)
+    }
+
+    /// `sum over pixels of L dOmega` (RGB), accumulated in f64: the irradiance
+    /// the whole sphere delivers to a point that sees all of it, per unit cosine.
+    pub fn integral(&self) -> [f64; 3] {
+        let mut total = [0.0f64; 3];
+        for y in 0..self.height {
+            let mut row = [0.0f64; 3];
+            for x in 0..self.width {
+                let t = self.texel(x, y);
+                for c in 0..3 {
+                    row[c] += t[c] as f64;
+                }
+            }
+            let d_omega = self.row_solid_angle(y);
+            for c in 0..3 {
+                total[c] += row[c] * d_omega;
+            }
+        }
+        total
+    }
+
+    /// Multiply every texel by `scale` (which must be finite and >= 0).
+    pub fn scaled(mut self, scale: f32) -> Self {
+        for t in &mut self.texels {
+            for c in t.iter_mut() {
+                *c *= scale;
+            }
+        }
+        self
+    }
+
+    /// Load an OpenEXR or Radiance .hdr map, recognised by its first bytes.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvMapError> {
+        let path = path.as_ref();
+        let mut magic = [0u8; 10];
+        let n = {
+            let mut f = File::open(path).map_err(|source| EnvMapError::Io {
+                path: path.to_owned(),
+                source,
+            })?;
+            read_up_to(&mut f, &mut magic).map_err(|source| EnvMapError::Io {
+                path: path.to_owned(),
+                source,
+            })?
+        };
+        let magic = &magic[..n];
+        // Third-party decoders promise not to panic; a corrupt file that breaks
+        // that promise still becomes an error for our users.
+        let result = if magic.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+            catch_decoder_panic(path, || load_exr(path))
+        } else if magic.starts_with(b"#?") {
+            catch_decoder_panic(path, || load_hdr(path))
+        } else {
+            Err(EnvMapError::UnknownFormat {
+                path: path.to_owned(),
+            })
+        }?;
+        Ok(result)
+    }
+}
+
+/// Rotation about +Y and radiance scale applied to a map when it lights a scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvTransform {
+    /// Rotation about +Y in degrees (right-handed: +90 turns +Z toward +X).
+    pub rotate_deg: f32,
+    /// Radiance multiplier.
+    pub scale: f32,
+}
+
+impl Default for EnvTransform {
+    fn default() -> Self {
+        EnvTransform {
+            rotate_deg: 0.0,
+            scale: 1.0,
+        }
+    }
+}
+
+impl EnvTransform {
+    /// Rotation taking map-space directions to world space.
+    pub fn world_from_map(&self) -> Mat3 {
+        Mat3::from_rotation_y(self.rotate_deg.to_radians())
+    }
+    /// Rotation taking world-space directions to map space.
+    pub fn map_from_world(&self) -> Mat3 {
+        self.world_from_map().transpose()
+    }
+}
+
+/// Exact solid angle of a pixel in row `y` of a `width x height` map.
+#[inline]
+pub fn row_solid_angle(width: u32, height: u32, y: u32) -> f64 {
+    let h = height as f64;
+    (2.0 * PI / width as f64) * ((PI * y as f64 / h).cos() - (PI * (y + 1) as f64 / h).cos())
+}
+
+/// Map-space direction to texture coordinates, `u` in [0, 1), `v` in [0, 1].
+#[inline]
+pub fn direction_to_uv(d: Vec3) -> Vec2 {
+    let d = d.normalize();
+    let mut u = d.x.atan2(-d.z) / std::f32::consts::TAU;
+    if u < 0.0 {
+        u += 1.0;
+    }
+    if u >= 1.0 {
+        u -= 1.0;
+    }
+    let v = d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+    Vec2::new(u, v)
+}
+
+/// Texture coordinates to a map-space unit direction.
+#[inline]
+pub fn uv_to_direction(uv: Vec2) -> Vec3 {
+    let phi = std::f32::consts::TAU * uv.x;
+    let theta = std::f32::consts::PI * uv.y;
+    let (sin_t, cos_t) = theta.sin_cos();
+    let (sin_p, cos_p) = phi.sin_cos();
+    Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p)
+}
+
+/// Texture coordinates to a map-space unit direction, in double precision.
+pub fn uv_to_direction_f64(u: f64, v: f64) -> [f64; 3] {
+    let phi = 2.0 * PI * u;
+    let theta = PI * v;
+    [
+        theta.sin() * phi.sin(),
+        theta.cos(),
+        -theta.sin() * phi.cos(),
+    ]
+}
+
+fn read_up_to(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut filled = 0;
+    while filled < buf.len() {
+        match r.read(&mut buf[filled..])? {
+            0 => break,
+            k => filled += k,
+        }
+    }
+    Ok(filled)
+}
+
+fn catch_decoder_panic(
+    path: &Path,
+    load: impl FnOnce() -> Result<EnvMap, EnvMapError> + std::panic::UnwindSafe,
+) -> Result<EnvMap, EnvMapError> {
+    std::panic::catch_unwind(load).unwrap_or_else(|_| {
+        Err(EnvMapError::DecoderPanic {
+            path: path.to_owned(),
+        })
+    })
+}
+
+fn check_size(path: &Path, width: u64, height: u64) -> Result<(), EnvMapError> {
+    if width == 0 || height == 0 {
+        return Err(EnvMapError::Empty {
+            path: path.to_owned(),
+            width: width as u32,
+            height: height as u32,
+        });
+    }
+    if width * height > MAX_TEXELS || width > MAX_DIMENSION as u64 || height > MAX_DIMENSION as u64
+    {
+        return Err(EnvMapError::TooLarge {
+            path: path.to_owned(),
+            width,
+            height,
+            max: MAX_TEXELS,
+        });
+    }
+    Ok(())
+}
+
+fn load_hdr(path: &Path) -> Result<EnvMap, EnvMapError> {
+    use ::image::ImageDecoder;
+    use ::image::codecs::hdr::HdrDecoder;
+
+    let hdr_error = |e: ::image::ImageError| EnvMapError::Hdr {
+        path: path.to_owned(),
+        message: e.to_string(),
+    };
+    let file = File::open(path).map_err(|source| EnvMapError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let decoder = HdrDecoder::new(BufReader::new(file)).map_err(hdr_error)?;
+    let meta = decoder.metadata();
+    check_size(path, meta.width as u64, meta.height as u64)?;
+    let (width, height) = (meta.width, meta.height);
+    let mut bytes = vec![0u8; decoder.total_bytes() as usize];
+    decoder.read_image(&mut bytes).map_err(hdr_error)?;
+    let texels: Vec<[f32; 3]> = bytemuck_cast_rgb(&bytes);
+    Ok(EnvMap::from_texels(
+        path.display().to_string(),
+        width,
+        height,
+        texels,
+    ))
+}
+
+fn bytemuck_cast_rgb(bytes: &[u8]) -> Vec<[f32; 3]> {
+    bytes
+        .chunks_exact(12)
+        .map(|c| {
+            let f = |i: usize| f32::from_ne_bytes([c[i], c[i + 1], c[i + 2], c[i + 3]]);
+            [f(0), f(4), f(8)]
+        })
+        .collect()
+}
+
+fn load_exr(path: &Path) -> Result<EnvMap, EnvMapError> {
+    use exr::prelude::*;
+
+    let exr_error = |e: exr::error::Error| EnvMapError::Exr {
+        path: path.to_owned(),
+        message: e.to_string(),
+    };
+    // Read the header alone first, so that absurd sizes are refused before
+    // any pixel memory is allocated.
+    let meta = MetaData::read_from_file(path, false).map_err(exr_error)?;
+    let header = meta.headers.first().ok_or_else(|| EnvMapError::Exr {
+        path: path.to_owned(),
+        message: "the file has no layers".into(),
+    })?;
+    let size = header.layer_size;
+    check_size(path, size.width() as u64, size.height() as u64)?;
+
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(exr_error)?;
+    let layer = &image.layer_data;
+    let (width, height) = (layer.size.width(), layer.size.height());
+    check_size(path, width as u64, height as u64)?;
+    let channels = &layer.channel_data.list;
+    let short_name = |c: &AnyChannel<FlatSamples>| {
+        let name = c.name.to_string();
+        name.rsplit('.').next().unwrap_or("").to_ascii_uppercase()
+    };
+    let find = |wanted: &str| channels.iter().find(|c| short_name(c) == wanted);
+    let values = |c: &AnyChannel<FlatSamples>| -> Vec<f32> { c.sample_data.values_as_f32().collect() };
+    let texel_count = width * height;
+    let texels: Vec<[f32; 3]> = match (find("R"), find("G"), find("B"), find("Y")) {
+        (Some(r), Some(g), Some(b), _) => {
+            let (r, g, b) = (values(r), values(g), values(b));
+            (0..texel_count).map(|i| [r[i], g[i], b[i]]).collect()
+        }
+        (_, _, _, Some(y)) => values(y).into_iter().map(|y| [y, y, y]).collect(),
+        _ if channels.len() == 1 => values(&channels[0])
+            .into_iter()
+            .map(|y| [y, y, y])
+            .collect(),
+        _ => {
+            let found: Vec<String> = channels.iter().map(|c| c.name.to_string()).collect();
+            return Err(EnvMapError::NoColorChannels {
+                path: path.to_owned(),
+                found: if found.is_empty() {
+                    "none".into()
+                } else {
+                    found.join(", ")
+                },
+            });
+        }
+    };
+    if texels.len() != texel_count {
+        return Err(EnvMapError::Exr {
+            path: path.to_owned(),
+            message: format!(
+                "expected {texel_count} pixels, the channels hold {}",
+                texels.len()
+            ),
+        });
+    }
+    Ok(EnvMap::from_texels(
+        path.display().to_string(),
+        width as u32,
+        height as u32,
+        texels,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mapping_matches_design_md() {
+        // Image centre looks along +Z, u = 0.25 along +X, the seam along -Z, top row +Y.
+        let close = |a: Vec3, b: Vec3| (a - b).length() < 1e-6;
+        assert!(close(uv_to_direction(Vec2::new(0.5, 0.5)), Vec3::Z));
+        assert!(close(uv_to_direction(Vec2::new(0.25, 0.5)), Vec3::X));
+        assert!(close(uv_to_direction(Vec2::new(0.0, 0.5)), -Vec3::Z));
+        assert!(close(uv_to_direction(Vec2::new(0.75, 0.5)), -Vec3::X));
+        assert!(close(uv_to_direction(Vec2::new(0.3, 0.0)), Vec3::Y));
+        let uv = direction_to_uv(Vec3::X);
+        assert!((uv - Vec2::new(0.25, 0.5)).length() < 1e-6);
+        let uv = direction_to_uv(-Vec3::Z);
+        assert!(uv.x.abs() < 1e-6 && (uv.y - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn round_trip_direction_uv() {
+        for i in 0..97 {
+            for j in 1..50 {
+                let uv = Vec2::new(i as f32 / 97.0, j as f32 / 50.0);
+                let back = direction_to_uv(uv_to_direction(uv));
+                assert!((back - uv).length() < 1e-5, "{uv} -> {back}");
+            }
+        }
+    }
+
+    #[test]
+    fn solid_angles_sum_to_four_pi() {
+        for (w, h) in [(2, 1), (64, 32), (1024, 512), (30, 7)] {
+            let total: f64 = (0..h).map(|y| row_solid_angle(w, h, y) * w as f64).sum();
+            assert!((total - 4.0 * PI).abs() < 1e-12, "{w}x{h}: {total}");
+        }
+        let m = EnvMap::uniform(64, 32, [1.0, 1.0, 1.0]);
+        let i = m.integral();
+        assert!((i[0] - 4.0 * PI).abs() < 1e-9);
+    }
+
+    #[test]
+    fn invalid_texels_are_counted_and_zeroed() {
+        let m = EnvMap::from_texels(
+            "t",
+            4,
+            2,
+            vec![
+                [f32::NAN, 1.0, 1.0],
+                [-1.0, 0.0, 0.0],
+                [f32::INFINITY, 0.0, 0.0],
+                [1.0, 1.0, 1.0],
+                [0.0; 3],
+                [0.0; 3],
+                [0.0; 3],
+                [0.0; 3],
+            ],
+        );
+        assert_eq!(m.warnings, vec![EnvMapWarning::InvalidTexels { count: 3 }]);
+        assert_eq!(m.texel(0, 0), [0.0, 1.0, 1.0]);
+        assert_eq!(m.texel(1, 0), [0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn rotation_turns_z_toward_x() {
+        let t = EnvTransform {
+            rotate_deg: 90.0,
+            scale: 1.0,
+        };
+        let d = t.world_from_map() * Vec3::Z;
+        assert!((d - Vec3::X).length() < 1e-6, "{d}");
+        let back = t.map_from_world() * d;
+        assert!((back - Vec3::Z).length() < 1e-6);
+    }
+}

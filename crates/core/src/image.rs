@@ -1,0 +1,134 @@
+//! Rendered images: linear RGBA in f32, written as OpenEXR (linear) or as
+//! tone-mapped sRGB PNG.
+
+use std::path::{Path, PathBuf};
+
+use crate::color::srgb_from_linear;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    #[error("{path}: cannot write the EXR: {message}")]
+    WriteExr { path: PathBuf, message: String },
+    #[error("{path}: cannot write the PNG: {message}")]
+    WritePng { path: PathBuf, message: String },
+    #[error("{path}: cannot read the EXR: {message}")]
+    ReadExr { path: PathBuf, message: String },
+}
+
+/// A linear RGBA image, row-major from the top-left.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    width: u32,
+    height: u32,
+    pixels: Vec<[f32; 4]>,
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32) -> Self {
+        Image {
+            width,
+            height,
+            pixels: vec![[0.0; 4]; width as usize * height as usize],
+        }
+    }
+
+    /// # Panics
+    /// If `pixels.len() != width * height`.
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<[f32; 4]>) -> Self {
+        assert_eq!(pixels.len(), width as usize * height as usize);
+        Image {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    pub fn pixels(&self) -> &[[f32; 4]] {
+        &self.pixels
+    }
+    pub fn pixels_mut(&mut self) -> &mut [[f32; 4]] {
+        &mut self.pixels
+    }
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// Linear OpenEXR, 32-bit float R, G, B, A.
+    pub fn write_exr(&self, path: &Path) -> Result<(), ImageError> {
+        let w = self.width as usize;
+        exr::prelude::write_rgba_file(path, w, self.height as usize, |x, y| {
+            let p = self.pixels[y * w + x];
+            (p[0], p[1], p[2], p[3])
+        })
+        .map_err(|e| ImageError::WriteExr {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Read back an RGBA EXR (A defaults to 1 when absent).
+    pub fn read_exr(path: &Path) -> Result<Self, ImageError> {
+        let image = exr::prelude::read_first_rgba_layer_from_file(
+            path,
+            |resolution, _| Image::new(resolution.width() as u32, resolution.height() as u32),
+            |image: &mut Image, position: exr::prelude::Vec2<usize>, (r, g, b, a): (f32, f32, f32, f32)| {
+                let w = image.width as usize;
+                image.pixels[position.y() * w + position.x()] = [r, g, b, a];
+            },
+        )
+        .map_err(|e| ImageError::ReadExr {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        Ok(image.layer_data.channel_data.pixels)
+    }
+
+    /// sRGB-encoded 8-bit RGBA after scaling radiance by `2^exposure` and
+    /// clamping (alpha kept opaque: the background is part of the picture).
+    pub fn to_srgb8(&self, exposure: f32) -> Vec<u8> {
+        let scale = 2f32.powf(exposure);
+        let mut out = Vec::with_capacity(self.pixels.len() * 4);
+        for p in &self.pixels {
+            let c = tone_map_texel([p[0], p[1], p[2]], scale);
+            out.extend(c.iter().map(|&v| (v * 255.0 + 0.5) as u8));
+            out.push(255);
+        }
+        out
+    }
+
+    /// A tone-mapped sRGB PNG (exposure in stops).
+    pub fn write_png(&self, path: &Path, exposure: f32) -> Result<(), ImageError> {
+        let bytes = self.to_srgb8(exposure);
+        ::image::save_buffer_with_format(
+            path,
+            &bytes,
+            self.width,
+            self.height,
+            ::image::ExtendedColorType::Rgba8,
+            ::image::ImageFormat::Png,
+        )
+        .map_err(|e| ImageError::WritePng {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+    }
+}
+
+/// Scale, clamp to [0, 1] and sRGB-encode one linear RGB value.
+#[inline]
+pub fn tone_map_texel(rgb: [f32; 3], scale: f32) -> [f32; 3] {
+    rgb.map(|c| {
+        let v = c * scale;
+        if v.is_finite() {
+            srgb_from_linear(v.clamp(0.0, 1.0))
+        } else {
+            0.0
+        }
+    })
+}

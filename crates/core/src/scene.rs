@@ -1,0 +1,1 @@
+//! glTF scenes (not yet implemented: see issue 3).
