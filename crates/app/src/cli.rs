@@ -35,7 +35,12 @@ pub enum Command {
 #[derive(Debug, Clone, Args)]
 pub struct EnvArgs {
     /// Rotate the map about +Y by this many degrees (+90 turns +Z toward +X).
-    #[arg(long, value_name = "DEGREES", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEGREES",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub env_rotate: f32,
     /// Multiply the map's radiance by S.
     #[arg(long, value_name = "S", default_value_t = 1.0)]
@@ -48,7 +53,10 @@ impl EnvArgs {
             bail!("--env-rotate must be a finite number of degrees");
         }
         if !(self.env_scale.is_finite() && self.env_scale >= 0.0) {
-            bail!("--env-scale must be a finite number >= 0, got {}", self.env_scale);
+            bail!(
+                "--env-scale must be a finite number >= 0, got {}",
+                self.env_scale
+            );
         }
         Ok(EnvTransform {
             rotate_deg: self.env_rotate,
@@ -115,17 +123,17 @@ pub fn check_output(output: &Path, inputs: &[Option<&Path>]) -> Result<()> {
     let canonical_out = output
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .map_or_else(|| std::env::current_dir(), std::fs::canonicalize)
+        .map_or_else(std::env::current_dir, std::fs::canonicalize)
         .ok()
         .and_then(|dir| output.file_name().map(|f| dir.join(f)));
     for input in inputs.iter().flatten() {
-        if let (Some(out), Ok(inp)) = (&canonical_out, std::fs::canonicalize(input)) {
-            if *out == inp {
-                bail!(
-                    "{}: refusing to overwrite an input file with an output; choose another output path",
-                    output.display()
-                );
-            }
+        if let (Some(out), Ok(inp)) = (&canonical_out, std::fs::canonicalize(input))
+            && *out == inp
+        {
+            bail!(
+                "{}: refusing to overwrite an input file with an output; choose another output path",
+                output.display()
+            );
         }
     }
     Ok(())

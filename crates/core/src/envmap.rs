@@ -14,8 +14,7 @@
 //! applied identically by both kinds of lighting.
 
 use std::f64::consts::PI;
-use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use glam::{Mat3, Vec2, Vec3};
@@ -58,7 +57,9 @@ pub enum EnvMapError {
         width: u32,
         height: u32,
     },
-    #[error("{path}: no usable colour channels (found {found}; expected R, G, B or a single Y channel)")]
+    #[error(
+        "{path}: no usable colour channels (found {found}; expected R, G, B or a single Y channel)"
+    )]
     NoColorChannels { path: PathBuf, found: String },
     #[error("{path}: the decoder failed unexpectedly on this file (it is probably corrupt)")]
     DecoderPanic { path: PathBuf },
@@ -227,30 +228,26 @@ impl EnvMap {
     /// Load an OpenEXR or Radiance .hdr map, recognised by its first bytes.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvMapError> {
         let path = path.as_ref();
-        let mut magic = [0u8; 10];
-        let n = {
-            let mut f = File::open(path).map_err(|source| EnvMapError::Io {
-                path: path.to_owned(),
-                source,
-            })?;
-            read_up_to(&mut f, &mut magic).map_err(|source| EnvMapError::Io {
-                path: path.to_owned(),
-                source,
-            })?
-        };
-        let magic = &magic[..n];
+        let bytes = std::fs::read(path).map_err(|source| EnvMapError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::decode(path, &bytes)
+    }
+
+    /// Decode a map from the bytes of a file; `path` only names it in errors.
+    pub fn decode(path: &Path, bytes: &[u8]) -> Result<Self, EnvMapError> {
         // Third-party decoders promise not to panic; a corrupt file that breaks
         // that promise still becomes an error for our users.
-        let result = if magic.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
-            catch_decoder_panic(path, || load_exr(path))
-        } else if magic.starts_with(b"#?") {
-            catch_decoder_panic(path, || load_hdr(path))
+        if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+            catch_decoder_panic(path, || decode_exr(path, bytes))
+        } else if bytes.starts_with(b"#?") {
+            catch_decoder_panic(path, || decode_hdr(path, bytes))
         } else {
             Err(EnvMapError::UnknownFormat {
                 path: path.to_owned(),
             })
-        }?;
-        Ok(result)
+        }
     }
 }
 
@@ -326,17 +323,6 @@ pub fn uv_to_direction_f64(u: f64, v: f64) -> [f64; 3] {
     ]
 }
 
-fn read_up_to(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut filled = 0;
-    while filled < buf.len() {
-        match r.read(&mut buf[filled..])? {
-            0 => break,
-            k => filled += k,
-        }
-    }
-    Ok(filled)
-}
-
 fn catch_decoder_panic(
     path: &Path,
     load: impl FnOnce() -> Result<EnvMap, EnvMapError> + std::panic::UnwindSafe,
@@ -368,7 +354,7 @@ fn check_size(path: &Path, width: u64, height: u64) -> Result<(), EnvMapError> {
     Ok(())
 }
 
-fn load_hdr(path: &Path) -> Result<EnvMap, EnvMapError> {
+fn decode_hdr(path: &Path, bytes: &[u8]) -> Result<EnvMap, EnvMapError> {
     use ::image::ImageDecoder;
     use ::image::codecs::hdr::HdrDecoder;
 
@@ -376,11 +362,7 @@ fn load_hdr(path: &Path) -> Result<EnvMap, EnvMapError> {
         path: path.to_owned(),
         message: e.to_string(),
     };
-    let file = File::open(path).map_err(|source| EnvMapError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    let decoder = HdrDecoder::new(BufReader::new(file)).map_err(hdr_error)?;
+    let decoder = HdrDecoder::new(Cursor::new(bytes)).map_err(hdr_error)?;
     let meta = decoder.metadata();
     check_size(path, meta.width as u64, meta.height as u64)?;
     let (width, height) = (meta.width, meta.height);
@@ -405,7 +387,7 @@ fn bytemuck_cast_rgb(bytes: &[u8]) -> Vec<[f32; 3]> {
         .collect()
 }
 
-fn load_exr(path: &Path) -> Result<EnvMap, EnvMapError> {
+fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvMap, EnvMapError> {
     use exr::prelude::*;
 
     let exr_error = |e: exr::error::Error| EnvMapError::Exr {
@@ -414,7 +396,7 @@ fn load_exr(path: &Path) -> Result<EnvMap, EnvMapError> {
     };
     // Read the header alone first, so that absurd sizes are refused before
     // any pixel memory is allocated.
-    let meta = MetaData::read_from_file(path, false).map_err(exr_error)?;
+    let meta = MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(exr_error)?;
     let header = meta.headers.first().ok_or_else(|| EnvMapError::Exr {
         path: path.to_owned(),
         message: "the file has no layers".into(),
@@ -428,7 +410,7 @@ fn load_exr(path: &Path) -> Result<EnvMap, EnvMapError> {
         .all_channels()
         .first_valid_layer()
         .all_attributes()
-        .from_file(path)
+        .from_buffered(Cursor::new(bytes))
         .map_err(exr_error)?;
     let layer = &image.layer_data;
     let (width, height) = (layer.size.width(), layer.size.height());
@@ -439,7 +421,8 @@ fn load_exr(path: &Path) -> Result<EnvMap, EnvMapError> {
         name.rsplit('.').next().unwrap_or("").to_ascii_uppercase()
     };
     let find = |wanted: &str| channels.iter().find(|c| short_name(c) == wanted);
-    let values = |c: &AnyChannel<FlatSamples>| -> Vec<f32> { c.sample_data.values_as_f32().collect() };
+    let values =
+        |c: &AnyChannel<FlatSamples>| -> Vec<f32> { c.sample_data.values_as_f32().collect() };
     let texel_count = width * height;
     let texels: Vec<[f32; 3]> = match (find("R"), find("G"), find("B"), find("Y")) {
         (Some(r), Some(g), Some(b), _) => {

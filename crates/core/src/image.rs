@@ -77,7 +77,9 @@ impl Image {
         let image = exr::prelude::read_first_rgba_layer_from_file(
             path,
             |resolution, _| Image::new(resolution.width() as u32, resolution.height() as u32),
-            |image: &mut Image, position: exr::prelude::Vec2<usize>, (r, g, b, a): (f32, f32, f32, f32)| {
+            |image: &mut Image,
+             position: exr::prelude::Vec2<usize>,
+             (r, g, b, a): (f32, f32, f32, f32)| {
                 let w = image.width as usize;
                 image.pixels[position.y() * w + position.x()] = [r, g, b, a];
             },

@@ -136,22 +136,20 @@ impl Region {
 pub fn energy_table(map: &EnvMap) -> SummedAreaTable {
     let (w, h) = (map.width() as usize, map.height() as usize);
     let texels = map.texels();
-    let mut row_omega = 0.0;
-    let mut row = usize::MAX;
-    SummedAreaTable::new(w, h, |x, y| {
-        if y != row {
-            row = y;
-            row_omega = map.row_solid_angle(y as u32);
+    let mut luminance_row = vec![0.0f32; w];
+    SummedAreaTable::from_rows(w, h, |y, row| {
+        let omega = map.row_solid_angle(y as u32);
+        for (l, t) in luminance_row.iter_mut().zip(&texels[y * w..(y + 1) * w]) {
+            *l = luminance(*t);
         }
-        luminance(texels[y * w + x]) as f64 * row_omega
+        for (e, l) in row.iter_mut().zip(&luminance_row) {
+            *e = *l as f64 * omega;
+        }
     })
 }
 
 /// Partition the map into exactly `n` regions (see the module docs for the rule).
-pub fn partition(
-    table: &SummedAreaTable,
-    n: usize,
-) -> Result<Vec<Region>, MedianCutError> {
+pub fn partition(table: &SummedAreaTable, n: usize) -> Result<Vec<Region>, MedianCutError> {
     let (w, h) = (table.width() as u32, table.height() as u32);
     if n == 0 {
         return Err(MedianCutError::NoLights);
@@ -290,34 +288,45 @@ pub fn lights_from_regions(
     let world_from_map = transform.world_from_map().as_dmat3();
     let scale = transform.scale as f64;
     let row_omega: Vec<f64> = (0..h).map(|y| row_solid_angle(w, h, y)).collect();
-    let lights = regions
+    let lights: Vec<DirectionalLight> = regions
         .iter()
         .map(|r| {
             let mut rgb = [0.0f64; 3];
             // Weighted sums of pixel centres for the centroid.
             let (mut weight, mut wx, mut wy) = (0.0f64, 0.0f64, 0.0f64);
+            let w_us = w as usize;
             for y in r.y0..r.y1 {
                 let omega = row_omega[y as usize];
+                let start = y as usize * w_us;
+                let row = &map.texels()[start + r.x0 as usize..start + r.x1 as usize];
+                // Irradiance in f64: it must sum to the map's integral exactly.
                 let mut row_rgb = [0.0f64; 3];
-                let (mut row_weight, mut row_wx) = (0.0f64, 0.0f64);
-                for x in r.x0..r.x1 {
-                    let t = map.texel(x, y);
-                    for c in 0..3 {
-                        row_rgb[c] += t[c] as f64;
-                    }
-                    let lum = luminance(t) as f64;
-                    let wgt = match placement {
-                        Placement::Lum2 => lum * lum,
-                        _ => lum,
-                    };
-                    row_weight += wgt;
-                    row_wx += wgt * (x as f64 + 0.5);
+                for t in row {
+                    row_rgb[0] += t[0] as f64;
+                    row_rgb[1] += t[1] as f64;
+                    row_rgb[2] += t[2] as f64;
                 }
                 for c in 0..3 {
                     rgb[c] += row_rgb[c] * omega;
                 }
+                if placement == Placement::Center {
+                    continue;
+                }
+                // Centroid weights: f32 within a row is ample for a position.
+                let (mut row_weight, mut row_wx) = (0.0f32, 0.0f32);
+                for (i, t) in row.iter().enumerate() {
+                    let lum = luminance(*t);
+                    let wgt = if placement == Placement::Lum2 {
+                        lum * lum
+                    } else {
+                        lum
+                    };
+                    row_weight += wgt;
+                    row_wx += wgt * i as f32;
+                }
+                let (row_weight, row_wx) = (row_weight as f64, row_wx as f64);
                 weight += row_weight * omega;
-                wx += row_wx * omega;
+                wx += (row_wx + row_weight * (r.x0 as f64 + 0.5)) * omega;
                 wy += row_weight * omega * (y as f64 + 0.5);
             }
             let centre = (0.5 * (r.x0 + r.x1) as f64, 0.5 * (r.y0 + r.y1) as f64);
@@ -337,7 +346,14 @@ pub fn lights_from_regions(
             }
         })
         .collect();
-    let integral = map.integral().map(|c| c * scale);
+    // The regions tile the map, so their sums are the map's integral (tests
+    // check this against `EnvMap::integral`, computed independently).
+    let mut integral = [0.0f64; 3];
+    for l in &lights {
+        for c in 0..3 {
+            integral[c] += l.irradiance[c];
+        }
+    }
     LightSet {
         map: MapInfo {
             path: map.name.clone(),

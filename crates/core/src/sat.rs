@@ -15,16 +15,49 @@ pub struct SummedAreaTable {
 impl SummedAreaTable {
     /// Build from `height` rows of `width` values produced by `value(x, y)`.
     pub fn new(width: usize, height: usize, mut value: impl FnMut(usize, usize) -> f64) -> Self {
+        Self::from_rows(width, height, |y, out| {
+            for (x, v) in out.iter_mut().enumerate() {
+                *v = value(x, y);
+            }
+        })
+    }
+
+    /// Build from rows: `fill_row(y, row)` writes the `width` values of row `y`.
+    pub fn from_rows(
+        width: usize,
+        height: usize,
+        mut fill_row: impl FnMut(usize, &mut [f64]),
+    ) -> Self {
         let stride = width + 1;
         let mut table = vec![0.0f64; stride * (height + 1)];
+        let mut values = vec![0.0f64; width];
+        // The row prefix sum is a serial chain of additions; cutting the row
+        // into lanes that are summed side by side keeps the FPU busy.
+        const LANES: usize = 4;
+        let lane = width.div_ceil(LANES).max(1);
         for y in 0..height {
-            let mut row_sum = 0.0f64;
+            fill_row(y, &mut values);
             let (above, this) = table.split_at_mut((y + 1) * stride);
-            let above = &above[y * stride..];
-            let this = &mut this[..stride];
-            for x in 0..width {
-                row_sum += value(x, y);
-                this[x + 1] = above[x + 1] + row_sum;
+            let above = &above[y * stride + 1..y * stride + stride];
+            let this = &mut this[1..stride];
+            let mut acc = [0.0f64; LANES];
+            for i in 0..lane {
+                for (k, a) in acc.iter_mut().enumerate() {
+                    let x = k * lane + i;
+                    if x < width {
+                        *a += values[x];
+                        this[x] = *a;
+                    }
+                }
+            }
+            let mut offset = 0.0f64;
+            for (k, a) in acc.iter().enumerate() {
+                let start = (k * lane).min(width);
+                let end = ((k + 1) * lane).min(width);
+                for x in start..end {
+                    this[x] += offset + above[x];
+                }
+                offset += a;
             }
         }
         SummedAreaTable {

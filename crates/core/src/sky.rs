@@ -93,7 +93,12 @@ pub fn default_sky(width: u32) -> EnvMap {
             texels.push(c);
         }
     }
-    EnvMap::from_texels(format!("built-in sky {width}x{height}"), width, height, texels)
+    EnvMap::from_texels(
+        format!("built-in sky {width}x{height}"),
+        width,
+        height,
+        texels,
+    )
 }
 
 #[cfg(test)]
@@ -126,6 +131,9 @@ mod tests {
             }
         }
         let expected = luminance(SUN_RADIANCE) as f64 * disc;
-        assert!((sun_e / expected - 1.0).abs() < 0.15, "{sun_e} vs {expected}");
+        assert!(
+            (sun_e / expected - 1.0).abs() < 0.15,
+            "{sun_e} vs {expected}"
+        );
     }
 }
