@@ -29,6 +29,8 @@ pub struct Cli {
 pub enum Command {
     /// Cut an environment map into directional lights (Debevec's median cut).
     Lights(LightsArgs),
+    /// Render a glTF scene lit by the median cut lights or by the full map.
+    Render(crate::render::RenderArgs),
 }
 
 /// How the environment map is placed in the world.
@@ -103,6 +105,7 @@ pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Lights(args) => lights(&args),
+        Command::Render(args) => crate::render::render(&args),
     }
 }
 

@@ -1,3 +1,4 @@
-//! Front ends of `mediancut`: the command line ([`cli`]).
+//! Front ends of `mediancut`: the command line ([`cli`], [`render`]).
 
 pub mod cli;
+pub mod render;

@@ -20,8 +20,12 @@ use crate::envmap::{EnvMap, uv_to_direction};
 /// Angular radius of the sun disc (about twice the real sun's, so that it
 /// covers a few texels of a 1024-wide map).
 pub const SUN_RADIUS_DEG: f32 = 0.5;
-/// Radiance of the sun disc (RGB, linear).
-pub const SUN_RADIANCE: [f32; 3] = [52000.0, 48000.0, 42000.0];
+/// Radiance of the sun disc (RGB, linear). The whole sky is scaled so that
+/// a white surface facing the sun has a radiance near 1: renders look right
+/// at exposure 0.
+pub const SUN_RADIANCE: [f32; 3] = [13000.0, 12000.0, 10500.0];
+/// Scale of the sky and ground radiance relative to the model's colours.
+const SKY_SCALE: f32 = 0.25;
 
 /// Direction toward the sun: 35 degrees above the horizon, from the left
 /// and behind of a camera on +Z looking at the origin.
@@ -39,7 +43,7 @@ pub fn sun_direction() -> Vec3 {
 fn sky_radiance(d: Vec3, sun: Vec3) -> [f32; 3] {
     if d.y < 0.0 {
         // Ground: a constant warm grey, a little lit.
-        return [0.16, 0.13, 0.10];
+        return [0.16 * SKY_SCALE, 0.13 * SKY_SCALE, 0.10 * SKY_SCALE];
     }
     let horizon = [0.85f32, 0.90, 1.0];
     let zenith = [0.18f32, 0.32, 0.75];
@@ -48,7 +52,7 @@ fn sky_radiance(d: Vec3, sun: Vec3) -> [f32; 3] {
     let glow = 0.6 * cos_sun.powi(32) + 0.25 * cos_sun.powi(4);
     let mut c = [0.0f32; 3];
     for i in 0..3 {
-        c[i] = (zenith[i] + (horizon[i] - zenith[i]) * t) * (1.0 + glow);
+        c[i] = (zenith[i] + (horizon[i] - zenith[i]) * t) * (1.0 + glow) * SKY_SCALE;
     }
     c
 }
@@ -125,7 +129,7 @@ mod tests {
         for y in 0..map.height() {
             for x in 0..map.width() {
                 let l = luminance(map.texel(x, y)) as f64;
-                if l > 1000.0 {
+                if l > 250.0 {
                     sun_e += l * map.row_solid_angle(y);
                 }
             }

@@ -1,0 +1,169 @@
+//! Adapter and device selection: a real GPU when there is one, else
+//! lavapipe (Mesa's CPU Vulkan driver); `--adapter NAME` to choose.
+
+use std::sync::{Arc, Mutex};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ContextError {
+    #[error(
+        "no Vulkan adapter found. Install a Vulkan driver; on a machine without a GPU install lavapipe, Mesa's CPU driver (Debian/Ubuntu: `sudo apt-get install mesa-vulkan-drivers`)"
+    )]
+    NoAdapter,
+    #[error("no adapter's name contains '{wanted}'; available: {available}")]
+    NoSuchAdapter { wanted: String, available: String },
+    #[error("the adapter '{adapter}' refused to create a device: {message}")]
+    Device { adapter: String, message: String },
+}
+
+/// Validation errors reported by wgpu outside any error scope, kept so that
+/// callers can turn them into errors instead of panics.
+#[derive(Debug, Clone, Default)]
+pub struct ErrorLog(Arc<Mutex<Vec<String>>>);
+
+impl ErrorLog {
+    /// Route the device's uncaptured errors into this log.
+    pub fn install(device: &wgpu::Device) -> Self {
+        let log = ErrorLog::default();
+        let sink = log.0.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            sink.lock().expect("error log lock").push(e.to_string());
+        }));
+        log
+    }
+
+    /// Take the errors recorded so far.
+    pub fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.0.lock().expect("error log lock"))
+    }
+}
+
+/// An instance, adapter, device and queue made for headless work.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub errors: ErrorLog,
+}
+
+impl GpuContext {
+    /// Pick an adapter: the first whose name contains `wanted`
+    /// (case-insensitive) when given (or `WGPU_ADAPTER_NAME` is set), else
+    /// the best kind available: discrete, integrated, virtual, other, CPU.
+    pub fn new(wanted: Option<&str>) -> Result<Self, ContextError> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+        descriptor.backends = backends;
+        let instance = wgpu::Instance::new(descriptor);
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        if adapters.is_empty() {
+            return Err(ContextError::NoAdapter);
+        }
+        let from_env = std::env::var("WGPU_ADAPTER_NAME").ok();
+        let wanted = wanted.map(str::to_string).or(from_env);
+        let adapter = match &wanted {
+            Some(name) => {
+                let lower = name.to_lowercase();
+                adapters
+                    .iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&lower))
+                    .cloned()
+                    .ok_or_else(|| ContextError::NoSuchAdapter {
+                        wanted: name.clone(),
+                        available: adapters
+                            .iter()
+                            .map(|a| {
+                                let i = a.get_info();
+                                format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
+                            })
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    })?
+            }
+            None => {
+                let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
+                    wgpu::DeviceType::DiscreteGpu => 0,
+                    wgpu::DeviceType::IntegratedGpu => 1,
+                    wgpu::DeviceType::VirtualGpu => 2,
+                    wgpu::DeviceType::Other => 3,
+                    wgpu::DeviceType::Cpu => 4,
+                };
+                adapters
+                    .iter()
+                    .min_by_key(|a| rank(a))
+                    .cloned()
+                    .expect("adapters is not empty")
+            }
+        };
+        let (device, queue) = request_device(&adapter)?;
+        let errors = ErrorLog::install(&device);
+        Ok(GpuContext {
+            instance,
+            adapter,
+            device,
+            queue,
+            errors,
+        })
+    }
+
+    /// For tests: lavapipe (or another CPU adapter) when present, so that
+    /// results do not depend on the machine's GPU; else whatever `new` picks.
+    pub fn new_preferring_cpu() -> Result<Self, ContextError> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+        descriptor.backends = backends;
+        let instance = wgpu::Instance::new(descriptor);
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        match adapters
+            .iter()
+            .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
+        {
+            Some(adapter) => {
+                let adapter = adapter.clone();
+                let (device, queue) = request_device(&adapter)?;
+                let errors = ErrorLog::install(&device);
+                Ok(GpuContext {
+                    instance,
+                    adapter,
+                    device,
+                    queue,
+                    errors,
+                })
+            }
+            None => Self::new(None),
+        }
+    }
+
+    pub fn adapter_name(&self) -> String {
+        self.adapter.get_info().name
+    }
+}
+
+/// The limits the renderer asks for: WebGPU's defaults, with the adapter's
+/// own buffer size limits so that large scenes fit where the hardware allows.
+pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+    let available = adapter.limits();
+    wgpu::Limits {
+        max_storage_buffer_binding_size: available.max_storage_buffer_binding_size,
+        max_buffer_size: available.max_buffer_size,
+        ..wgpu::Limits::default()
+    }
+}
+
+/// A device and queue from an adapter, with [`required_limits`].
+pub fn request_device(
+    adapter: &wgpu::Adapter,
+) -> Result<(wgpu::Device, wgpu::Queue), ContextError> {
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("mediancut"),
+        required_features: wgpu::Features::empty(),
+        required_limits: required_limits(adapter),
+        experimental_features: wgpu::ExperimentalFeatures::disabled(),
+        memory_hints: wgpu::MemoryHints::Performance,
+        trace: wgpu::Trace::Off,
+    }))
+    .map_err(|e| ContextError::Device {
+        adapter: adapter.get_info().name,
+        message: e.to_string(),
+    })
+}

@@ -1,0 +1,194 @@
+//! GPU data layouts: `#[repr(C)]` Pod structs that mirror the WGSL structs
+//! of `shaders/` byte for byte (vec3 + u32 packing, explicit padding). The
+//! sizes are pinned here; `tests/layout.rs` checks every size and field
+//! offset against naga's reflection of the WGSL.
+
+use bytemuck::{Pod, Zeroable};
+
+/// `Node` in common.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuNode {
+    pub min: [f32; 3],
+    pub count: u32,
+    pub max: [f32; 3],
+    pub first: u32,
+}
+
+/// `Triangle` in common.wgsl: a vertex and the two edges from it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuTriangle {
+    pub v0: [f32; 3],
+    pub material: u32,
+    pub e1: [f32; 3],
+    pub _pad1: u32,
+    pub e2: [f32; 3],
+    pub _pad2: u32,
+}
+
+/// `Shading` in shading.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuShading {
+    pub n0: [f32; 3],
+    pub flat_shaded: u32,
+    pub n1: [f32; 3],
+    pub _pad0: u32,
+    pub n2: [f32; 3],
+    pub _pad1: u32,
+    pub uv0: [f32; 2],
+    pub uv1: [f32; 2],
+    pub uv2: [f32; 2],
+    pub _pad2: [f32; 2],
+}
+
+/// `Material` in shading.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuMaterial {
+    pub base_color: [f32; 4],
+    pub texture: u32,
+    pub _pad: [u32; 3],
+}
+
+/// `Light` in shading.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuLight {
+    pub direction: [f32; 3],
+    pub _pad0: u32,
+    pub irradiance: [f32; 3],
+    pub _pad1: u32,
+}
+
+/// `Params` in shading.wgsl: one per dispatch.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuParams {
+    pub eye: [f32; 3],
+    pub width: u32,
+    pub right: [f32; 3],
+    pub height: u32,
+    pub up: [f32; 3],
+    pub row_offset: u32,
+    pub forward: [f32; 3],
+    pub first_sample: u32,
+    pub world_from_map_x: [f32; 4],
+    pub world_from_map_y: [f32; 4],
+    pub world_from_map_z: [f32; 4],
+    pub env_width: u32,
+    pub env_height: u32,
+    pub light_count: u32,
+    pub rows: u32,
+    pub env_scale: f32,
+    pub env_integral: f32,
+    pub ray_epsilon: f32,
+    pub samples: u32,
+    pub seed: u32,
+    pub _pad: [u32; 3],
+}
+
+/// `TraceParams` in trace.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuTraceParams {
+    pub ray_count: u32,
+    pub any_hit: u32,
+    pub _pad: [u32; 2],
+}
+
+/// `TraceRay` in trace.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuRay {
+    pub origin: [f32; 3],
+    pub t_min: f32,
+    pub direction: [f32; 3],
+    pub t_max: f32,
+}
+
+/// `Hit` in bvh.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuHit {
+    pub t: f32,
+    pub triangle: u32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+/// Bytes before `pixels` in `Accumulator` (shading.wgsl): four ray-count words.
+pub const ACCUMULATOR_HEADER_BYTES: u64 = 16;
+
+const _: () = {
+    assert!(size_of::<GpuNode>() == 32);
+    assert!(size_of::<GpuTriangle>() == 48);
+    assert!(size_of::<GpuShading>() == 80);
+    assert!(size_of::<GpuMaterial>() == 32);
+    assert!(size_of::<GpuLight>() == 32);
+    assert!(size_of::<GpuParams>() == 160);
+    assert!(size_of::<GpuTraceParams>() == 16);
+    assert!(size_of::<GpuRay>() == 32);
+    assert!(size_of::<GpuHit>() == 16);
+};
+
+/// A mirrored struct: WGSL name, Rust size, and each field's name and Rust offset.
+pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// Every mirrored struct, for the reflection test.
+pub fn mirrored_structs() -> Vec<StructLayout> {
+    use std::mem::offset_of;
+    macro_rules! fields {
+        ($t:ty; $($f:ident),*) => { vec![$((stringify!($f), offset_of!($t, $f))),*] };
+    }
+    vec![
+        (
+            "Node",
+            size_of::<GpuNode>(),
+            fields!(GpuNode; min, count, max, first),
+        ),
+        (
+            "Triangle",
+            size_of::<GpuTriangle>(),
+            fields!(GpuTriangle; v0, material, e1, _pad1, e2, _pad2),
+        ),
+        (
+            "Shading",
+            size_of::<GpuShading>(),
+            fields!(GpuShading; n0, flat_shaded, n1, _pad0, n2, _pad1, uv0, uv1, uv2, _pad2),
+        ),
+        (
+            "Material",
+            size_of::<GpuMaterial>(),
+            fields!(GpuMaterial; base_color, texture),
+        ),
+        (
+            "Light",
+            size_of::<GpuLight>(),
+            fields!(GpuLight; direction, _pad0, irradiance, _pad1),
+        ),
+        (
+            "Params",
+            size_of::<GpuParams>(),
+            fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
+                world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
+                light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed),
+        ),
+        (
+            "TraceParams",
+            size_of::<GpuTraceParams>(),
+            fields!(GpuTraceParams; ray_count, any_hit),
+        ),
+        (
+            "TraceRay",
+            size_of::<GpuRay>(),
+            fields!(GpuRay; origin, t_min, direction, t_max),
+        ),
+        (
+            "Hit",
+            size_of::<GpuHit>(),
+            fields!(GpuHit; t, triangle, b1, b2),
+        ),
+    ]
+}

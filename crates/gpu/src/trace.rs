@@ -1,0 +1,152 @@
+//! Ray queries on the GPU, one ray per invocation: the same traversal the
+//! renderer uses, exposed so that tests can compare it with the CPU's.
+
+use mediancut_core::bvh::Bvh;
+use wgpu::util::DeviceExt;
+
+use crate::layout::{GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle};
+use crate::renderer::RenderError;
+use crate::shaders::TRACE_KERNEL;
+
+/// Trace `rays` against `bvh`: closest hits, or (with `any_hit`) whether
+/// each ray is blocked (`triangle != u32::MAX`).
+pub fn trace_rays(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    bvh: &Bvh,
+    rays: &[GpuRay],
+    any_hit: bool,
+) -> Result<Vec<GpuHit>, RenderError> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let nodes: Vec<GpuNode> = bvh
+        .nodes
+        .iter()
+        .map(|n| GpuNode {
+            min: n.min,
+            count: n.count,
+            max: n.max,
+            first: n.first,
+        })
+        .collect();
+    let mut triangles: Vec<GpuTriangle> = bvh
+        .triangles
+        .iter()
+        .map(|p| GpuTriangle {
+            v0: p[0].to_array(),
+            material: 0,
+            e1: (p[1] - p[0]).to_array(),
+            _pad1: 0,
+            e2: (p[2] - p[0]).to_array(),
+            _pad2: 0,
+        })
+        .collect();
+    if triangles.is_empty() {
+        triangles.push(bytemuck::Zeroable::zeroed());
+    }
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("trace"),
+        source: wgpu::ShaderSource::Wgsl(TRACE_KERNEL.source().into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("trace"),
+        layout: None,
+        module: &module,
+        entry_point: Some(TRACE_KERNEL.entry_point),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        })
+    };
+    let params = GpuTraceParams {
+        ray_count: rays.len() as u32,
+        any_hit: any_hit as u32,
+        _pad: [0; 2],
+    };
+    let storage = wgpu::BufferUsages::STORAGE;
+    let params_buffer = init(
+        "trace params",
+        bytemuck::bytes_of(&params),
+        wgpu::BufferUsages::UNIFORM,
+    );
+    let nodes_buffer = init("nodes", bytemuck::cast_slice(&nodes), storage);
+    let triangles_buffer = init("triangles", bytemuck::cast_slice(&triangles), storage);
+    let mut padded_rays = rays.to_vec();
+    if padded_rays.is_empty() {
+        padded_rays.push(bytemuck::Zeroable::zeroed());
+    }
+    let rays_buffer = init("rays", bytemuck::cast_slice(&padded_rays), storage);
+    let hits_size = (padded_rays.len() * size_of::<GpuHit>()) as u64;
+    let hits_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("hits"),
+        size: hits_size,
+        usage: storage | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("hits read back"),
+        size: hits_size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("trace"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: params_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: nodes_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: triangles_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: rays_buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: hits_buffer.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.dispatch_workgroups((rays.len() as u32).div_ceil(64).max(1), 1, 1);
+    }
+    encoder.copy_buffer_to_buffer(&hits_buffer, 0, &staging, 0, hits_size);
+    queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Gpu(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| RenderError::Gpu(e.to_string()))?
+        .map_err(|e| RenderError::Gpu(e.to_string()))?;
+    let hits = {
+        let view = staging
+            .get_mapped_range(..)
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        bytemuck::cast_slice::<u8, GpuHit>(&view)[..rays.len()].to_vec()
+    };
+    staging.unmap();
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(RenderError::Gpu(e.to_string()));
+    }
+    Ok(hits)
+}

@@ -1,0 +1,145 @@
+// BVH traversal: closest hit for camera rays, any hit for shadow rays.
+// The CPU twin is mediancut_core::bvh (same slab test, same Moller-Trumbore,
+// same visiting order), and a test compares the two ray by ray.
+
+@group(0) @binding(1) var<storage, read> nodes: array<Node>;
+@group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
+
+const STACK_SIZE: u32 = 64u;
+
+struct Hit {
+    t: f32,
+    // Index into `triangles`, NO_HIT on a miss.
+    triangle: u32,
+    b1: f32,
+    b2: f32,
+}
+
+fn tree_is_empty() -> bool {
+    return nodes[0].count == 0u && nodes[0].first == NO_HIT;
+}
+
+// 1 / d with components of magnitude below 1e-20 nudged away from zero, so
+// that the slab test never computes 0 * inf.
+fn safe_inverse(d: vec3f) -> vec3f {
+    let tiny = vec3f(1e-20);
+    let nudged = select(-tiny, tiny, d >= vec3f(0.0));
+    return vec3f(1.0) / select(d, nudged, abs(d) < tiny);
+}
+
+// Entry distance into the node's box, T_INF on a miss.
+fn slab(n: Node, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32) -> f32 {
+    let t0 = (n.min - origin) * inv;
+    let t1 = (n.max - origin) * inv;
+    let lo = min(t0, t1);
+    let hi = max(t0, t1);
+    let near = max(max(max(lo.x, lo.y), lo.z), t_min);
+    let far = min(min(min(hi.x, hi.y), hi.z), t_max);
+    return select(T_INF, near, near <= far);
+}
+
+// Moller-Trumbore: vec4(t, b1, b2, 1) on a hit in (t_min, t_max), w = 0 otherwise.
+fn intersect_triangle(tri: Triangle, origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> vec4f {
+    let p = cross(direction, tri.e2);
+    let det = dot(tri.e1, p);
+    if (det == 0.0) {
+        return vec4f(0.0);
+    }
+    let inv_det = 1.0 / det;
+    let s = origin - tri.v0;
+    let b1 = dot(s, p) * inv_det;
+    if (b1 < 0.0 || b1 > 1.0) {
+        return vec4f(0.0);
+    }
+    let q = cross(s, tri.e1);
+    let b2 = dot(direction, q) * inv_det;
+    if (b2 < 0.0 || b1 + b2 > 1.0) {
+        return vec4f(0.0);
+    }
+    let t = dot(tri.e2, q) * inv_det;
+    if (t > t_min && t < t_max) {
+        return vec4f(t, b1, b2, 1.0);
+    }
+    return vec4f(0.0);
+}
+
+fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
+    var hit = Hit(t_max, NO_HIT, 0.0, 0.0);
+    if (tree_is_empty()) {
+        return hit;
+    }
+    let inv = safe_inverse(direction);
+    if (slab(nodes[0], origin, inv, t_min, t_max) >= T_INF) {
+        return hit;
+    }
+    var stack: array<u32, STACK_SIZE>;
+    var sp = 0u;
+    var node = 0u;
+    loop {
+        let n = nodes[node];
+        var descended = false;
+        if (n.count > 0u) {
+            for (var i = n.first; i < n.first + n.count; i++) {
+                let r = intersect_triangle(triangles[i], origin, direction, t_min, hit.t);
+                if (r.w > 0.0) {
+                    hit = Hit(r.x, i, r.y, r.z);
+                }
+            }
+        } else {
+            let a = n.first;
+            let b = n.first + 1u;
+            let ta = slab(nodes[a], origin, inv, t_min, hit.t);
+            let tb = slab(nodes[b], origin, inv, t_min, hit.t);
+            let a_first = ta <= tb;
+            let near = select(b, a, a_first);
+            let far = select(a, b, a_first);
+            let t_near = min(ta, tb);
+            let t_far = max(ta, tb);
+            if (t_near < T_INF) {
+                if (t_far < T_INF && sp < STACK_SIZE) {
+                    stack[sp] = far;
+                    sp += 1u;
+                }
+                node = near;
+                descended = true;
+            }
+        }
+        if (!descended) {
+            if (sp == 0u) {
+                break;
+            }
+            sp -= 1u;
+            node = stack[sp];
+        }
+    }
+    return hit;
+}
+
+fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
+    if (tree_is_empty()) {
+        return false;
+    }
+    let inv = safe_inverse(direction);
+    var stack: array<u32, STACK_SIZE>;
+    stack[0] = 0u;
+    var sp = 1u;
+    while (sp > 0u) {
+        sp -= 1u;
+        let n = nodes[stack[sp]];
+        if (slab(n, origin, inv, t_min, t_max) >= T_INF) {
+            continue;
+        }
+        if (n.count > 0u) {
+            for (var i = n.first; i < n.first + n.count; i++) {
+                if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
+                    return true;
+                }
+            }
+        } else if (sp + 2u <= STACK_SIZE) {
+            stack[sp] = n.first;
+            stack[sp + 1u] = n.first + 1u;
+            sp += 2u;
+        }
+    }
+    return false;
+}

@@ -1,0 +1,72 @@
+// Shared by every kernel: constants, the scene's GPU structs, random
+// numbers, and the environment mapping of DESIGN.md.
+//
+// Every struct here is mirrored byte for byte by crates/gpu/src/layout.rs;
+// a test checks each size and field offset against naga's reflection.
+
+const PI: f32 = 3.14159265358979;
+const INV_PI: f32 = 0.318309886183791;
+// A distance no ray reaches; WGSL has no infinity literal.
+const T_INF: f32 = 3.0e38;
+const NO_HIT: u32 = 0xffffffffu;
+
+// A BVH node: count == 0 marks an inner node whose children are `first`
+// and `first + 1`; a leaf holds triangles first .. first + count. An empty
+// scene is a root with count 0 and first == NO_HIT.
+struct Node {
+    min: vec3f,
+    count: u32,
+    max: vec3f,
+    first: u32,
+}
+
+// A triangle for intersection: a vertex and the two edges from it.
+struct Triangle {
+    v0: vec3f,
+    material: u32,
+    e1: vec3f,
+    _pad1: u32,
+    e2: vec3f,
+    _pad2: u32,
+}
+
+// -- Random numbers: a PCG hash per (pixel, sample), then PCG steps. --
+
+fn pcg_hash(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+fn rng_seed(pixel: u32, sample: u32, seed: u32) -> u32 {
+    return pcg_hash(pixel ^ pcg_hash(sample ^ pcg_hash(seed)));
+}
+
+// Uniform in [0, 1).
+fn rng_next(state: ptr<function, u32>) -> f32 {
+    *state = pcg_hash(*state);
+    return f32(*state >> 8u) * (1.0 / 16777216.0);
+}
+
+// -- The equirectangular mapping (DESIGN.md, Mitsuba 3's envmap). --
+
+// Map-space direction to (u, v): u = atan2(x, -z) / 2pi in [0, 1), v = acos(y) / pi.
+fn direction_to_uv(d: vec3f) -> vec2f {
+    var u = atan2(d.x, -d.z) * (0.5 * INV_PI);
+    if (u < 0.0) {
+        u += 1.0;
+    }
+    if (u >= 1.0) {
+        u -= 1.0;
+    }
+    let v = acos(clamp(d.y, -1.0, 1.0)) * INV_PI;
+    return vec2f(u, v);
+}
+
+// (u, v) to a map-space unit direction (sin t sin p, cos t, -sin t cos p).
+fn uv_to_direction(uv: vec2f) -> vec3f {
+    let phi = 2.0 * PI * uv.x;
+    let theta = PI * uv.y;
+    let s = sin(theta);
+    return vec3f(s * sin(phi), cos(theta), -s * cos(phi));
+}

@@ -1,0 +1,40 @@
+// Median cut lighting: Lo = albedo / pi * sum_k E_k max(0, n . l_k) V(x, l_k),
+// one shadow ray per light facing the surface. Camera samples are jittered
+// within the pixel (box filter); rays that miss see the environment map.
+
+@compute @workgroup_size(16, 16, 1)
+fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
+    let pixel = pixel_index(gid);
+    if (pixel == NO_HIT) {
+        return;
+    }
+    let x = gid.x;
+    let y = gid.y + params.row_offset;
+    var sum = vec4f(0.0);
+    var shadow_rays = 0u;
+    for (var s = 0u; s < params.samples; s++) {
+        var rng = rng_seed(pixel, params.first_sample + s, params.seed);
+        let ray = camera_ray(x, y, &rng);
+        let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+        if (hit.triangle == NO_HIT) {
+            sum += vec4f(background(ray.direction), 0.0);
+            continue;
+        }
+        let surface = surface_at(hit, ray.direction);
+        var irradiance = vec3f(0.0);
+        for (var k = 0u; k < params.light_count; k++) {
+            let light = lights[k];
+            let cos_theta = dot(surface.normal, light.direction);
+            if (cos_theta <= 0.0) {
+                continue;
+            }
+            shadow_rays += 1u;
+            if (!occluded(surface.origin, light.direction, 0.0, T_INF)) {
+                irradiance += light.irradiance * cos_theta;
+            }
+        }
+        sum += vec4f(surface.albedo * INV_PI * irradiance, 1.0);
+    }
+    count_shadow_rays(shadow_rays);
+    accumulator.pixels[pixel] += sum;
+}

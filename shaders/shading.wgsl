@@ -1,0 +1,301 @@
+// What both lighting kernels share: the frame's parameters, camera rays,
+// surfaces (normals, albedo from materials and textures), the environment
+// map (background lookups and importance sampling) and accumulation.
+
+struct Params {
+    // Camera: rays are forward + ndc.x * right + ndc.y * up, where right and
+    // up are pre-scaled by tan(yfov / 2) (and the aspect ratio).
+    eye: vec3f,
+    width: u32,
+    right: vec3f,
+    height: u32,
+    up: vec3f,
+    // This dispatch covers rows row_offset .. row_offset + rows ...
+    row_offset: u32,
+    forward: vec3f,
+    // ... and samples first_sample .. first_sample + samples of each pixel.
+    first_sample: u32,
+    // Columns of the rotation taking map-space directions to world space.
+    world_from_map_x: vec4f,
+    world_from_map_y: vec4f,
+    world_from_map_z: vec4f,
+    env_width: u32,
+    env_height: u32,
+    light_count: u32,
+    rows: u32,
+    env_scale: f32,
+    // Integral of the sampling weights (luminance x sin theta) over [0,1]^2.
+    env_integral: f32,
+    // Shadow rays start this far along the geometric normal (plus a part
+    // relative to the hit point's magnitude).
+    ray_epsilon: f32,
+    samples: u32,
+    seed: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Per-triangle shading attributes, in BVH order.
+struct Shading {
+    n0: vec3f,
+    // 1 when the triangle has no vertex normals (flat shading).
+    flat_shaded: u32,
+    n1: vec3f,
+    _pad0: u32,
+    n2: vec3f,
+    _pad1: u32,
+    uv0: vec2f,
+    uv1: vec2f,
+    uv2: vec2f,
+    _pad2: vec2f,
+}
+
+struct Material {
+    base_color: vec4f,
+    // Index of the texture, NO_HIT for none.
+    texture: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+struct Light {
+    // Unit vector toward the light, world space.
+    direction: vec3f,
+    _pad0: u32,
+    irradiance: vec3f,
+    _pad1: u32,
+}
+
+// rays: [0] and [1] are the low and high words of the shadow ray count.
+struct Accumulator {
+    rays: array<atomic<u32>, 4>,
+    pixels: array<vec4f>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(3) var<storage, read> shading: array<Shading>;
+@group(0) @binding(4) var<storage, read> materials: array<Material>;
+// For texture t: texture_info[4t .. 4t+4] = (texel offset, width, height,
+// wrap_s | wrap_t << 16); the texels (packed sRGB RGBA8) follow.
+@group(0) @binding(5) var<storage, read> textures: array<u32>;
+// The map's texels as RGBA f32, then the sampling tables: marginal CDF
+// (H + 1), marginal function (H), conditional CDFs (H x (W + 1)),
+// conditional functions (H x W).
+@group(0) @binding(6) var<storage, read> env: array<f32>;
+@group(0) @binding(7) var<storage, read> lights: array<Light>;
+@group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
+
+struct CameraRay {
+    origin: vec3f,
+    direction: vec3f,
+}
+
+// A camera ray through pixel (x, y), jittered uniformly within it (box filter).
+fn camera_ray(x: u32, y: u32, rng: ptr<function, u32>) -> CameraRay {
+    let jx = rng_next(rng);
+    let jy = rng_next(rng);
+    let ndc_x = 2.0 * (f32(x) + jx) / f32(params.width) - 1.0;
+    let ndc_y = 1.0 - 2.0 * (f32(y) + jy) / f32(params.height);
+    let d = normalize(params.forward + ndc_x * params.right + ndc_y * params.up);
+    return CameraRay(params.eye, d);
+}
+
+fn world_from_map(d: vec3f) -> vec3f {
+    return d.x * params.world_from_map_x.xyz + d.y * params.world_from_map_y.xyz + d.z * params.world_from_map_z.xyz;
+}
+
+fn map_from_world(d: vec3f) -> vec3f {
+    return vec3f(dot(d, params.world_from_map_x.xyz), dot(d, params.world_from_map_y.xyz), dot(d, params.world_from_map_z.xyz));
+}
+
+fn env_texel(x: u32, y: u32) -> vec3f {
+    let i = 4u * (y * params.env_width + x);
+    return vec3f(env[i], env[i + 1u], env[i + 2u]) * params.env_scale;
+}
+
+// The radiance a ray leaving the scene sees (nearest texel: the piecewise
+// constant map that both lightings integrate).
+fn background(direction_world: vec3f) -> vec3f {
+    let uv = direction_to_uv(map_from_world(direction_world));
+    let x = u32(clamp(i32(uv.x * f32(params.env_width)), 0, i32(params.env_width) - 1));
+    let y = u32(clamp(i32(uv.y * f32(params.env_height)), 0, i32(params.env_height) - 1));
+    return env_texel(x, y);
+}
+
+// The last index i in [0, n) with cdf[base + i] <= u (cdf[base] = 0).
+fn find_interval(base: u32, n: u32, u: f32) -> u32 {
+    var first = 0u;
+    var len = n + 1u;
+    while (len > 0u) {
+        let half = len >> 1u;
+        let middle = first + half;
+        if (env[base + middle] <= u) {
+            first = middle + 1u;
+            len -= half + 1u;
+        } else {
+            len = half;
+        }
+    }
+    return clamp(first, 1u, n) - 1u;
+}
+
+struct EnvSample {
+    direction: vec3f,
+    // Solid-angle density; 0 where the mapping is singular.
+    pdf: f32,
+    radiance: vec3f,
+}
+
+// Draw a direction from the luminance x sin(theta) distribution over the
+// map (pbrt's PiecewiseConstant2D, tables built by mediancut_core).
+fn sample_environment(u: vec2f) -> EnvSample {
+    let w = params.env_width;
+    let h = params.env_height;
+    let marginal_cdf = 4u * w * h;
+    let marginal_func = marginal_cdf + h + 1u;
+    let conditional_cdf = marginal_func + h;
+    let conditional_func = conditional_cdf + h * (w + 1u);
+
+    let row = find_interval(marginal_cdf, h, u.y);
+    let c0 = env[marginal_cdf + row];
+    let c1 = env[marginal_cdf + row + 1u];
+    var dv = u.y - c0;
+    if (c1 - c0 > 0.0) {
+        dv /= c1 - c0;
+    }
+    let v = min((f32(row) + clamp(dv, 0.0, 1.0)) / f32(h), 0.99999994);
+
+    let row_cdf = conditional_cdf + row * (w + 1u);
+    let col = find_interval(row_cdf, w, u.x);
+    let d0 = env[row_cdf + col];
+    let d1 = env[row_cdf + col + 1u];
+    var du = u.x - d0;
+    if (d1 - d0 > 0.0) {
+        du /= d1 - d0;
+    }
+    let uu = min((f32(col) + clamp(du, 0.0, 1.0)) / f32(w), 0.99999994);
+
+    var pdf_uv = 1.0;
+    if (params.env_integral > 0.0) {
+        pdf_uv = env[conditional_func + row * w + col] / params.env_integral;
+    }
+    // The one change of coordinates: dOmega = 2 pi^2 sin(theta) du dv.
+    let sin_theta = sin(PI * v);
+    var pdf = 0.0;
+    if (sin_theta > 0.0) {
+        pdf = pdf_uv / (2.0 * PI * PI * sin_theta);
+    }
+    let direction = world_from_map(uv_to_direction(vec2f(uu, v)));
+    return EnvSample(direction, pdf, env_texel(col, row));
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if (c <= 0.04045) {
+        return c / 12.92;
+    }
+    return pow((c + 0.055) / 1.055, 2.4);
+}
+
+fn decode_texel(t: u32) -> vec4f {
+    let c = unpack4x8unorm(t);
+    return vec4f(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w);
+}
+
+fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
+    let ni = i32(n);
+    if (mode == 1u) {
+        return u32(clamp(i, 0, ni - 1));
+    }
+    if (mode == 2u) {
+        let period = 2 * ni;
+        let m = ((i % period) + period) % period;
+        return u32(select(period - 1 - m, m, m < ni));
+    }
+    return u32(((i % ni) + ni) % ni);
+}
+
+// Bilinear lookup of linear colour, as mediancut_core::scene::Texture::sample.
+fn sample_texture(t: u32, uv: vec2f) -> vec4f {
+    let offset = textures[4u * t];
+    let w = textures[4u * t + 1u];
+    let h = textures[4u * t + 2u];
+    let wrap = textures[4u * t + 3u];
+    let x = uv.x * f32(w) - 0.5;
+    let y = uv.y * f32(h) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let ix = i32(x0);
+    let iy = i32(y0);
+    let i0 = wrap_index(ix, w, wrap & 0xffffu);
+    let i1 = wrap_index(ix + 1, w, wrap & 0xffffu);
+    let j0 = wrap_index(iy, h, wrap >> 16u);
+    let j1 = wrap_index(iy + 1, h, wrap >> 16u);
+    let t00 = decode_texel(textures[offset + j0 * w + i0]);
+    let t10 = decode_texel(textures[offset + j0 * w + i1]);
+    let t01 = decode_texel(textures[offset + j1 * w + i0]);
+    let t11 = decode_texel(textures[offset + j1 * w + i1]);
+    return mix(mix(t00, t10, fx), mix(t01, t11, fx), fy);
+}
+
+struct Surface {
+    // Where shadow rays start: the hit point moved off the surface along the
+    // geometric normal, on the side the camera ray came from.
+    origin: vec3f,
+    // Shading normal, facing the incoming ray.
+    normal: vec3f,
+    albedo: vec3f,
+}
+
+fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
+    let tri = triangles[hit.triangle];
+    let sh = shading[hit.triangle];
+    let b0 = 1.0 - hit.b1 - hit.b2;
+    let p = tri.v0 + hit.b1 * tri.e1 + hit.b2 * tri.e2;
+    var ng = normalize(cross(tri.e1, tri.e2));
+    if (dot(ng, incoming) > 0.0) {
+        ng = -ng;
+    }
+    var ns = ng;
+    if (sh.flat_shaded == 0u) {
+        let n = b0 * sh.n0 + hit.b1 * sh.n1 + hit.b2 * sh.n2;
+        if (dot(n, n) > 0.0) {
+            ns = normalize(n);
+        }
+        if (dot(ns, incoming) > 0.0) {
+            ns = -ns;
+        }
+    }
+    let m = materials[tri.material];
+    var albedo = m.base_color.rgb;
+    if (m.texture != NO_HIT) {
+        let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
+        albedo *= sample_texture(m.texture, uv).rgb;
+    }
+    let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
+    let offset = params.ray_epsilon + 4e-7 * scale;
+    return Surface(p + ng * offset, ns, albedo);
+}
+
+// Add to the 64-bit shadow-ray counter (low word, carry into the high word).
+fn count_shadow_rays(n: u32) {
+    if (n == 0u) {
+        return;
+    }
+    let old = atomicAdd(&accumulator.rays[0], n);
+    if (old > 0xffffffffu - n) {
+        atomicAdd(&accumulator.rays[1], 1u);
+    }
+}
+
+// This invocation's pixel, or NO_HIT outside the dispatch's rows.
+fn pixel_index(gid: vec3u) -> u32 {
+    let y = gid.y + params.row_offset;
+    if (gid.x >= params.width || gid.y >= params.rows || y >= params.height) {
+        return NO_HIT;
+    }
+    return y * params.width + gid.x;
+}
