@@ -7,6 +7,12 @@
 
 const STACK_SIZE: u32 = 64u;
 
+// The traversal stack, one per invocation, shared by both traversals. A
+// module-scope private array rather than a local one: lavapipe (Mesa 22.3)
+// silently dropped work when a function with a local array was called
+// hundreds of times from one invocation (median cut with ~600+ lights).
+var<private> stack: array<u32, STACK_SIZE>;
+
 struct Hit {
     t: f32,
     // Index into `triangles`, NO_HIT on a miss.
@@ -72,7 +78,6 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
     if (slab(nodes[0], origin, inv, t_min, t_max) >= T_INF) {
         return hit;
     }
-    var stack: array<u32, STACK_SIZE>;
     var sp = 0u;
     var node = 0u;
     loop {
@@ -120,26 +125,28 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
         return false;
     }
     let inv = safe_inverse(direction);
-    var stack: array<u32, STACK_SIZE>;
     stack[0] = 0u;
     var sp = 1u;
-    while (sp > 0u) {
+    var blocked = false;
+    // No return inside the loops: one exit, so that every lane of a SIMD
+    // group leaves the same way.
+    while (sp > 0u && !blocked) {
         sp -= 1u;
         let n = nodes[stack[sp]];
-        if (slab(n, origin, inv, t_min, t_max) >= T_INF) {
-            continue;
-        }
-        if (n.count > 0u) {
-            for (var i = n.first; i < n.first + n.count; i++) {
-                if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
-                    return true;
+        if (slab(n, origin, inv, t_min, t_max) < T_INF) {
+            if (n.count > 0u) {
+                for (var i = n.first; i < n.first + n.count; i++) {
+                    if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
+                        blocked = true;
+                        break;
+                    }
                 }
+            } else if (sp + 2u <= STACK_SIZE) {
+                stack[sp] = n.first;
+                stack[sp + 1u] = n.first + 1u;
+                sp += 2u;
             }
-        } else if (sp + 2u <= STACK_SIZE) {
-            stack[sp] = n.first;
-            stack[sp + 1u] = n.first + 1u;
-            sp += 2u;
         }
     }
-    return false;
+    return blocked;
 }

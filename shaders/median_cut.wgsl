@@ -1,6 +1,11 @@
 // Median cut lighting: Lo = albedo / pi * sum_k E_k max(0, n . l_k) V(x, l_k),
 // one shadow ray per light facing the surface. Camera samples are jittered
 // within the pixel (box filter); rays that miss see the environment map.
+//
+// Each dispatch sums a chunk of the lights, retracing the same camera ray
+// (its random numbers depend only on pixel and sample): this bounds the work
+// of one invocation, which keeps long light lists under GPU watchdogs and
+// works around lavapipe (Mesa 22.3) silently ending very long invocations.
 
 @compute @workgroup_size(16, 16, 1)
 fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
@@ -16,13 +21,16 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
         var rng = rng_seed(pixel, params.first_sample + s, params.seed);
         let ray = camera_ray(x, y, &rng);
         let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+        let first_chunk = params.light_offset == 0u;
         if (hit.triangle == NO_HIT) {
-            sum += vec4f(background(ray.direction), 0.0);
+            if (first_chunk) {
+                sum += vec4f(background(ray.direction), 0.0);
+            }
             continue;
         }
         let surface = surface_at(hit, ray.direction);
         var irradiance = vec3f(0.0);
-        for (var k = 0u; k < params.light_count; k++) {
+        for (var k = params.light_offset; k < params.light_end; k++) {
             let light = lights[k];
             let cos_theta = dot(surface.normal, light.direction);
             if (cos_theta <= 0.0) {
@@ -33,7 +41,7 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
                 irradiance += light.irradiance * cos_theta;
             }
         }
-        sum += vec4f(surface.albedo * INV_PI * irradiance, 1.0);
+        sum += vec4f(surface.albedo * INV_PI * irradiance, select(0.0, 1.0, first_chunk));
     }
     count_shadow_rays(shadow_rays);
     accumulator.pixels[pixel] += sum;

@@ -31,9 +31,11 @@ struct Params {
     ray_epsilon: f32,
     samples: u32,
     seed: u32,
+    // Median cut: this dispatch sums lights light_offset .. light_end. The
+    // dispatch with light_offset 0 also adds the background and coverage.
+    light_offset: u32,
+    light_end: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 // Per-triangle shading attributes, in BVH order.

@@ -86,7 +86,9 @@ pub struct GpuParams {
     pub ray_epsilon: f32,
     pub samples: u32,
     pub seed: u32,
-    pub _pad: [u32; 3],
+    pub light_offset: u32,
+    pub light_end: u32,
+    pub _pad0: u32,
 }
 
 /// `TraceParams` in trace.wgsl.
@@ -173,7 +175,8 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             size_of::<GpuParams>(),
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
-                light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed),
+                light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
+                light_end, _pad0),
         ),
         (
             "TraceParams",

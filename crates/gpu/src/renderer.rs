@@ -177,12 +177,29 @@ pub struct RenderOutput {
 /// Rays per dispatch we aim for: about a quarter of a second on lavapipe,
 /// a millisecond on a desktop GPU.
 const RAYS_PER_DISPATCH: u64 = 1 << 20;
+/// Most lights one median cut dispatch sums (see median_cut.wgsl).
+const LIGHTS_PER_DISPATCH: u32 = 128;
+/// Most samples per pixel one environment dispatch takes, which bounds the
+/// work of one invocation the same way.
+const SAMPLES_PER_DISPATCH: u32 = 64;
 /// Dispatches per submit (each has its own 256-byte parameter block).
 const DISPATCHES_PER_SUBMIT: usize = 16;
 const PARAMS_STRIDE: u64 = 256;
 /// Placeholder and tiny buffers are padded to this, more than any element.
 const MIN_BINDING_BYTES: u64 = 256;
 const WORKGROUP: u32 = 16;
+
+/// One dispatch of a frame: rows `row .. row + rows`, samples
+/// `first_sample .. first_sample + samples`, lights `light_offset .. light_end`.
+#[derive(Debug, Clone, Copy)]
+struct Dispatch {
+    row: u32,
+    rows: u32,
+    first_sample: u32,
+    samples: u32,
+    light_offset: u32,
+    light_end: u32,
+}
 
 pub struct Renderer {
     device: wgpu::Device,
@@ -512,19 +529,31 @@ impl Renderer {
         self.light_count
     }
 
-    /// The dispatches that add `samples` samples per pixel: (first row, rows,
-    /// first sample, samples).
-    fn plan(&self, settings: &RenderSettings, samples: u32) -> Vec<(u32, u32, u32, u32)> {
+    /// The dispatches that add `samples` samples per pixel.
+    fn plan(&self, settings: &RenderSettings, samples: u32) -> Vec<Dispatch> {
         let (w, h) = (settings.width, settings.height);
+        // Light chunks: median cut sums at most LIGHTS_PER_DISPATCH lights per dispatch.
+        let chunks: Vec<(u32, u32)> = match settings.mode {
+            Mode::MedianCut if self.light_count > 0 => (0..self.light_count)
+                .step_by(LIGHTS_PER_DISPATCH as usize)
+                .map(|k| (k, (k + LIGHTS_PER_DISPATCH).min(self.light_count)))
+                .collect(),
+            _ => vec![(0, 0)],
+        };
         let rays_per_sample = 1 + match settings.mode {
-            Mode::MedianCut => self.light_count.max(1) as u64,
+            Mode::MedianCut => LIGHTS_PER_DISPATCH.min(self.light_count).max(1) as u64,
             Mode::Environment => 1,
         };
         let pixel_samples = (RAYS_PER_DISPATCH / rays_per_sample).max(1);
         let rows = ((pixel_samples / w as u64) as u32 / WORKGROUP * WORKGROUP)
             .clamp(WORKGROUP, h.div_ceil(WORKGROUP) * WORKGROUP);
+        let max_per_dispatch = match settings.mode {
+            Mode::MedianCut => (SAMPLES_PER_DISPATCH as u64 / rays_per_sample).max(1) as u32,
+            Mode::Environment => SAMPLES_PER_DISPATCH,
+        };
         let per_dispatch = if rows >= h {
-            ((pixel_samples / (w as u64 * h as u64)) as u32).clamp(1, samples.max(1))
+            ((pixel_samples / (w as u64 * h as u64)) as u32)
+                .clamp(1, max_per_dispatch.min(samples.max(1)))
         } else {
             1
         };
@@ -534,7 +563,16 @@ impl Renderer {
             let n = per_dispatch.min(samples - s);
             let mut row = 0;
             while row < h {
-                plan.push((row, rows.min(h - row), self.samples_done + s, n));
+                for &(light_offset, light_end) in &chunks {
+                    plan.push(Dispatch {
+                        row,
+                        rows: rows.min(h - row),
+                        first_sample: self.samples_done + s,
+                        samples: n,
+                        light_offset,
+                        light_end,
+                    });
+                }
                 row += rows;
             }
             s += n;
@@ -588,7 +626,9 @@ impl Renderer {
             ray_epsilon: self.ray_epsilon,
             samples: 0,
             seed: settings.seed,
-            _pad: [0; 3],
+            light_offset: 0,
+            light_end: 0,
+            _pad0: 0,
         };
         let pipeline = match settings.mode {
             Mode::MedianCut => &self.median_cut,
@@ -602,12 +642,14 @@ impl Renderer {
             .expect("bind group built with the buffers");
         for (batch_index, batch) in plan.chunks(DISPATCHES_PER_SUBMIT).enumerate() {
             let mut encoder = self.device.create_command_encoder(&Default::default());
-            for (slot, &(row, rows, first_sample, n)) in batch.iter().enumerate() {
+            for (slot, d) in batch.iter().enumerate() {
                 let params = GpuParams {
-                    row_offset: row,
-                    rows,
-                    first_sample,
-                    samples: n,
+                    row_offset: d.row,
+                    rows: d.rows,
+                    first_sample: d.first_sample,
+                    samples: d.samples,
+                    light_offset: d.light_offset,
+                    light_end: d.light_end,
                     ..base
                 };
                 self.queue.write_buffer(
@@ -621,7 +663,7 @@ impl Renderer {
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, bind_group, &[(slot as u64 * PARAMS_STRIDE) as u32]);
-                pass.dispatch_workgroups(w.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1);
+                pass.dispatch_workgroups(w.div_ceil(WORKGROUP), d.rows.div_ceil(WORKGROUP), 1);
             }
             self.queue.submit([encoder.finish()]);
             self.wait()?;

@@ -1,0 +1,120 @@
+//! Helpers shared by the GPU tests: a device on lavapipe when present, and
+//! a one-call render.
+#![allow(dead_code)]
+
+use glam::Vec3;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::{EnvMap, EnvTransform};
+use mediancut_core::image::Image;
+use mediancut_core::lights::LightSet;
+use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::scene::{Camera, Material, Scene, Triangle};
+use mediancut_gpu::renderer::RenderOutput;
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+
+/// A fresh device per test, on the CPU adapter when there is one. Errors
+/// that escape every error scope are collected and fail the test.
+pub fn context() -> GpuContext {
+    GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub struct Job<'a> {
+    pub scene: &'a Scene,
+    pub map: &'a EnvMap,
+    pub lights: Option<&'a LightSet>,
+    pub mode: Mode,
+    pub camera: Camera,
+    pub size: (u32, u32),
+    pub spp: u32,
+    pub transform: EnvTransform,
+}
+
+pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
+    let bvh = Bvh::build(&job.scene.triangles);
+    bvh.validate().unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    r.upload_scene(job.scene, &bvh).unwrap();
+    r.upload_environment(job.map, &EnvSampler::new(job.map))
+        .unwrap();
+    let owned;
+    let lights = match job.lights {
+        Some(l) => l,
+        None => {
+            owned = median_cut(
+                job.map,
+                &job.transform,
+                &MedianCutOptions {
+                    lights: 64,
+                    placement: Placement::Centroid,
+                },
+            )
+            .unwrap();
+            &owned
+        }
+    };
+    r.upload_lights(lights).unwrap();
+    r.begin(RenderSettings {
+        mode: job.mode,
+        camera: job.camera,
+        width: job.size.0,
+        height: job.size.1,
+        env_transform: job.transform,
+        seed: 1,
+    })
+    .unwrap();
+    r.render(job.spp, &mut |_, _| {}).unwrap();
+    let out = r.read().unwrap();
+    let errors = ctx.errors.take();
+    assert!(errors.is_empty(), "wgpu errors: {errors:?}");
+    out
+}
+
+pub fn lights(map: &EnvMap, n: usize) -> LightSet {
+    median_cut(
+        map,
+        &EnvTransform::default(),
+        &MedianCutOptions {
+            lights: n,
+            placement: Placement::Centroid,
+        },
+    )
+    .unwrap()
+}
+
+pub fn white_scene(triangles: Vec<Triangle>, albedo: f32) -> Scene {
+    Scene {
+        name: "test".into(),
+        triangles,
+        materials: vec![Material {
+            name: "white".into(),
+            base_color: [albedo, albedo, albedo, 1.0],
+            texture: None,
+        }],
+        ..Default::default()
+    }
+}
+
+pub fn look_at(eye: Vec3, target: Vec3, yfov_deg: f32) -> Camera {
+    Camera {
+        eye: eye.to_array(),
+        target: target.to_array(),
+        up: [0.0, 1.0, 0.0],
+        yfov_deg,
+    }
+}
+
+/// Mean RGB over pixels whose alpha is 1 (every camera sample hit geometry).
+pub fn mean_over_covered(image: &Image) -> ([f64; 3], usize) {
+    let mut sum = [0.0f64; 3];
+    let mut n = 0;
+    for p in image.pixels() {
+        if p[3] >= 1.0 {
+            for c in 0..3 {
+                sum[c] += p[c] as f64;
+            }
+            n += 1;
+        }
+    }
+    (sum.map(|s| s / n.max(1) as f64), n)
+}
