@@ -1,0 +1,228 @@
+//! The command line end to end: what it writes, and how it fails.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mediancut(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run mediancut")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mediancut-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn lights_on_the_built_in_sky_writes_json_and_figure() {
+    let dir = scratch("lights");
+    let out = mediancut(
+        &dir,
+        &["lights", "--gltf", "rig.gltf", "--stats", "stats.json"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("lights.json")).unwrap()).unwrap();
+    assert_eq!(json["method"], "median-cut");
+    assert_eq!(json["placement"], "centroid");
+    assert_eq!(json["map"]["width"], 1024);
+    assert_eq!(json["map"]["height"], 512);
+    let lights = json["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 64);
+    let mut total = [0.0f64; 3];
+    for l in lights {
+        let d: Vec<f64> = l["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!((d.iter().map(|c| c * c).sum::<f64>() - 1.0).abs() < 1e-9);
+        for c in 0..3 {
+            total[c] += l["irradiance"][c].as_f64().unwrap();
+        }
+        for k in ["x0", "y0", "x1", "y1"] {
+            assert!(l["region"][k].is_u64());
+        }
+        assert!(l["uv"][0].is_f64() && l["uv"][1].is_f64());
+    }
+    for c in 0..3 {
+        let integral = json["map"]["integral"][c].as_f64().unwrap();
+        assert!((total[c] / integral - 1.0).abs() < 1e-9);
+    }
+    let figure = image::open(dir.join("regions.png")).unwrap();
+    assert_eq!((figure.width(), figure.height()), (1024, 512));
+    // The glTF rig: one KHR_lights_punctual directional light per node, the
+    // node's -Z (the light's travel) pointing away from the light.
+    let rig: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("rig.gltf")).unwrap()).unwrap();
+    let gl_lights = rig["extensions"]["KHR_lights_punctual"]["lights"]
+        .as_array()
+        .unwrap();
+    assert_eq!(gl_lights.len(), 64);
+    for (node, light) in rig["nodes"].as_array().unwrap().iter().zip(lights) {
+        let q: Vec<f32> = node["rotation"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap() as f32)
+            .collect();
+        let travel = glam::Quat::from_xyzw(q[0], q[1], q[2], q[3]) * glam::Vec3::NEG_Z;
+        let toward = glam::Vec3::new(
+            light["direction"][0].as_f64().unwrap() as f32,
+            light["direction"][1].as_f64().unwrap() as f32,
+            light["direction"][2].as_f64().unwrap() as f32,
+        );
+        assert!((travel + toward).length() < 1e-4, "{travel} vs {toward}");
+    }
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("stats.json")).unwrap()).unwrap();
+    assert!(stats["ms"]["median_cut"].as_f64().unwrap() > 0.0);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("64 lights"));
+}
+
+#[test]
+fn bad_maps_fail_clearly_and_inputs_are_never_overwritten() {
+    let dir = scratch("bad");
+    let out = mediancut(&dir, &["lights", "missing.hdr"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("missing.hdr"), "{}", stderr(&out));
+
+    std::fs::write(dir.join("garbage.exr"), b"\x76\x2f\x31\x01garbage garbage").unwrap();
+    let out = mediancut(&dir, &["lights", "garbage.exr"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("garbage.exr") && !err.contains("panicked"),
+        "{err}"
+    );
+
+    // Asking to write the lights over the map is refused; the map survives.
+    std::fs::write(dir.join("map.hdr"), b"#?RADIANCE\n").unwrap();
+    let before = std::fs::read(dir.join("map.hdr")).unwrap();
+    let out = mediancut(&dir, &["lights", "map.hdr", "-o", "map.hdr"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("refusing to overwrite"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(dir.join("map.hdr")).unwrap(), before);
+
+    let out = mediancut(&dir, &["lights", "-n", "0"]);
+    assert!(
+        !out.status.success() && stderr(&out).contains("at least 1"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn render_writes_png_exr_and_stats() {
+    let dir = scratch("render");
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "64x48",
+            "--spp",
+            "2",
+            "-n",
+            "16",
+            "-o",
+            "out.png",
+            "--exr",
+            "out.exr",
+            "--stats",
+            "stats.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let png = image::open(dir.join("out.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (64, 48));
+    let exr = mediancut_core::image::Image::read_exr(&dir.join("out.exr")).unwrap();
+    assert_eq!((exr.width(), exr.height()), (64, 48));
+    // Alpha: 1 on the ground in front, 0 in the sky at the top.
+    assert_eq!(exr.pixel(32, 47)[3], 1.0);
+    assert_eq!(exr.pixel(32, 0)[3], 0.0);
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("stats.json")).unwrap()).unwrap();
+    for key in [
+        "adapter",
+        "mode",
+        "lights",
+        "spp",
+        "width",
+        "height",
+        "triangles",
+    ] {
+        assert!(!stats[key].is_null(), "stats.{key} missing");
+    }
+    assert_eq!(stats["mode"], "median-cut");
+    assert_eq!(stats["lights"], 16);
+    for key in ["eye", "target", "up", "yfov_deg"] {
+        assert!(
+            !stats["camera"][key].is_null(),
+            "stats.camera.{key} missing"
+        );
+    }
+    for key in [
+        "load_scene",
+        "load_map",
+        "bvh",
+        "median_cut",
+        "render",
+        "total",
+    ] {
+        assert!(
+            stats["ms"][key].as_f64().is_some(),
+            "stats.ms.{key} missing"
+        );
+    }
+    assert_eq!(stats["rays"]["primary"], 64 * 48 * 2);
+    assert!(stats["rays"]["shadow"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn render_errors_are_clear() {
+    let dir = scratch("render-bad");
+    std::fs::write(dir.join("broken.gltf"), b"{ not json").unwrap();
+    let out = mediancut(&dir, &["render", "broken.gltf", "--size", "8x8"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("broken.gltf") && !err.contains("panicked"),
+        "{err}"
+    );
+    // Draco and friends are refused by name.
+    std::fs::write(
+        dir.join("draco.gltf"),
+        br#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"]}"#,
+    )
+    .unwrap();
+    let out = mediancut(&dir, &["render", "draco.gltf", "--size", "8x8"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("KHR_draco_mesh_compression"),
+        "{}",
+        stderr(&out)
+    );
+    let out = mediancut(&dir, &["render", "--size", "0x8"]);
+    assert!(!out.status.success());
+    let out = mediancut(&dir, &["render", "--camera", "3", "--size", "8x8"]);
+    assert!(
+        !out.status.success() && stderr(&out).contains("camera 3"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -1,0 +1,98 @@
+//! Golden images of the built-in scene under the built-in sky, one per
+//! lighting. A missing golden is a failure; `UPDATE_GOLDEN=1` writes new ones
+//! (look at them before committing).
+
+use std::path::PathBuf;
+
+use mediancut_core::bvh::Bvh;
+use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvTransform;
+use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::scene::default_scene;
+use mediancut_core::sky::default_sky;
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+
+/// The tolerance, in one place: mean absolute difference of 8-bit sRGB
+/// values, and the fraction of values allowed to differ by more than `LARGE`.
+const MEAN_ABS: f64 = 1.5;
+const LARGE: u8 = 24;
+const LARGE_FRACTION: f64 = 0.005;
+
+fn golden(mode: Mode, spp: u32, name: &str) {
+    let ctx = GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
+    let scene = default_scene();
+    let map = default_sky(512);
+    let transform = EnvTransform::default();
+    let lights = median_cut(
+        &map,
+        &transform,
+        &MedianCutOptions {
+            lights: 64,
+            placement: Placement::Centroid,
+        },
+    )
+    .unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    r.upload_scene(&scene, &Bvh::build(&scene.triangles))
+        .unwrap();
+    r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
+    r.upload_lights(&lights).unwrap();
+    r.begin(RenderSettings {
+        mode,
+        camera: scene.cameras[0],
+        width: 160,
+        height: 120,
+        env_transform: transform,
+        seed: 0,
+    })
+    .unwrap();
+    r.render(spp, &mut |_, _| {}).unwrap();
+    let image = r.read().unwrap().image;
+    let actual = image.to_srgb8(0.0);
+
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden")
+        .join(name);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        image.write_png(&path, 0.0).unwrap();
+        return;
+    }
+    let expected = image::open(&path)
+        .unwrap_or_else(|e| panic!("{}: missing or unreadable golden ({e}); run with UPDATE_GOLDEN=1 to create it, and look at it", path.display()))
+        .to_rgba8();
+    assert_eq!((expected.width(), expected.height()), (160, 120));
+    let (mut sum, mut large, mut n) = (0u64, 0usize, 0usize);
+    for (a, e) in actual
+        .chunks_exact(4)
+        .zip(expected.as_raw().chunks_exact(4))
+    {
+        for c in 0..3 {
+            let d = a[c].abs_diff(e[c]);
+            sum += d as u64;
+            large += (d > LARGE) as usize;
+            n += 1;
+        }
+    }
+    let mean = sum as f64 / n as f64;
+    let large_fraction = large as f64 / n as f64;
+    if mean > MEAN_ABS || large_fraction > LARGE_FRACTION {
+        let failed = std::env::temp_dir().join(format!("actual-{name}"));
+        image.write_png(&failed, 0.0).unwrap();
+        panic!(
+            "{name}: mean difference {mean:.3} (max {MEAN_ABS}), {:.3} % of values off by more than {LARGE} (max {} %); this render is in {}",
+            100.0 * large_fraction,
+            100.0 * LARGE_FRACTION,
+            failed.display()
+        );
+    }
+}
+
+#[test]
+fn golden_median_cut() {
+    golden(Mode::MedianCut, 4, "default-median-cut.png");
+}
+
+#[test]
+fn golden_environment() {
+    golden(Mode::Environment, 64, "default-environment.png");
+}
