@@ -3,7 +3,7 @@
 // shadow ray) per camera sample. Estimates add up over dispatches; the host
 // divides by the samples taken, so the average is exact at any point.
 
-@compute @workgroup_size(16, 16, 1)
+@compute @workgroup_size(64, 1, 1)
 fn environment(@builtin(global_invocation_id) gid: vec3u) {
     let pixel = pixel_index(gid);
     if (pixel == NO_HIT) {

@@ -7,7 +7,7 @@
 // of one invocation, which keeps long light lists under GPU watchdogs and
 // works around lavapipe (Mesa 22.3) silently ending very long invocations.
 
-@compute @workgroup_size(16, 16, 1)
+@compute @workgroup_size(64, 1, 1)
 fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
     let pixel = pixel_index(gid);
     if (pixel == NO_HIT) {

@@ -120,6 +120,18 @@ pub struct GpuHit {
     pub b2: f32,
 }
 
+/// `DisplayParams` in display.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuDisplayParams {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub rows_ahead: u32,
+    pub scale: f32,
+    pub _pad: [u32; 3],
+}
+
 /// Bytes before `pixels` in `Accumulator` (shading.wgsl): four ray-count words.
 pub const ACCUMULATOR_HEADER_BYTES: u64 = 16;
 
@@ -133,6 +145,7 @@ const _: () = {
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
     assert!(size_of::<GpuHit>() == 16);
+    assert!(size_of::<GpuDisplayParams>() == 32);
 };
 
 /// A mirrored struct: WGSL name, Rust size, and each field's name and Rust offset.

@@ -13,7 +13,7 @@ use mediancut_core::scene::{Camera, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::layout::*;
-use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL};
+use crate::shaders::{DISPLAY_KERNEL, ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL};
 
 /// Which lighting a frame uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -185,9 +185,10 @@ const SAMPLES_PER_DISPATCH: u32 = 64;
 /// Dispatches per submit (each has its own 256-byte parameter block).
 const DISPATCHES_PER_SUBMIT: usize = 16;
 const PARAMS_STRIDE: u64 = 256;
+/// Width of a workgroup row (x >= 8 keeps lavapipe happy; see the kernels).
+const WORKGROUP_X: u32 = 64;
 /// Placeholder and tiny buffers are padded to this, more than any element.
 const MIN_BINDING_BYTES: u64 = 256;
-const WORKGROUP: u32 = 16;
 
 /// One dispatch of a frame: rows `row .. row + rows`, samples
 /// `first_sample .. first_sample + samples`, lights `light_offset .. light_end`.
@@ -224,6 +225,14 @@ pub struct Renderer {
     light_count: u32,
     settings: Option<RenderSettings>,
     samples_done: u32,
+    dispatch_rays: u64,
+    /// Progressive rendering: the dispatches of the sample in progress, how
+    /// many are submitted, and the rows that already have it.
+    pending: Vec<Dispatch>,
+    pending_next: usize,
+    rows_ahead: u32,
+    display_pipeline: wgpu::ComputePipeline,
+    display_params: wgpu::Buffer,
 }
 
 impl Renderer {
@@ -285,6 +294,24 @@ impl Renderer {
         };
         let median_cut = pipeline(&MEDIAN_CUT_KERNEL);
         let environment = pipeline(&ENVIRONMENT_KERNEL);
+        let display_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("display"),
+            source: wgpu::ShaderSource::Wgsl(DISPLAY_KERNEL.source().into()),
+        });
+        let display_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("display"),
+            layout: None,
+            module: &display_module,
+            entry_point: Some(DISPLAY_KERNEL.entry_point),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let display_params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("display params"),
+            size: size_of::<GpuDisplayParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let placeholder = |label: &str| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -329,6 +356,12 @@ impl Renderer {
             light_count: 0,
             settings: None,
             samples_done: 0,
+            dispatch_rays: RAYS_PER_DISPATCH,
+            pending: Vec::new(),
+            pending_next: 0,
+            rows_ahead: 0,
+            display_pipeline,
+            display_params,
         };
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu(e.to_string()));
@@ -513,7 +546,16 @@ impl Renderer {
         self.queue.submit([encoder.finish()]);
         self.settings = Some(settings);
         self.samples_done = 0;
+        self.pending.clear();
+        self.pending_next = 0;
+        self.rows_ahead = 0;
         Ok(())
+    }
+
+    /// Rays one dispatch aims for (default about a million): smaller keeps
+    /// an interactive app responsive on slow adapters.
+    pub fn set_dispatch_rays(&mut self, rays: u64) {
+        self.dispatch_rays = rays.max(1);
     }
 
     pub fn samples_done(&self) -> u32 {
@@ -544,9 +586,8 @@ impl Renderer {
             Mode::MedianCut => LIGHTS_PER_DISPATCH.min(self.light_count).max(1) as u64,
             Mode::Environment => 1,
         };
-        let pixel_samples = (RAYS_PER_DISPATCH / rays_per_sample).max(1);
-        let rows = ((pixel_samples / w as u64) as u32 / WORKGROUP * WORKGROUP)
-            .clamp(WORKGROUP, h.div_ceil(WORKGROUP) * WORKGROUP);
+        let pixel_samples = (self.dispatch_rays / rays_per_sample).max(1);
+        let rows = ((pixel_samples / w as u64) as u32).clamp(1, h);
         let max_per_dispatch = match settings.mode {
             Mode::MedianCut => (SAMPLES_PER_DISPATCH as u64 / rays_per_sample).max(1) as u32,
             Mode::Environment => SAMPLES_PER_DISPATCH,
@@ -580,29 +621,20 @@ impl Renderer {
         plan
     }
 
-    /// Add `samples` samples per pixel to the frame, blocking until the GPU
-    /// is done; `progress(done, total)` is called after each submit.
-    pub fn render(
-        &mut self,
-        samples: u32,
-        progress: &mut dyn FnMut(usize, usize),
-    ) -> Result<(), RenderError> {
-        let settings = self
-            .settings
-            .ok_or(RenderError::NotReady("call begin() first"))?;
+    /// The parameters every dispatch of the frame shares.
+    fn base_params(&self, settings: &RenderSettings) -> Result<GpuParams, RenderError> {
         if !self.has_scene {
             return Err(RenderError::NotReady("no scene uploaded"));
         }
         let Some((env_width, env_height)) = self.env_size else {
             return Err(RenderError::NotReady("no environment map uploaded"));
         };
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (w, h) = (settings.width, settings.height);
         let (right, up, forward) = settings.camera.basis();
         let tan_half = (0.5 * settings.camera.yfov_deg.to_radians()).tan();
         let aspect = w as f32 / h as f32;
         let rot = settings.env_transform.world_from_map();
-        let base = GpuParams {
+        Ok(GpuParams {
             eye: settings.camera.eye,
             width: w,
             right: (right * tan_half * aspect).to_array(),
@@ -629,43 +661,66 @@ impl Renderer {
             light_offset: 0,
             light_end: 0,
             _pad0: 0,
-        };
+        })
+    }
+
+    /// Encode and submit dispatches (at most DISPATCHES_PER_SUBMIT), without waiting.
+    fn submit(&self, settings: &RenderSettings, base: &GpuParams, dispatches: &[Dispatch]) {
         let pipeline = match settings.mode {
             Mode::MedianCut => &self.median_cut,
             Mode::Environment => &self.environment,
         };
-        let plan = self.plan(&settings, samples);
-        let total = plan.len();
         let bind_group = self
             .bind_group
             .as_ref()
             .expect("bind group built with the buffers");
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        for (slot, d) in dispatches.iter().enumerate() {
+            let params = GpuParams {
+                row_offset: d.row,
+                rows: d.rows,
+                first_sample: d.first_sample,
+                samples: d.samples,
+                light_offset: d.light_offset,
+                light_end: d.light_end,
+                ..*base
+            };
+            self.queue.write_buffer(
+                &self.params,
+                slot as u64 * PARAMS_STRIDE,
+                bytemuck::bytes_of(&params),
+            );
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(settings.mode.name()),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind_group, &[(slot as u64 * PARAMS_STRIDE) as u32]);
+            pass.dispatch_workgroups(settings.width.div_ceil(WORKGROUP_X), d.rows, 1);
+        }
+        self.queue.submit([encoder.finish()]);
+    }
+
+    /// Add `samples` samples per pixel to the frame, blocking until the GPU
+    /// is done; `progress(done, total)` is called after each submit.
+    pub fn render(
+        &mut self,
+        samples: u32,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<(), RenderError> {
+        let settings = self
+            .settings
+            .ok_or(RenderError::NotReady("call begin() first"))?;
+        let base = self.base_params(&settings)?;
+        // Finish a progressive sample in flight first, so that counts stay exact.
+        while !self.pending.is_empty() {
+            self.step(u64::MAX)?;
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let plan = self.plan(&settings, samples);
+        let total = plan.len();
         for (batch_index, batch) in plan.chunks(DISPATCHES_PER_SUBMIT).enumerate() {
-            let mut encoder = self.device.create_command_encoder(&Default::default());
-            for (slot, d) in batch.iter().enumerate() {
-                let params = GpuParams {
-                    row_offset: d.row,
-                    rows: d.rows,
-                    first_sample: d.first_sample,
-                    samples: d.samples,
-                    light_offset: d.light_offset,
-                    light_end: d.light_end,
-                    ..base
-                };
-                self.queue.write_buffer(
-                    &self.params,
-                    slot as u64 * PARAMS_STRIDE,
-                    bytemuck::bytes_of(&params),
-                );
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(settings.mode.name()),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, bind_group, &[(slot as u64 * PARAMS_STRIDE) as u32]);
-                pass.dispatch_workgroups(w.div_ceil(WORKGROUP), d.rows.div_ceil(WORKGROUP), 1);
-            }
-            self.queue.submit([encoder.finish()]);
+            self.submit(&settings, &base, batch);
             self.wait()?;
             progress(
                 (batch_index * DISPATCHES_PER_SUBMIT + batch.len()).min(total),
@@ -677,6 +732,113 @@ impl Renderer {
         }
         self.samples_done += samples;
         Ok(())
+    }
+
+    /// Progressive rendering for interactive use: submit about `ray_budget`
+    /// rays of work (always whole bands of rows, at least one) and return
+    /// without waiting. Samples are added one at a time, band by band;
+    /// [`display`](Self::display) shows each pixel averaged over its own samples.
+    pub fn step(&mut self, ray_budget: u64) -> Result<(), RenderError> {
+        let settings = self
+            .settings
+            .ok_or(RenderError::NotReady("call begin() first"))?;
+        let base = self.base_params(&settings)?;
+        if self.pending.is_empty() {
+            self.pending = self.plan(&settings, 1);
+            self.pending_next = 0;
+            self.rows_ahead = 0;
+        }
+        let rays_per_pixel = |d: &Dispatch| 1 + (d.light_end - d.light_offset).max(1) as u64;
+        let mut budget = ray_budget;
+        let mut batch = Vec::new();
+        while self.pending_next < self.pending.len() {
+            // One band: every chunk of lights for the same rows.
+            let first = self.pending[self.pending_next];
+            let band_end = self.pending[self.pending_next..]
+                .iter()
+                .position(|d| d.row != first.row)
+                .map_or(self.pending.len(), |k| self.pending_next + k);
+            let band = &self.pending[self.pending_next..band_end];
+            let rays: u64 = band
+                .iter()
+                .map(|d| {
+                    d.rows as u64 * settings.width as u64 * d.samples as u64 * rays_per_pixel(d)
+                })
+                .sum();
+            if !batch.is_empty() && rays > budget {
+                break;
+            }
+            budget = budget.saturating_sub(rays);
+            batch.extend_from_slice(band);
+            self.rows_ahead = first.row + first.rows;
+            self.pending_next = band_end;
+        }
+        for chunk in batch.chunks(DISPATCHES_PER_SUBMIT) {
+            self.submit(&settings, &base, chunk);
+        }
+        if self.pending_next == self.pending.len() {
+            self.pending.clear();
+            self.pending_next = 0;
+            self.rows_ahead = 0;
+            self.samples_done += 1;
+        }
+        Ok(())
+    }
+
+    /// Rows that already have one sample more than [`samples_done`](Self::samples_done).
+    pub fn rows_ahead(&self) -> u32 {
+        self.rows_ahead
+    }
+
+    /// Write the frame, exposed by `exposure` stops and sRGB-encoded, into
+    /// `target`: an `Rgba8Unorm` texture of the frame's size with
+    /// `STORAGE_BINDING` usage (egui draws such a texture as it is).
+    pub fn display(&self, target: &wgpu::TextureView, exposure: f32) -> Result<(), RenderError> {
+        let settings = self
+            .settings
+            .ok_or(RenderError::NotReady("call begin() first"))?;
+        let params = GpuDisplayParams {
+            width: settings.width,
+            height: settings.height,
+            samples: self.samples_done,
+            rows_ahead: self.rows_ahead,
+            scale: 2f32.powf(exposure),
+            _pad: [0; 3],
+        };
+        self.queue
+            .write_buffer(&self.display_params, 0, bytemuck::bytes_of(&params));
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("display"),
+            layout: &self.display_pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.display_params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.accumulator.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(target),
+                },
+            ],
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.display_pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(settings.width.div_ceil(64), settings.height, 1);
+        }
+        self.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// Block until submitted work is done (progressive rendering does not wait).
+    pub fn finish(&self) -> Result<(), RenderError> {
+        self.wait()
     }
 
     /// Read the frame back: the accumulator divided by the samples taken.

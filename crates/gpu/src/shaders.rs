@@ -22,10 +22,18 @@ pub const SHADING: ShaderFile = shader_file!("shading.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
+pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 
 /// Every file in `shaders/` (a test checks that none is missing).
-pub const ALL_FILES: [&ShaderFile; 6] =
-    [&COMMON, &BVH, &SHADING, &MEDIAN_CUT, &ENVIRONMENT, &TRACE];
+pub const ALL_FILES: [&ShaderFile; 7] = [
+    &COMMON,
+    &BVH,
+    &SHADING,
+    &MEDIAN_CUT,
+    &ENVIRONMENT,
+    &TRACE,
+    &DISPLAY,
+];
 
 /// A compute kernel: its entry point and the files of its module.
 pub struct Kernel {
@@ -59,4 +67,14 @@ pub const TRACE_KERNEL: Kernel = Kernel {
     files: &[&COMMON, &BVH, &TRACE],
 };
 
-pub const ALL_KERNELS: [&Kernel; 3] = [&MEDIAN_CUT_KERNEL, &ENVIRONMENT_KERNEL, &TRACE_KERNEL];
+pub const DISPLAY_KERNEL: Kernel = Kernel {
+    entry_point: "display",
+    files: &[&DISPLAY],
+};
+
+pub const ALL_KERNELS: [&Kernel; 4] = [
+    &MEDIAN_CUT_KERNEL,
+    &ENVIRONMENT_KERNEL,
+    &TRACE_KERNEL,
+    &DISPLAY_KERNEL,
+];
