@@ -226,3 +226,22 @@ fn render_errors_are_clear() {
         stderr(&out)
     );
 }
+
+#[test]
+fn no_vulkan_adapter_says_what_to_install() {
+    // Restricting wgpu to a backend this build does not have leaves no adapter.
+    let dir = scratch("no-adapter");
+    let out = Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .args(["render", "--size", "8x8"])
+        .env("WGPU_BACKEND", "metal")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("mesa-vulkan-drivers") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!dir.join("render.png").exists());
+}

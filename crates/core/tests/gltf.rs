@@ -1,0 +1,201 @@
+//! glTF loading on files written by the test itself: embedded (data URI)
+//! buffers, strips and fans, every index type, shared meshes, negative
+//! determinants, skipped primitives and cameras under scaled parents.
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use mediancut_core::scene::{Scene, SceneError};
+use serde_json::json;
+
+fn base64(bytes: &[u8]) -> String {
+    const TABLE: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for i in 0..4 {
+            if i <= chunk.len() {
+                out.push(TABLE[(n >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+fn write(name: &str, doc: &serde_json::Value) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mediancut-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_vec_pretty(doc).unwrap()).unwrap();
+    path
+}
+
+/// A unit quad in the z = 0 plane, drawn four ways, instanced by two nodes
+/// (one mirrored), with a point primitive and a camera under a scaled parent.
+fn test_document() -> serde_json::Value {
+    let positions: [[f32; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ];
+    let mut bytes: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect(); // 48 bytes
+    let strip_u8: [u8; 4] = [0, 1, 2, 3];
+    bytes.extend_from_slice(&strip_u8); // offset 48
+    let fan_u16: [u16; 4] = [0, 1, 3, 2];
+    bytes.extend(fan_u16.iter().flat_map(|i| i.to_le_bytes())); // offset 52
+    let tris_u32: [u32; 6] = [0, 1, 3, 0, 3, 2];
+    bytes.extend(tris_u32.iter().flat_map(|i| i.to_le_bytes())); // offset 60, 24 bytes
+    json!({
+        "asset": { "version": "2.0" },
+        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bytes)) }],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 48 },
+            { "buffer": 0, "byteOffset": 48, "byteLength": 4 },
+            { "buffer": 0, "byteOffset": 52, "byteLength": 8 },
+            { "buffer": 0, "byteOffset": 60, "byteLength": 24 }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0] },
+            { "bufferView": 1, "componentType": 5121, "count": 4, "type": "SCALAR" },
+            { "bufferView": 2, "componentType": 5123, "count": 4, "type": "SCALAR" },
+            { "bufferView": 3, "componentType": 5125, "count": 6, "type": "SCALAR" }
+        ],
+        "materials": [{ "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.25, 0.125, 1.0] } }],
+        "meshes": [{ "primitives": [
+            { "attributes": { "POSITION": 0 }, "indices": 1, "mode": 5, "material": 0 },
+            { "attributes": { "POSITION": 0 }, "indices": 2, "mode": 6 },
+            { "attributes": { "POSITION": 0 }, "indices": 3, "mode": 4 },
+            { "attributes": { "POSITION": 0 }, "mode": 4 },
+            { "attributes": { "POSITION": 0 }, "mode": 0 }
+        ]}],
+        "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.5, "znear": 0.1 } }],
+        "nodes": [
+            { "mesh": 0, "translation": [0.0, 0.0, -5.0] },
+            { "mesh": 0, "matrix": [-2.0, 0.0, 0.0, 0.0,  0.0, 1.0, 0.0, 0.0,  0.0, 0.0, 1.0, 0.0,  10.0, 0.0, 0.0, 1.0] },
+            { "scale": [4.0, 4.0, 4.0], "children": [3] },
+            { "camera": 0, "translation": [0.0, 0.5, 2.0] }
+        ],
+        "scenes": [{ "nodes": [0, 1, 2] }],
+        "scene": 0
+    })
+}
+
+#[test]
+fn embedded_buffers_strips_fans_indices_instances_and_cameras() {
+    let path = write("quads.gltf", &test_document());
+    let scene = Scene::load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+    // Per node: strip 2 + fan 2 + indexed list 2 + non-indexed list 1 (4 vertices: one triangle).
+    assert_eq!(scene.triangles.len(), 2 * 7);
+    // Every triangle is a half of the unit quad, so each has area 1/2 (x2 for the mirrored node).
+    for t in &scene.triangles {
+        let area = 0.5 * t.geometric_normal().length();
+        assert!(
+            (area - 0.5).abs() < 1e-6 || (area - 1.0).abs() < 1e-6,
+            "area {area}"
+        );
+        assert!(t.normals.is_none(), "no normals in the file: flat shading");
+    }
+    // The mirrored instance (determinant -2) sits at x in [8, 10].
+    let mirrored: Vec<_> = scene
+        .triangles
+        .iter()
+        .filter(|t| t.positions[0].x > 5.0)
+        .collect();
+    assert_eq!(mirrored.len(), 7);
+    for t in &mirrored {
+        for p in t.positions {
+            assert!((8.0..=10.0).contains(&p.x), "{p}");
+        }
+    }
+    // Strip and fan cover the quad exactly: their four triangles' areas sum to 2 x 1.
+    let first_node_area: f32 = scene
+        .triangles
+        .iter()
+        .filter(|t| t.positions[0].z < -4.0)
+        .take(4)
+        .map(|t| 0.5 * t.geometric_normal().length())
+        .sum();
+    assert!((first_node_area - 2.0).abs() < 1e-5);
+    // The point primitive was skipped, with a warning.
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("Points")),
+        "{:?}",
+        scene.warnings
+    );
+    // Material 0 on the strip; the default material elsewhere.
+    assert_eq!(
+        scene.materials[scene.triangles[0].material as usize].base_color,
+        [0.5, 0.25, 0.125, 1.0]
+    );
+    assert!(
+        scene
+            .triangles
+            .iter()
+            .any(|t| scene.materials[t.material as usize].base_color == [1.0; 4])
+    );
+    // The camera under a scale-4 parent: at (0, 2, 8), looking down -Z, 0.5 rad field of view.
+    assert_eq!(scene.cameras.len(), 1);
+    let c = scene.cameras[0];
+    assert!(
+        (Vec3::from(c.eye) - Vec3::new(0.0, 2.0, 8.0)).length() < 1e-5,
+        "{:?}",
+        c.eye
+    );
+    let (_, up, forward) = c.basis();
+    assert!((forward - Vec3::NEG_Z).length() < 1e-6 && (up - Vec3::Y).length() < 1e-6);
+    assert!((c.yfov_deg - 0.5f32.to_degrees()).abs() < 1e-4);
+}
+
+#[test]
+fn unsupported_and_broken_files_are_clear_errors() {
+    let mut doc = test_document();
+    doc["extensionsUsed"] = json!(["EXT_meshopt_compression"]);
+    doc["extensionsRequired"] = json!(["EXT_meshopt_compression"]);
+    let err = Scene::load_gltf(&write("meshopt.gltf", &doc)).unwrap_err();
+    assert!(
+        matches!(err, SceneError::UnsupportedExtension { .. }),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("EXT_meshopt_compression")
+            && err.to_string().contains("meshopt.gltf")
+    );
+
+    // Only points: no triangles at all is an error, not an empty image.
+    let mut doc = test_document();
+    doc["meshes"][0]["primitives"] = json!([{ "attributes": { "POSITION": 0 }, "mode": 0 }]);
+    let err = Scene::load_gltf(&write("points.gltf", &doc)).unwrap_err();
+    assert!(
+        matches!(err, SceneError::NoTriangles { .. }) && err.to_string().contains("Points"),
+        "{err}"
+    );
+
+    // A buffer that is not there.
+    let mut doc = test_document();
+    doc["buffers"][0]["uri"] = json!("missing.bin");
+    let err = Scene::load_gltf(&write("missing-buffer.gltf", &doc)).unwrap_err();
+    assert!(err.to_string().contains("missing-buffer.gltf"), "{err}");
+
+    // Indices past the end of the vertices are skipped with a warning.
+    let mut doc = test_document();
+    doc["accessors"][0]["count"] = json!(3);
+    doc["accessors"][0]["max"] = json!([1.0, 0.0, 0.0]);
+    let scene = Scene::load_gltf(&write("short.gltf", &doc)).unwrap();
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("out-of-range")),
+        "{:?}",
+        scene.warnings
+    );
+}

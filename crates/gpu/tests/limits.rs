@@ -1,0 +1,41 @@
+//! Scenes larger than one storage buffer binding allows fail with an error
+//! that names the limit, not with a GPU validation panic.
+
+use glam::Vec3;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::scene::{Material, Scene, shapes};
+use mediancut_gpu::{RenderError, Renderer};
+
+#[test]
+fn a_scene_above_the_binding_limit_is_a_clear_error() {
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    // A device that allows only 64 KiB per storage binding.
+    let limits = wgpu::Limits {
+        max_storage_buffer_binding_size: 1 << 16,
+        ..mediancut_gpu::context::required_limits(&context.adapter)
+    };
+    let (device, queue) =
+        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("small limits"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .unwrap();
+    let scene = Scene {
+        name: "big".into(),
+        triangles: shapes::sphere(Vec3::ZERO, 1.0, 64, 32, 0),
+        materials: vec![Material::default()],
+        ..Default::default()
+    };
+    assert!(scene.triangles.len() * 48 > 1 << 16);
+    let mut r = Renderer::new(&device, &queue).unwrap();
+    let err = r
+        .upload_scene(&scene, &Bvh::build(&scene.triangles))
+        .unwrap_err();
+    assert!(matches!(err, RenderError::BufferTooLarge { .. }), "{err}");
+    let message = err.to_string();
+    assert!(
+        message.contains("65536") && message.contains("max_storage_buffer_binding_size"),
+        "{message}"
+    );
+}
