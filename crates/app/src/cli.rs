@@ -31,6 +31,23 @@ pub enum Command {
     Lights(LightsArgs),
     /// Render a glTF scene lit by the median cut lights or by the full map.
     Render(crate::render::RenderArgs),
+    /// Open the desktop viewer, which toggles between the two lightings.
+    View(ViewArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// The scene (.gltf or .glb); the built-in scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// The environment map; the built-in sky when omitted.
+    #[arg(long)]
+    pub env: Option<PathBuf>,
+    /// Use the first adapter whose name contains NAME.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Render resolution, WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480", value_parser = crate::render::parse_size)]
+    pub size: (u32, u32),
 }
 
 /// How the environment map is placed in the world.
@@ -106,6 +123,13 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Lights(args) => lights(&args),
         Command::Render(args) => crate::render::render(&args),
+        Command::View(args) => crate::viewer::run(crate::viewer::ViewerOptions {
+            scene: args.scene,
+            env: args.env,
+            adapter: args.adapter,
+            prefer_cpu: false,
+            size: Some(args.size),
+        }),
     }
 }
 

@@ -1,4 +1,6 @@
-//! Front ends of `mediancut`: the command line ([`cli`], [`render`]).
+//! Front ends of `mediancut`: the command line ([`cli`], [`render`]) and
+//! the desktop viewer ([`viewer`]).
 
 pub mod cli;
 pub mod render;
+pub mod viewer;

@@ -191,14 +191,19 @@ pub fn regions_figure(map: &EnvMap, set: &LightSet, exposure: Option<f32>) -> Im
     };
     // Borders: the left and top edge of every region (the right and bottom
     // edges are the neighbours' left and top, or the map's edge).
+    // Lines two pixels wide from 1024 wide up, so that they survive
+    // being shown smaller.
     let border = [0.1, 0.9, 0.2, 1.0];
+    let thick = (w as i64 / 512).max(1);
     for l in &set.lights {
         let r = l.region;
-        for x in r.x0..r.x1 {
-            put(x as i64, r.y0 as i64, border);
-        }
-        for y in r.y0..r.y1 {
-            put(r.x0 as i64, y as i64, border);
+        for t in 0..thick {
+            for x in r.x0..r.x1 {
+                put(x as i64, r.y0 as i64 + t, border);
+            }
+            for y in r.y0..r.y1 {
+                put(r.x0 as i64 + t, y as i64, border);
+            }
         }
     }
     // Markers: a small cross, dark outline then a bright centre.

@@ -737,12 +737,15 @@ impl Renderer {
     /// Progressive rendering for interactive use: submit about `ray_budget`
     /// rays of work (always whole bands of rows, at least one) and return
     /// without waiting. Samples are added one at a time, band by band;
-    /// [`display`](Self::display) shows each pixel averaged over its own samples.
-    pub fn step(&mut self, ray_budget: u64) -> Result<(), RenderError> {
+    /// [`display`](Self::display) shows each pixel averaged over its own
+    /// samples. Returns the rays submitted (camera rays, plus at most one
+    /// shadow ray per light or per map sample).
+    pub fn step(&mut self, ray_budget: u64) -> Result<u64, RenderError> {
         let settings = self
             .settings
             .ok_or(RenderError::NotReady("call begin() first"))?;
         let base = self.base_params(&settings)?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         if self.pending.is_empty() {
             self.pending = self.plan(&settings, 1);
             self.pending_next = 0;
@@ -750,6 +753,7 @@ impl Renderer {
         }
         let rays_per_pixel = |d: &Dispatch| 1 + (d.light_end - d.light_offset).max(1) as u64;
         let mut budget = ray_budget;
+        let mut submitted = 0u64;
         let mut batch = Vec::new();
         while self.pending_next < self.pending.len() {
             // One band: every chunk of lights for the same rows.
@@ -769,6 +773,7 @@ impl Renderer {
                 break;
             }
             budget = budget.saturating_sub(rays);
+            submitted += rays;
             batch.extend_from_slice(band);
             self.rows_ahead = first.row + first.rows;
             self.pending_next = band_end;
@@ -782,7 +787,10 @@ impl Renderer {
             self.rows_ahead = 0;
             self.samples_done += 1;
         }
-        Ok(())
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(RenderError::Gpu(e.to_string())),
+            None => Ok(submitted),
+        }
     }
 
     /// Rows that already have one sample more than [`samples_done`](Self::samples_done).
@@ -797,6 +805,7 @@ impl Renderer {
         let settings = self
             .settings
             .ok_or(RenderError::NotReady("call begin() first"))?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let params = GpuDisplayParams {
             width: settings.width,
             height: settings.height,
@@ -833,7 +842,10 @@ impl Renderer {
             pass.dispatch_workgroups(settings.width.div_ceil(64), settings.height, 1);
         }
         self.queue.submit([encoder.finish()]);
-        Ok(())
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(RenderError::Gpu(e.to_string())),
+            None => Ok(()),
+        }
     }
 
     /// Block until submitted work is done (progressive rendering does not wait).

@@ -1,0 +1,886 @@
+//! `mediancut view`: the desktop app. It renders through `mediancut-gpu` on
+//! eframe's own wgpu device; the frame is tone-mapped on the GPU into a
+//! texture that egui draws, so the image never goes through the CPU.
+//!
+//! The centre of the app is the toggle between Environment lighting
+//! (importance sampling, accumulating while the view is still) and Median
+//! cut lighting (n lights). Any change restarts accumulation; work is spread
+//! over frames so that the window stays responsive on slow adapters.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+use glam::Vec3;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::color::luminance_f64;
+use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::{EnvMap, EnvTransform};
+use mediancut_core::lights::{LightSet, regions_figure};
+use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::scene::{Camera, Scene, default_scene};
+use mediancut_core::sky::default_sky;
+use mediancut_gpu::wgpu;
+use mediancut_gpu::{Mode, RenderSettings, Renderer};
+
+/// How the viewer starts.
+#[derive(Debug, Clone, Default)]
+pub struct ViewerOptions {
+    pub scene: Option<PathBuf>,
+    pub env: Option<PathBuf>,
+    pub adapter: Option<String>,
+    /// Prefer a CPU adapter (tests).
+    pub prefer_cpu: bool,
+    /// Render resolution.
+    pub size: Option<(u32, u32)>,
+}
+
+/// Samples at which accumulation stops (per lighting).
+const MAX_SAMPLES_ENVIRONMENT: u32 = 4096;
+const MAX_SAMPLES_MEDIAN_CUT: u32 = 64;
+/// Rays of GPU work submitted per frame before adapting to the adapter's speed.
+const INITIAL_FRAME_RAYS: u64 = 1 << 18;
+/// Height of the map figure in its panel.
+const FIGURE_HEIGHT: f32 = 200.0;
+/// The frame time the per-frame work aims for: responsive, yet most of
+/// the frame is rendering.
+const TARGET_FRAME_SECONDS: f64 = 0.12;
+
+/// The wgpu setup the app asks eframe for: Vulkan (or `WGPU_BACKEND`), the
+/// adapter named by `--adapter` or else the best kind, with the renderer's limits.
+pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.instance_descriptor.backends =
+        wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+    setup.native_adapter_selector = Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| {
+        if adapters.is_empty() {
+            return Err(mediancut_gpu::ContextError::NoAdapter.to_string());
+        }
+        if let Some(name) = &adapter {
+            let lower = name.to_lowercase();
+            return adapters
+                .iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&lower))
+                .cloned()
+                .ok_or_else(|| format!("no adapter's name contains '{name}'"));
+        }
+        let rank = |a: &wgpu::Adapter| match (a.get_info().device_type, prefer_cpu) {
+            (wgpu::DeviceType::Cpu, true) => 0,
+            (wgpu::DeviceType::DiscreteGpu, _) => 1,
+            (wgpu::DeviceType::IntegratedGpu, _) => 2,
+            (wgpu::DeviceType::VirtualGpu, _) => 3,
+            (wgpu::DeviceType::Other, _) => 4,
+            (wgpu::DeviceType::Cpu, false) => 5,
+        };
+        Ok(adapters
+            .iter()
+            .min_by_key(|a| rank(a))
+            .cloned()
+            .expect("not empty"))
+    }));
+    setup.device_descriptor = Arc::new(|adapter| wgpu::DeviceDescriptor {
+        label: Some("mediancut viewer"),
+        required_limits: wgpu::Limits {
+            max_texture_dimension_2d: 8192,
+            ..mediancut_gpu::context::required_limits(adapter)
+        },
+        ..Default::default()
+    });
+    egui_wgpu::WgpuSetup::CreateNew(setup)
+}
+
+/// Run the app until its window closes.
+pub fn run(options: ViewerOptions) -> anyhow::Result<()> {
+    let native_options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("mediancut")
+            .with_inner_size([1200.0, 760.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: wgpu_setup(options.adapter.clone(), options.prefer_cpu),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    eframe::run_native(
+        "mediancut",
+        native_options,
+        Box::new(move |cc| {
+            ViewerApp::new(cc, &options)
+                .map(|app| Box::new(app) as Box<dyn eframe::App>)
+                .map_err(|e| e.into())
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
+}
+
+/// An orbiting camera: a target, a distance and two angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Orbit {
+    pub target: Vec3,
+    pub distance: f32,
+    /// Rotation about +Y, radians (0 looks along -Z).
+    pub yaw: f32,
+    /// Elevation, radians.
+    pub pitch: f32,
+    pub yfov_deg: f32,
+}
+
+impl Orbit {
+    pub fn from_camera(c: &Camera) -> Self {
+        let eye = Vec3::from(c.eye);
+        let target = Vec3::from(c.target);
+        let offset = eye - target;
+        let distance = offset.length().max(1e-6);
+        let d = offset / distance;
+        Orbit {
+            target,
+            distance,
+            yaw: d.x.atan2(d.z),
+            pitch: d.y.clamp(-1.0, 1.0).asin(),
+            yfov_deg: c.yfov_deg,
+        }
+    }
+
+    pub fn camera(&self) -> Camera {
+        let d = Vec3::new(
+            self.pitch.cos() * self.yaw.sin(),
+            self.pitch.sin(),
+            self.pitch.cos() * self.yaw.cos(),
+        );
+        Camera {
+            eye: (self.target + d * self.distance).to_array(),
+            target: self.target.to_array(),
+            up: [0.0, 1.0, 0.0],
+            yfov_deg: self.yfov_deg,
+        }
+    }
+}
+
+enum Dialog {
+    OpenScene,
+    OpenMap,
+    SaveImage,
+    SaveLights,
+}
+
+/// The app's state. Public fields are what the tests read.
+pub struct ViewerApp {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    renderer: Renderer,
+    egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+    pub adapter: String,
+    pub scene: Scene,
+    pub map: EnvMap,
+    pub lights: LightSet,
+    pub mode: Mode,
+    pub light_count: usize,
+    pub placement: Placement,
+    pub exposure: f32,
+    pub env_rotate: f32,
+    pub env_scale: f32,
+    pub clay: bool,
+    pub clay_albedo: f32,
+    pub size: (u32, u32),
+    pub orbit: Orbit,
+    home: Orbit,
+    /// The last error, shown in the app until dismissed.
+    pub error: Option<String>,
+    /// Messages (warnings, saved files), newest last.
+    pub log: Vec<String>,
+    pub median_cut_ms: f64,
+    /// Show times and rates (off for reproducible screenshots).
+    pub show_timings: bool,
+    frame_ms: f64,
+    last_frame: Option<Instant>,
+    rays_window: (Instant, u64),
+    pub rays_per_second: f64,
+    frame_rays: u64,
+    texture: wgpu::Texture,
+    texture_view: wgpu::TextureView,
+    texture_id: egui::TextureId,
+    figure: Option<egui::TextureHandle>,
+    restart: bool,
+    scene_dirty: bool,
+    dialog: Option<(Dialog, egui_file::FileDialog)>,
+}
+
+impl ViewerApp {
+    pub fn new(cc: &eframe::CreationContext<'_>, options: &ViewerOptions) -> Result<Self, String> {
+        let state = cc
+            .wgpu_render_state
+            .as_ref()
+            .ok_or("the viewer needs eframe's wgpu renderer")?;
+        let device = state.device.clone();
+        let queue = state.queue.clone();
+        let adapter = state.adapter.get_info().name;
+        let mut log = Vec::new();
+        let mut error = None;
+        // Start from the files given, falling back to the built-ins with the
+        // error shown: the app always opens.
+        let scene = match &options.scene {
+            Some(p) => Scene::load_gltf(p).unwrap_or_else(|e| {
+                error = Some(e.to_string());
+                default_scene()
+            }),
+            None => default_scene(),
+        };
+        let map = match &options.env {
+            Some(p) => EnvMap::load(p).unwrap_or_else(|e| {
+                error = Some(e.to_string());
+                default_sky(1024)
+            }),
+            None => default_sky(1024),
+        };
+        log.extend(
+            scene
+                .warnings
+                .iter()
+                .map(|w| format!("{}: {w}", scene.name)),
+        );
+        log.extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
+        let mut renderer = Renderer::new(&device, &queue).map_err(|e| e.to_string())?;
+        renderer.set_dispatch_rays(INITIAL_FRAME_RAYS / 4);
+        let size = options.size.unwrap_or((640, 480));
+        let (texture, texture_view) = make_texture(&device, size);
+        let texture_id = state.renderer.write().register_native_texture(
+            &device,
+            &texture_view,
+            wgpu::FilterMode::Linear,
+        );
+        let home = Orbit::from_camera(&initial_camera(&scene, size));
+        let lights = median_cut(&map, &EnvTransform::default(), &MedianCutOptions::default())
+            .map_err(|e| e.to_string())?;
+        let mut app = ViewerApp {
+            device,
+            queue: queue.clone(),
+            renderer,
+            egui_renderer: state.renderer.clone(),
+            adapter,
+            scene,
+            map,
+            lights,
+            mode: Mode::Environment,
+            light_count: 64,
+            placement: Placement::Centroid,
+            exposure: 0.0,
+            env_rotate: 0.0,
+            env_scale: 1.0,
+            clay: false,
+            clay_albedo: 0.8,
+            size,
+            orbit: home,
+            home,
+            error,
+            log,
+            median_cut_ms: 0.0,
+            show_timings: true,
+            frame_ms: 0.0,
+            last_frame: None,
+            rays_window: (Instant::now(), 0),
+            rays_per_second: 0.0,
+            frame_rays: INITIAL_FRAME_RAYS,
+            texture,
+            texture_view,
+            texture_id,
+            figure: None,
+            restart: true,
+            scene_dirty: true,
+            dialog: None,
+        };
+        app.upload_map().map_err(|e| e.to_string())?;
+        app.recut();
+        Ok(app)
+    }
+
+    fn transform(&self) -> EnvTransform {
+        EnvTransform {
+            rotate_deg: self.env_rotate,
+            scale: self.env_scale,
+        }
+    }
+
+    /// Samples per pixel accumulated so far (0 once a change has asked for a restart).
+    pub fn samples(&self) -> u32 {
+        if self.restart || self.scene_dirty {
+            0
+        } else {
+            self.renderer.samples_done()
+        }
+    }
+
+    /// Toggle between the two lightings.
+    pub fn toggle_mode(&mut self) {
+        self.mode = match self.mode {
+            Mode::Environment => Mode::MedianCut,
+            Mode::MedianCut => Mode::Environment,
+        };
+        self.restart = true;
+    }
+
+    /// Median cut again (light count, placement, map or transform changed).
+    fn recut(&mut self) {
+        let t = Instant::now();
+        match median_cut(
+            &self.map,
+            &self.transform(),
+            &MedianCutOptions {
+                lights: self.light_count,
+                placement: self.placement,
+            },
+        ) {
+            Ok(set) => {
+                self.median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
+                if let Err(e) = self.renderer.upload_lights(&set) {
+                    self.error = Some(e.to_string());
+                }
+                self.lights = set;
+            }
+            Err(e) => self.error = Some(format!("{}: {e}", self.map.name)),
+        }
+        self.figure = None;
+        self.restart = true;
+    }
+
+    fn upload_map(&mut self) -> Result<(), mediancut_gpu::RenderError> {
+        let sampler = EnvSampler::new(&self.map);
+        self.renderer.upload_environment(&self.map, &sampler)?;
+        self.restart = true;
+        Ok(())
+    }
+
+    /// Open a scene or a map by its extension; on failure keep what we had.
+    pub fn open(&mut self, path: &Path) {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "gltf" | "glb" => match Scene::load_gltf(path) {
+                Ok(scene) => {
+                    self.log.extend(
+                        scene
+                            .warnings
+                            .iter()
+                            .map(|w| format!("{}: {w}", scene.name)),
+                    );
+                    self.scene = scene;
+                    self.home = Orbit::from_camera(&initial_camera(&self.scene, self.size));
+                    self.orbit = self.home;
+                    self.scene_dirty = true;
+                    self.error = None;
+                }
+                Err(e) => self.error = Some(e.to_string()),
+            },
+            _ => match EnvMap::load(path) {
+                Ok(map) => {
+                    self.log
+                        .extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
+                    self.map = map;
+                    if let Err(e) = self.upload_map() {
+                        self.error = Some(e.to_string());
+                    } else {
+                        self.error = None;
+                    }
+                    self.recut();
+                }
+                Err(e) => self.error = Some(e.to_string()),
+            },
+        }
+    }
+
+    fn upload_scene(&mut self) {
+        let mut scene = self.scene.clone();
+        if self.clay {
+            scene.make_clay(self.clay_albedo);
+        }
+        let bvh = Bvh::build(&scene.triangles);
+        if let Err(e) = self.renderer.upload_scene(&scene, &bvh) {
+            self.error = Some(e.to_string());
+        }
+        self.scene_dirty = false;
+        self.restart = true;
+    }
+
+    fn settings(&self) -> RenderSettings {
+        RenderSettings {
+            mode: self.mode,
+            camera: self.orbit.camera(),
+            width: self.size.0,
+            height: self.size.1,
+            env_transform: self.transform(),
+            seed: 0,
+        }
+    }
+
+    fn max_samples(&self) -> u32 {
+        match self.mode {
+            Mode::Environment => MAX_SAMPLES_ENVIRONMENT,
+            Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
+        }
+    }
+
+    /// One frame of GPU work: restart if needed, add samples, tone-map into the texture.
+    fn advance(&mut self) {
+        if self.scene_dirty {
+            self.upload_scene();
+        }
+        if self.restart {
+            if let Err(e) = self.renderer.begin(self.settings()) {
+                self.error = Some(e.to_string());
+                return;
+            }
+            self.restart = false;
+        }
+        if self.renderer.samples_done() < self.max_samples() {
+            match self.renderer.step(self.frame_rays) {
+                Ok(rays) => self.rays_window.1 += rays,
+                Err(e) => {
+                    self.error = Some(e.to_string());
+                    return;
+                }
+            }
+        }
+        if let Err(e) = self.renderer.display(&self.texture_view, self.exposure) {
+            self.error = Some(e.to_string());
+        }
+    }
+
+    fn resize(&mut self, size: (u32, u32)) {
+        if size == self.size {
+            return;
+        }
+        self.size = size;
+        let (texture, view) = make_texture(&self.device, size);
+        self.egui_renderer
+            .write()
+            .update_egui_texture_from_wgpu_texture(
+                &self.device,
+                &view,
+                wgpu::FilterMode::Linear,
+                self.texture_id,
+            );
+        self.texture = texture;
+        self.texture_view = view;
+        self.restart = true;
+    }
+
+    fn update_timing(&mut self) {
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            let ms = now.duration_since(last).as_secs_f64() * 1e3;
+            self.frame_ms = if self.frame_ms == 0.0 {
+                ms
+            } else {
+                0.9 * self.frame_ms + 0.1 * ms
+            };
+        }
+        self.last_frame = Some(now);
+        // Grow the work per frame while frames are quick, shrink it when
+        // they are slow: as many rays as the target frame time allows.
+        let grow = if self.frame_ms < 1e3 * TARGET_FRAME_SECONDS {
+            1.1
+        } else {
+            0.9
+        };
+        self.frame_rays = ((self.frame_rays as f64 * grow) as u64).clamp(1 << 15, 1 << 26);
+        let elapsed = now.duration_since(self.rays_window.0).as_secs_f64();
+        if elapsed > 1.0 {
+            self.rays_per_second = self.rays_window.1 as f64 / elapsed;
+            self.rays_window = (now, 0);
+        }
+    }
+
+    /// The device and queue the app renders with (eframe's).
+    pub fn gpu(&self) -> (&wgpu::Device, &wgpu::Queue) {
+        (&self.device, &self.queue)
+    }
+
+    /// The texture egui shows: the tone-mapped frame.
+    pub fn frame_texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+
+    /// The frame so far, read back from the GPU (waits for submitted work).
+    pub fn read_frame(
+        &self,
+    ) -> Result<mediancut_gpu::renderer::RenderOutput, mediancut_gpu::RenderError> {
+        self.renderer.finish()?;
+        self.renderer.read()
+    }
+
+    fn save_image(&mut self, path: &Path) {
+        let result = self.read_frame();
+        match result {
+            Ok(out) => {
+                let is_exr = path
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+                let written = if is_exr {
+                    out.image.write_exr(path)
+                } else {
+                    out.image.write_png(path, self.exposure)
+                };
+                match written {
+                    Ok(()) => {
+                        self.log
+                            .push(format!("saved {} ({} spp)", path.display(), out.samples))
+                    }
+                    Err(e) => self.error = Some(e.to_string()),
+                }
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    fn save_lights(&mut self, path: &Path) {
+        let is_gltf = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+        let result = if is_gltf {
+            self.lights.write_gltf(path)
+        } else {
+            self.lights.write_json(path)
+        };
+        match result {
+            Ok(()) => self.log.push(format!("saved {}", path.display())),
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    fn controls(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Lighting");
+        // The toggle: the centre of the app.
+        ui.horizontal(|ui| {
+            let env = ui.selectable_label(self.mode == Mode::Environment, "Environment");
+            let mc = ui.selectable_label(self.mode == Mode::MedianCut, "Median cut");
+            if (env.clicked() && self.mode != Mode::Environment)
+                || (mc.clicked() && self.mode != Mode::MedianCut)
+            {
+                self.toggle_mode();
+            }
+        });
+        ui.label("Space toggles");
+        ui.separator();
+
+        ui.label("Median cut lights");
+        let mut exponent = (self.light_count as f32).log2().round() as u32;
+        let slider = ui.add(egui::Slider::new(&mut exponent, 0..=12).text("lights 2^k"));
+        if slider.changed() {
+            self.light_count = 1 << exponent;
+            self.recut();
+        }
+        ui.horizontal(|ui| {
+            let mut n = self.light_count;
+            let drag = ui.add(egui::DragValue::new(&mut n).range(1..=4096).prefix("n = "));
+            if drag.changed() && n != self.light_count {
+                self.light_count = n;
+                self.recut();
+            }
+            if ui.button("/2").clicked() && self.light_count > 1 {
+                self.light_count /= 2;
+                self.recut();
+            }
+            if ui.button("x2").clicked() && self.light_count < 4096 {
+                self.light_count *= 2;
+                self.recut();
+            }
+        });
+        let before = self.placement;
+        egui::ComboBox::from_label("placement")
+            .selected_text(self.placement.name())
+            .show_ui(ui, |ui| {
+                for p in [Placement::Centroid, Placement::Center, Placement::Lum2] {
+                    ui.selectable_value(&mut self.placement, p, p.name());
+                }
+            });
+        if self.placement != before {
+            self.recut();
+        }
+        ui.separator();
+
+        ui.heading("Image");
+        ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure (stops)"));
+        let rotate = ui.add(
+            egui::Slider::new(&mut self.env_rotate, -180.0..=180.0).text("env rotation (deg)"),
+        );
+        let scale = ui.add(
+            egui::Slider::new(&mut self.env_scale, 0.0..=10.0)
+                .logarithmic(true)
+                .text("env scale"),
+        );
+        if rotate.changed() || scale.changed() {
+            self.recut();
+        }
+        ui.horizontal(|ui| {
+            let c = ui.checkbox(&mut self.clay, "clay");
+            let a = ui.add_enabled(
+                self.clay,
+                egui::Slider::new(&mut self.clay_albedo, 0.0..=1.0).text("albedo"),
+            );
+            if c.changed() || a.changed() {
+                self.scene_dirty = true;
+            }
+        });
+        let mut size = self.size;
+        egui::ComboBox::from_label("resolution")
+            .selected_text(format!("{}x{}", size.0, size.1))
+            .show_ui(ui, |ui| {
+                for s in [(320, 240), (640, 480), (800, 600), (1280, 720)] {
+                    ui.selectable_value(&mut size, s, format!("{}x{}", s.0, s.1));
+                }
+            });
+        self.resize(size);
+        if ui.button("Reset camera").clicked() {
+            self.orbit = self.home;
+            self.restart = true;
+        }
+        ui.separator();
+
+        ui.heading("Files");
+        ui.horizontal(|ui| {
+            if ui.button("Open scene...").clicked() {
+                self.open_dialog(Dialog::OpenScene);
+            }
+            if ui.button("Open map...").clicked() {
+                self.open_dialog(Dialog::OpenMap);
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Save image...").clicked() {
+                self.open_dialog(Dialog::SaveImage);
+            }
+            if ui.button("Save lights...").clicked() {
+                self.open_dialog(Dialog::SaveLights);
+            }
+        });
+        ui.label("Or drop a .gltf/.glb or .exr/.hdr on the window.");
+        ui.separator();
+
+        ui.heading("Statistics");
+        ui.label(format!("adapter: {}", self.adapter));
+        ui.label(format!(
+            "scene: {} ({} triangles)",
+            self.scene.name,
+            self.scene.triangles.len()
+        ));
+        ui.label(format!(
+            "map: {} ({}x{})",
+            self.map.name,
+            self.map.width(),
+            self.map.height()
+        ));
+        ui.label(format!("samples: {}", self.samples()));
+        ui.label(format!("lights: {}", self.lights.lights.len()));
+        ui.checkbox(&mut self.show_timings, "timings");
+        if self.show_timings {
+            ui.label(format!("median cut: {:.1} ms", self.median_cut_ms));
+            ui.label(format!("frame: {:.0} ms", self.frame_ms));
+            ui.label(format!("rays/s: {:.2} M", self.rays_per_second / 1e6));
+        }
+    }
+
+    fn open_dialog(&mut self, kind: Dialog) {
+        let mut dialog = match kind {
+            Dialog::OpenScene | Dialog::OpenMap => egui_file::FileDialog::open_file(),
+            Dialog::SaveImage => egui_file::FileDialog::save_file().default_filename("render.png"),
+            Dialog::SaveLights => {
+                egui_file::FileDialog::save_file().default_filename("lights.json")
+            }
+        };
+        dialog.open();
+        self.dialog = Some((kind, dialog));
+    }
+
+    fn show_dialog(&mut self, ctx: &egui::Context) {
+        let Some((_, dialog)) = &mut self.dialog else {
+            return;
+        };
+        let selected = dialog
+            .show(ctx)
+            .selected()
+            .then(|| dialog.path().map(Path::to_path_buf))
+            .flatten();
+        let visible = dialog.visible();
+        if let Some(path) = selected {
+            let (kind, _) = self.dialog.take().expect("dialog is open");
+            match kind {
+                Dialog::OpenScene | Dialog::OpenMap => self.open(&path),
+                Dialog::SaveImage => self.save_image(&path),
+                Dialog::SaveLights => self.save_lights(&path),
+            }
+        } else if !visible {
+            self.dialog = None;
+        }
+    }
+
+    fn map_panel(&mut self, ui: &mut egui::Ui) {
+        let figure = self.figure.get_or_insert_with(|| {
+            // A figure at most 1024 wide is plenty for a panel.
+            let image = regions_figure(&self.map, &self.lights, None);
+            let bytes = image.to_srgb8(0.0);
+            let color = egui::ColorImage::from_rgba_unmultiplied(
+                [image.width() as usize, image.height() as usize],
+                &bytes,
+            );
+            ui.ctx()
+                .load_texture("regions", color, egui::TextureOptions::LINEAR)
+        });
+        let width = ui.available_width().min(2.0 * FIGURE_HEIGHT);
+        ui.add(egui::Image::new((
+            figure.id(),
+            egui::vec2(width, width / 2.0),
+        )));
+        let total = luminance_f64(self.lights.map.integral);
+        let brightest = self
+            .lights
+            .lights
+            .iter()
+            .map(|l| luminance_f64(l.irradiance))
+            .fold(0.0, f64::max);
+        if total > 0.0 {
+            ui.label(format!(
+                "{} regions; brightest light {:.1} % of the energy",
+                self.lights.lights.len(),
+                100.0 * brightest / total
+            ));
+        }
+    }
+
+    fn viewport(&mut self, ui: &mut egui::Ui) {
+        let available = ui.available_size();
+        let aspect = self.size.0 as f32 / self.size.1 as f32;
+        let size = if available.x / available.y > aspect {
+            egui::vec2(available.y * aspect, available.y)
+        } else {
+            egui::vec2(available.x, available.x / aspect)
+        };
+        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        ui.painter().image(
+            self.texture_id,
+            rect,
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+            egui::Color32::WHITE,
+        );
+        // Orbit (left drag), pan (right or middle drag, or shift), zoom (scroll).
+        let delta = response.drag_delta();
+        let shift = ui.input(|i| i.modifiers.shift);
+        if delta != egui::Vec2::ZERO {
+            if response.dragged_by(egui::PointerButton::Primary) && !shift {
+                self.orbit.yaw -= delta.x * 0.01;
+                self.orbit.pitch = (self.orbit.pitch + delta.y * 0.01).clamp(-1.5, 1.5);
+            } else {
+                let camera = self.orbit.camera();
+                let (right, up, _) = camera.basis();
+                let scale =
+                    self.orbit.distance * (0.5 * self.orbit.yfov_deg.to_radians()).tan() * 2.0
+                        / rect.height();
+                self.orbit.target += (-right * delta.x + up * delta.y) * scale;
+            }
+            self.restart = true;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.orbit.distance *= (-scroll * 0.002).exp();
+                self.restart = true;
+            }
+        }
+    }
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        // Dropped files, and the keyboard toggle.
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        for path in dropped {
+            self.open(&path);
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::Space)) && !ctx.egui_wants_keyboard_input() {
+            self.toggle_mode();
+        }
+
+        egui::Panel::left("controls")
+            .resizable(false)
+            .default_size(290.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
+            });
+        egui::Panel::bottom("map").resizable(false).show(ui, |ui| {
+            self.map_panel(ui);
+        });
+        egui::Panel::top("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                let mode = match self.mode {
+                    Mode::Environment => format!("Environment: {} samples", self.samples()),
+                    Mode::MedianCut => format!(
+                        "Median cut: {} lights, {} samples",
+                        self.lights.lights.len(),
+                        self.samples()
+                    ),
+                };
+                ui.strong(mode);
+                if let Some(e) = self.error.clone() {
+                    ui.colored_label(egui::Color32::from_rgb(230, 80, 60), format!("error: {e}"));
+                    if ui.small_button("dismiss").clicked() {
+                        self.error = None;
+                    }
+                } else if let Some(last) = self.log.last() {
+                    ui.label(last);
+                }
+            });
+        });
+        egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        self.show_dialog(&ctx);
+
+        self.advance();
+        self.update_timing();
+        if self.renderer.samples_done() < self.max_samples() {
+            ctx.request_repaint();
+        }
+    }
+}
+
+/// The scene's own camera (the first), else a framing of its bounds.
+fn initial_camera(scene: &Scene, size: (u32, u32)) -> Camera {
+    scene.cameras.first().copied().unwrap_or_else(|| {
+        let (min, max) = scene.bounds();
+        Camera::framing(min, max, size.0 as f32 / size.1 as f32)
+    })
+}
+
+fn make_texture(device: &wgpu::Device, (w, h): (u32, u32)) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("viewer frame"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    (texture, view)
+}

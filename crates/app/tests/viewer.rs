@@ -1,0 +1,109 @@
+//! The viewer under egui_kittest with the wgpu renderer (lavapipe in CI):
+//! the toggle, the light count, errors shown in the app, and a snapshot.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use mediancut_app::viewer::{ViewerApp, ViewerOptions, wgpu_setup};
+use mediancut_gpu::Mode;
+
+/// The snapshot tolerance, in one place (egui_kittest's YIQ distance per
+/// pixel, and how many pixels may exceed it).
+const SNAPSHOT_THRESHOLD: f32 = 2.0;
+const SNAPSHOT_FAILED_PIXELS: usize = 400;
+
+fn harness(size: (u32, u32)) -> Harness<'static, ViewerApp> {
+    let options = ViewerOptions {
+        prefer_cpu: true,
+        size: Some(size),
+        ..Default::default()
+    };
+    Harness::builder()
+        .with_size(eframe::egui::vec2(1100.0, 720.0))
+        .wgpu_setup(wgpu_setup(None, true))
+        .build_eframe(move |cc| ViewerApp::new(cc, &options).unwrap())
+}
+
+/// Run frames until the frame has `samples` samples (or give up).
+fn run_until_samples(h: &mut Harness<'_, ViewerApp>, samples: u32) {
+    for _ in 0..400 {
+        if h.state().samples() >= samples {
+            return;
+        }
+        h.step();
+    }
+    panic!(
+        "no {samples} samples after 400 frames (have {})",
+        h.state().samples()
+    );
+}
+
+fn frame_pixels(h: &mut Harness<'_, ViewerApp>) -> Vec<u8> {
+    h.render().expect("render the window").into_raw()
+}
+
+#[test]
+fn toggle_light_count_and_errors() {
+    let mut h = harness((160, 120));
+    assert_eq!(h.state().mode, Mode::Environment);
+    run_until_samples(&mut h, 8);
+    let environment = frame_pixels(&mut h);
+
+    // The toggle switches the lighting; the image changes.
+    h.get_by_label("Median cut").click();
+    h.step();
+    assert_eq!(h.state().mode, Mode::MedianCut);
+    assert!(h.state().samples() <= 1, "accumulation restarts on toggle");
+    run_until_samples(&mut h, 2);
+    let median_cut = frame_pixels(&mut h);
+    let changed = environment
+        .iter()
+        .zip(&median_cut)
+        .filter(|(a, b)| a.abs_diff(**b) > 8)
+        .count();
+    assert!(
+        changed > 1000,
+        "only {changed} bytes changed when the lighting toggled"
+    );
+    // The status line says so.
+    h.get_by_label_contains("Median cut: 64 lights");
+
+    // The light-count slider sets 2^k lights.
+    h.get_by_role_and_label(eframe::egui::accesskit::Role::Slider, "lights 2^k")
+        .set_value_accesskit(4.0);
+    h.step();
+    assert_eq!(h.state().light_count, 16);
+    assert_eq!(h.state().lights.lights.len(), 16);
+    h.get_by_label("x2").click();
+    h.step();
+    assert_eq!(h.state().lights.lights.len(), 32);
+
+    // An unreadable file: the error is shown, and the app keeps rendering.
+    let bad = std::env::temp_dir().join(format!("mediancut-viewer-bad-{}.exr", std::process::id()));
+    std::fs::write(&bad, b"definitely not an image").unwrap();
+    h.state_mut().open(&bad);
+    h.step();
+    let error = h.state().error.clone().expect("the error is kept");
+    assert!(error.contains("mediancut-viewer-bad"), "{error}");
+    h.get_by_label_contains("error:");
+    let before = h.state().samples();
+    run_until_samples(&mut h, before + 1);
+    assert_eq!(
+        h.state().map.name,
+        "built-in sky 1024x512",
+        "the map it had is kept"
+    );
+}
+
+#[test]
+fn snapshot_of_the_window_in_median_cut_mode() {
+    let mut h = harness((160, 120));
+    h.state_mut().toggle_mode();
+    run_until_samples(&mut h, 4);
+    // Hide what changes from run to run.
+    h.state_mut().show_timings = false;
+    h.step();
+    let options = egui_kittest::SnapshotOptions::default()
+        .threshold(SNAPSHOT_THRESHOLD)
+        .max_failed_pixels(SNAPSHOT_FAILED_PIXELS);
+    h.snapshot_options("viewer_median_cut", &options);
+}
