@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand};
 use mediancut_core::color::luminance_f64;
 use mediancut_core::envmap::{EnvMap, EnvTransform};
 use mediancut_core::lights::regions_figure;
-use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
 use mediancut_core::sky::default_sky;
 
 /// Width of the built-in sky when no map is given.
@@ -33,6 +33,8 @@ pub enum Command {
     Render(crate::render::RenderArgs),
     /// Open the desktop viewer, which toggles between the two lightings.
     View(ViewArgs),
+    /// The median cut study: many configurations against a converged reference, as a report.
+    Compare(crate::compare::CompareArgs),
 }
 
 #[derive(Debug, Args)]
@@ -95,6 +97,10 @@ pub struct LightsArgs {
     /// Where each region's light points: centroid, center or lum2.
     #[arg(long, default_value = "centroid")]
     pub place: Placement,
+    /// How the map is partitioned: median-cut (Debevec 2005) or variance
+    /// (variance minimization, Viriyothai & Debevec 2009).
+    #[arg(long, default_value = "median-cut")]
+    pub method: Method,
     #[command(flatten)]
     pub env: EnvArgs,
     /// The lights as JSON.
@@ -123,6 +129,7 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Lights(args) => lights(&args),
         Command::Render(args) => crate::render::render(&args),
+        Command::Compare(args) => crate::compare::compare(&args),
         Command::View(args) => crate::viewer::run(crate::viewer::ViewerOptions {
             scene: args.scene,
             env: args.env,
@@ -187,7 +194,8 @@ fn lights(args: &LightsArgs) -> Result<()> {
         lights: args.lights,
         placement: args.place,
     };
-    let set = median_cut(&map, &transform, &options).with_context(|| map.name.clone())?;
+    let set =
+        cut_lights(&map, &transform, args.method, &options).with_context(|| map.name.clone())?;
     let cut_ms = ms(t);
 
     set.write_json(&args.output)?;

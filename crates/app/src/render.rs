@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::distribution::EnvSampler;
-use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
 use mediancut_core::scene::{Camera, Scene, default_scene};
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
@@ -48,6 +48,9 @@ pub struct RenderArgs {
     /// Where each median cut light points: centroid, center or lum2.
     #[arg(long, default_value = "centroid")]
     pub place: Placement,
+    /// How the map is partitioned into lights: median-cut or variance.
+    #[arg(long, default_value = "median-cut")]
+    pub method: Method,
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
@@ -200,9 +203,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let load_map_ms = ms(t);
 
     let t = Instant::now();
-    let lights = median_cut(
+    let lights = cut_lights(
         &map,
         &transform,
+        args.method,
         &MedianCutOptions {
             lights: args.lights,
             placement: args.place,
@@ -272,6 +276,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "lights": match mode { Mode::MedianCut => renderer.light_count() as usize, Mode::Environment => 0 },
             "lights_requested": args.lights,
             "placement": args.place.name(),
+            "method": args.method.name(),
             "spp": args.spp,
             "width": width,
             "height": height,

@@ -19,7 +19,7 @@ use mediancut_core::color::luminance_f64;
 use mediancut_core::distribution::EnvSampler;
 use mediancut_core::envmap::{EnvMap, EnvTransform};
 use mediancut_core::lights::{LightSet, regions_figure};
-use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights, median_cut};
 use mediancut_core::scene::{Camera, Scene, default_scene};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::wgpu;
@@ -180,6 +180,7 @@ pub struct ViewerApp {
     pub mode: Mode,
     pub light_count: usize,
     pub placement: Placement,
+    pub method: Method,
     pub exposure: f32,
     pub env_rotate: f32,
     pub env_scale: f32,
@@ -267,6 +268,7 @@ impl ViewerApp {
             mode: Mode::Environment,
             light_count: 64,
             placement: Placement::Centroid,
+            method: Method::MedianCut,
             exposure: 0.0,
             env_rotate: 0.0,
             env_scale: 1.0,
@@ -325,9 +327,10 @@ impl ViewerApp {
     /// Median cut again (light count, placement, map or transform changed).
     fn recut(&mut self) {
         let t = Instant::now();
-        match median_cut(
+        match cut_lights(
             &self.map,
             &self.transform(),
+            self.method,
             &MedianCutOptions {
                 lights: self.light_count,
                 placement: self.placement,
@@ -601,7 +604,15 @@ impl ViewerApp {
                     ui.selectable_value(&mut self.placement, p, p.name());
                 }
             });
-        if self.placement != before {
+        let method_before = self.method;
+        egui::ComboBox::from_label("method")
+            .selected_text(self.method.name())
+            .show_ui(ui, |ui| {
+                for m in [Method::MedianCut, Method::Variance] {
+                    ui.selectable_value(&mut self.method, m, m.name());
+                }
+            });
+        if self.placement != before || self.method != method_before {
             self.recut();
         }
         ui.separator();

@@ -15,6 +15,7 @@ pub mod median_cut;
 pub mod sat;
 pub mod scene;
 pub mod sky;
+pub mod variance;
 
 pub use envmap::{EnvMap, EnvTransform};
 pub use lights::{DirectionalLight, LightSet};

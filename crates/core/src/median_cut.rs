@@ -75,6 +75,52 @@ impl std::str::FromStr for Placement {
     }
 }
 
+/// How the map is partitioned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Debevec 2005: split at the energy median across the longest side.
+    #[default]
+    MedianCut,
+    /// Viriyothai & Debevec 2009: split where the larger half's variance of direction is least.
+    Variance,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::MedianCut => "median-cut",
+            Method::Variance => "variance",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "median-cut" | "median_cut" | "mediancut" => Ok(Method::MedianCut),
+            "variance" | "variance-minimization" => Ok(Method::Variance),
+            other => Err(format!(
+                "unknown method '{other}' (expected median-cut or variance)"
+            )),
+        }
+    }
+}
+
+/// Cut a map into lights with either method.
+pub fn cut_lights(
+    map: &EnvMap,
+    transform: &EnvTransform,
+    method: Method,
+    options: &MedianCutOptions,
+) -> Result<LightSet, MedianCutError> {
+    match method {
+        Method::MedianCut => median_cut(map, transform, options),
+        Method::Variance => crate::variance::variance_cut(map, transform, options),
+    }
+}
+
 /// Options of [`median_cut`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MedianCutOptions {

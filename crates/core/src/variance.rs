@@ -1,0 +1,201 @@
+//! Variance minimization light probe sampling (Viriyothai & Debevec,
+//! SIGGRAPH 2009 poster): like median cut, the map is split recursively
+//! into rectangles, but each split chooses the axis and the cut that
+//! minimise the larger of the two halves' energy-weighted variance of
+//! direction, so that each light sits close to all of its region's energy.
+//!
+//! **Variance of a region.** With `e` = luminance x solid angle per pixel,
+//! `theta` the colatitude and `phi` the longitude of the pixel centre,
+//!
+//! `V = sum e (theta - theta_bar)^2 + sin^2(theta_mid) sum e (phi - phi_bar)^2`
+//!
+//! the energy-weighted sum of squared angular distances to the region's
+//! centroid, with longitude distances scaled by the sine of colatitude at
+//! the region's middle row (the same latitude correction median cut uses).
+//! Each sum comes from summed-area tables of `e`, `e theta`, `e theta^2`,
+//! `e phi` and `e phi^2`, so a candidate cut costs O(1) and a split
+//! O(width + height).
+//!
+//! **Light counts** follow median cut's rule: whole levels for the largest
+//! power of two below `n`, then the region of greatest variance is split,
+//! one at a time, until there are `n`. A one-pixel region is never split.
+//! Placement and energy are exactly median cut's (see [`crate::median_cut`]).
+
+use std::f64::consts::PI;
+
+use crate::color::luminance;
+use crate::envmap::{EnvMap, EnvTransform};
+use crate::lights::LightSet;
+use crate::median_cut::{MedianCutError, MedianCutOptions, Region, lights_from_regions};
+use crate::sat::SummedAreaTable;
+
+/// The moment tables variance minimization needs.
+pub struct MomentTables {
+    energy: SummedAreaTable,
+    theta: SummedAreaTable,
+    theta2: SummedAreaTable,
+    phi: SummedAreaTable,
+    phi2: SummedAreaTable,
+}
+
+impl MomentTables {
+    pub fn new(map: &EnvMap) -> Self {
+        let (w, h) = (map.width() as usize, map.height() as usize);
+        let texels = map.texels();
+        let energy_rows: Vec<Vec<f64>> = (0..h)
+            .map(|y| {
+                let omega = map.row_solid_angle(y as u32);
+                texels[y * w..(y + 1) * w]
+                    .iter()
+                    .map(|t| luminance(*t) as f64 * omega)
+                    .collect()
+            })
+            .collect();
+        let theta_of = |y: usize| PI * (y as f64 + 0.5) / h as f64;
+        let phi_of = |x: usize| 2.0 * PI * (x as f64 + 0.5) / w as f64;
+        let table = |f: &dyn Fn(usize, usize, f64) -> f64| {
+            SummedAreaTable::from_rows(w, h, |y, row| {
+                for (x, v) in row.iter_mut().enumerate() {
+                    *v = f(x, y, energy_rows[y][x]);
+                }
+            })
+        };
+        MomentTables {
+            energy: table(&|_, _, e| e),
+            theta: table(&|_, y, e| e * theta_of(y)),
+            theta2: table(&|_, y, e| e * theta_of(y).powi(2)),
+            phi: table(&|x, _, e| e * phi_of(x)),
+            phi2: table(&|x, _, e| e * phi_of(x).powi(2)),
+        }
+    }
+
+    fn width(&self) -> u32 {
+        self.energy.width() as u32
+    }
+    fn height(&self) -> u32 {
+        self.energy.height() as u32
+    }
+
+    /// The region's energy.
+    pub fn energy(&self, r: &Region) -> f64 {
+        self.energy.integral(r.x0, r.y0, r.x1, r.y1)
+    }
+
+    /// The region's energy-weighted variance of direction (see the module docs).
+    pub fn variance(&self, r: &Region) -> f64 {
+        let q = |t: &SummedAreaTable| t.integral(r.x0, r.y0, r.x1, r.y1);
+        let e = q(&self.energy);
+        if e <= 0.0 {
+            return 0.0;
+        }
+        let (t, t2, p, p2) = (q(&self.theta), q(&self.theta2), q(&self.phi), q(&self.phi2));
+        let var_theta = (t2 - t * t / e).max(0.0);
+        let var_phi = (p2 - p * p / e).max(0.0);
+        let theta_mid = PI * 0.5 * (r.y0 + r.y1) as f64 / self.height() as f64;
+        var_theta + theta_mid.sin().powi(2) * var_phi
+    }
+
+    /// The split of `r` that minimises the larger half's variance; `None`
+    /// for a single pixel. Ties go to the cut nearest the middle.
+    pub fn split(&self, r: &Region) -> Option<(Region, Region)> {
+        if r.pixels() <= 1 {
+            return None;
+        }
+        let mut best: Option<(f64, f64, Region, Region)> = None;
+        let mut consider = |a: Region, b: Region, off_centre: f64| {
+            let cost = self.variance(&a).max(self.variance(&b));
+            let better = match &best {
+                None => true,
+                Some((c, o, _, _)) => cost < *c || (cost == *c && off_centre < *o),
+            };
+            if better {
+                best = Some((cost, off_centre, a, b));
+            }
+        };
+        let mid_x = 0.5 * (r.x0 + r.x1) as f64;
+        for c in r.x0 + 1..r.x1 {
+            consider(
+                Region { x1: c, ..*r },
+                Region { x0: c, ..*r },
+                (c as f64 - mid_x).abs() / r.width() as f64,
+            );
+        }
+        let mid_y = 0.5 * (r.y0 + r.y1) as f64;
+        for c in r.y0 + 1..r.y1 {
+            consider(
+                Region { y1: c, ..*r },
+                Region { y0: c, ..*r },
+                (c as f64 - mid_y).abs() / r.height() as f64,
+            );
+        }
+        best.map(|(_, _, a, b)| (a, b))
+    }
+}
+
+/// Partition into exactly `n` regions by variance minimization.
+pub fn partition(tables: &MomentTables, n: usize) -> Result<Vec<Region>, MedianCutError> {
+    let (w, h) = (tables.width(), tables.height());
+    if n == 0 {
+        return Err(MedianCutError::NoLights);
+    }
+    if n as u64 > w as u64 * h as u64 {
+        return Err(MedianCutError::TooManyLights {
+            lights: n,
+            width: w,
+            height: h,
+        });
+    }
+    let mut regions = vec![Region {
+        x0: 0,
+        y0: 0,
+        x1: w,
+        y1: h,
+    }];
+    let levels = usize::BITS - 1 - n.leading_zeros();
+    for _ in 0..levels {
+        let mut next = Vec::with_capacity(regions.len() * 2);
+        for r in &regions {
+            match tables.split(r) {
+                Some((a, b)) => {
+                    next.push(a);
+                    next.push(b);
+                }
+                None => next.push(*r),
+            }
+        }
+        regions = next;
+    }
+    while regions.len() < n {
+        let (index, _) = regions
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.pixels() > 1)
+            .map(|(i, r)| (i, tables.variance(r)))
+            .fold((usize::MAX, f64::NEG_INFINITY), |best, cur| {
+                if cur.1 > best.1 { cur } else { best }
+            });
+        let (a, b) = tables
+            .split(&regions[index])
+            .expect("region has more than one pixel");
+        regions[index] = a;
+        regions.insert(index + 1, b);
+    }
+    Ok(regions)
+}
+
+/// Cut a map into lights by variance minimization.
+pub fn variance_cut(
+    map: &EnvMap,
+    transform: &EnvTransform,
+    options: &MedianCutOptions,
+) -> Result<LightSet, MedianCutError> {
+    let tables = MomentTables::new(map);
+    let regions = partition(&tables, options.lights)?;
+    Ok(lights_from_regions(
+        map,
+        transform,
+        &regions,
+        options.placement,
+        "variance",
+    ))
+}

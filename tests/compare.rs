@@ -1,0 +1,138 @@
+//! `mediancut compare` on a small synthetic setup: errors fall as lights and
+//! samples grow, the reference is reused exactly when its settings match,
+//! and summary.json agrees with what the saved EXRs give.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mediancut_core::image::Image;
+
+fn run(dir: &Path, extra: &[&str]) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .args([
+            "compare",
+            "--size",
+            "48x36",
+            "--lights",
+            "2,16,128",
+            "--methods",
+            "median-cut,variance",
+        ])
+        .args(["--spp", "1,16,128", "--mc-spp", "4", "-o"])
+        .arg(dir)
+        .args(extra)
+        .output()
+        .expect("run mediancut compare");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mediancut-compare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn rmse(a: &Image, b: &Image) -> f64 {
+    let mut se = 0.0;
+    for (p, r) in a.pixels().iter().zip(b.pixels()) {
+        for c in 0..3 {
+            se += ((p[c] - r[c]) as f64).powi(2);
+        }
+    }
+    (se / (3 * a.pixels().len()) as f64).sqrt()
+}
+
+#[test]
+fn compare_report_errors_reuse_and_consistency() {
+    let dir = scratch();
+    let summary = run(&dir, &["--reference-spp", "1024"]);
+    assert_eq!(summary["reference"]["spp"], 1024);
+    assert_eq!(summary["reference"]["reused"], false);
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2 * 3 + 3);
+    let find = |mode: &str, method: Option<&str>, key: &str, value: u64| -> &serde_json::Value {
+        runs.iter()
+            .find(|r| {
+                r["mode"] == mode
+                    && (method.is_none() || r["method"] == method.unwrap())
+                    && r[key] == value
+            })
+            .unwrap_or_else(|| panic!("no run {mode} {method:?} {key}={value}"))
+    };
+    // Errors fall as lights and samples grow.
+    for method in ["median-cut", "variance"] {
+        let e2 = find("median-cut", Some(method), "lights", 2)["rmse"]
+            .as_f64()
+            .unwrap();
+        let e128 = find("median-cut", Some(method), "lights", 128)["rmse"]
+            .as_f64()
+            .unwrap();
+        assert!(e128 < e2, "{method}: 128 lights {e128} vs 2 lights {e2}");
+    }
+    let s1 = find("environment", None, "spp", 1)["rmse"]
+        .as_f64()
+        .unwrap();
+    let s16 = find("environment", None, "spp", 16)["rmse"]
+        .as_f64()
+        .unwrap();
+    let s128 = find("environment", None, "spp", 128)["rmse"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        s128 < s16 && s16 < s1,
+        "environment errors {s1} {s16} {s128}"
+    );
+    // The summary's numbers are what the saved EXRs give.
+    let reference =
+        Image::read_exr(&dir.join(summary["reference"]["exr"].as_str().unwrap())).unwrap();
+    for r in runs {
+        let image = Image::read_exr(&dir.join(r["exr"].as_str().unwrap())).unwrap();
+        let recomputed = rmse(&image, &reference);
+        let reported = r["rmse"].as_f64().unwrap();
+        assert!(
+            (recomputed - reported).abs() <= 1e-9 * reported.max(1e-12),
+            "{}: {recomputed} vs {reported}",
+            r["id"]
+        );
+        for key in ["preprocess", "render", "total"] {
+            assert!(r["ms"][key].as_f64().is_some());
+        }
+        assert!(r["rel_mse"].as_f64().unwrap() >= 0.0);
+    }
+    assert!(dir.join("index.html").exists() && dir.join("error-vs-time.svg").exists());
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.contains("error-vs-time.svg") && html.contains("runs/env-16spp-error.png"));
+
+    // Same settings: the reference and every run are reused, untouched.
+    let ref_time = std::fs::metadata(dir.join("ref.exr"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let again = run(&dir, &["--reference-spp", "1024"]);
+    assert_eq!(again["reference"]["reused"], true);
+    assert!(
+        again["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["reused"] == true)
+    );
+    assert_eq!(
+        std::fs::metadata(dir.join("ref.exr"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        ref_time
+    );
+    assert_eq!(again["runs"][0]["rmse"], summary["runs"][0]["rmse"]);
+
+    // Other settings: the reference is rendered again.
+    let changed = run(&dir, &["--reference-spp", "512"]);
+    assert_eq!(changed["reference"]["reused"], false);
+    assert_eq!(changed["reference"]["spp"], 512);
+}
