@@ -198,7 +198,8 @@ pub struct ViewerApp {
     pub show_timings: bool,
     frame_ms: f64,
     last_frame: Option<Instant>,
-    rays_window: (Instant, u64),
+    /// The last ray count read back, and when.
+    rays_seen: Option<(Instant, u64)>,
     pub rays_per_second: f64,
     frame_rays: u64,
     texture: wgpu::Texture,
@@ -283,7 +284,7 @@ impl ViewerApp {
             show_timings: true,
             frame_ms: 0.0,
             last_frame: None,
-            rays_window: (Instant::now(), 0),
+            rays_seen: None,
             rays_per_second: 0.0,
             frame_rays: INITIAL_FRAME_RAYS,
             texture,
@@ -441,12 +442,9 @@ impl ViewerApp {
             self.restart = false;
         }
         if self.renderer.samples_done() < self.max_samples() {
-            match self.renderer.step(self.frame_rays) {
-                Ok(rays) => self.rays_window.1 += rays,
-                Err(e) => {
-                    self.error = Some(e.to_string());
-                    return;
-                }
+            if let Err(e) = self.renderer.step(self.frame_rays) {
+                self.error = Some(e.to_string());
+                return;
             }
         }
         if let Err(e) = self.renderer.display(&self.texture_view, self.exposure) {
@@ -492,10 +490,19 @@ impl ViewerApp {
             0.9
         };
         self.frame_rays = ((self.frame_rays as f64 * grow) as u64).clamp(1 << 15, 1 << 26);
-        let elapsed = now.duration_since(self.rays_window.0).as_secs_f64();
-        if elapsed > 1.0 {
-            self.rays_per_second = self.rays_window.1 as f64 / elapsed;
-            self.rays_window = (now, 0);
+        // Rays per second from the GPU's own count, read back without waiting.
+        if let Some(count) = self.renderer.poll_ray_count() {
+            match self.rays_seen {
+                Some((t, previous)) if count >= previous => {
+                    let dt = now.duration_since(t).as_secs_f64();
+                    if dt > 0.5 {
+                        self.rays_per_second = (count - previous) as f64 / dt;
+                        self.rays_seen = Some((now, count));
+                    }
+                }
+                // A restart cleared the count.
+                _ => self.rays_seen = Some((now, count)),
+            }
         }
     }
 

@@ -233,7 +233,15 @@ pub struct Renderer {
     rows_ahead: u32,
     display_pipeline: wgpu::ComputePipeline,
     display_params: wgpu::Buffer,
+    /// Non-blocking read-back of the shadow-ray counter (for live statistics).
+    counter: wgpu::Buffer,
+    counter_state: std::sync::Arc<std::sync::atomic::AtomicU8>,
 }
+
+/// States of the counter read-back.
+const COUNTER_IDLE: u8 = 0;
+const COUNTER_MAPPING: u8 = 1;
+const COUNTER_READY: u8 = 2;
 
 impl Renderer {
     /// Compile both kernels and run each once on empty work, so that the
@@ -362,6 +370,13 @@ impl Renderer {
             rows_ahead: 0,
             display_pipeline,
             display_params,
+            counter: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ray counter read back"),
+                size: ACCUMULATOR_HEADER_BYTES,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            counter_state: Default::default(),
         };
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu(e.to_string()));
@@ -846,6 +861,51 @@ impl Renderer {
             Some(e) => Err(RenderError::Gpu(e.to_string())),
             None => Ok(()),
         }
+    }
+
+    /// Rays traced so far in this frame (camera rays plus counted shadow
+    /// rays), without waiting: each call returns the count read back by an
+    /// earlier call (None until one has arrived) and asks for a fresh one.
+    pub fn poll_ray_count(&mut self) -> Option<u64> {
+        use std::sync::atomic::Ordering;
+        let settings = self.settings?;
+        let mut result = None;
+        if self.counter_state.load(Ordering::Acquire) == COUNTER_READY {
+            if let Ok(view) = self.counter.get_mapped_range(..) {
+                let words: &[u32] = bytemuck::cast_slice(&view);
+                result = Some(words[0] as u64 | (words[1] as u64) << 32);
+            }
+            self.counter.unmap();
+            self.counter_state.store(COUNTER_IDLE, Ordering::Release);
+        }
+        if self.counter_state.load(Ordering::Acquire) == COUNTER_IDLE {
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            encoder.copy_buffer_to_buffer(
+                &self.accumulator,
+                0,
+                &self.counter,
+                0,
+                ACCUMULATOR_HEADER_BYTES,
+            );
+            self.queue.submit([encoder.finish()]);
+            self.counter_state.store(COUNTER_MAPPING, Ordering::Release);
+            let state = self.counter_state.clone();
+            self.counter.map_async(wgpu::MapMode::Read, .., move |r| {
+                state.store(
+                    if r.is_ok() {
+                        COUNTER_READY
+                    } else {
+                        COUNTER_IDLE
+                    },
+                    Ordering::Release,
+                );
+            });
+            // Let wgpu run callbacks of finished work, without waiting.
+            let _ = self.device.poll(wgpu::PollType::Poll);
+        }
+        let primary = settings.width as u64
+            * (settings.height as u64 * self.samples_done as u64 + self.rows_ahead as u64);
+        result.map(|shadow| shadow + primary)
     }
 
     /// Block until submitted work is done (progressive rendering does not wait).
