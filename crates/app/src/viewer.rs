@@ -441,11 +441,11 @@ impl ViewerApp {
             }
             self.restart = false;
         }
-        if self.renderer.samples_done() < self.max_samples() {
-            if let Err(e) = self.renderer.step(self.frame_rays) {
-                self.error = Some(e.to_string());
-                return;
-            }
+        if self.renderer.samples_done() < self.max_samples()
+            && let Err(e) = self.renderer.step(self.frame_rays)
+        {
+            self.error = Some(e.to_string());
+            return;
         }
         if let Err(e) = self.renderer.display(&self.texture_view, self.exposure) {
             self.error = Some(e.to_string());
