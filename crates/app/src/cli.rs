@@ -48,7 +48,7 @@ pub struct ViewArgs {
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
     /// Render resolution, WIDTHxHEIGHT.
-    #[arg(long, default_value = "640x480", value_parser = crate::render::parse_size)]
+    #[arg(long, default_value = "640x480", value_parser = parse_view_size)]
     pub size: (u32, u32),
 }
 
@@ -121,6 +121,17 @@ pub struct LightsArgs {
     /// Write timings and counts as JSON.
     #[arg(long, value_name = "FILE")]
     pub stats: Option<PathBuf>,
+}
+
+/// The viewer's sizes: textures are limited to 8192 on a side.
+fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = crate::render::parse_size(s)?;
+    if w > 8192 || h > 8192 {
+        return Err(format!(
+            "{w}x{h}: the viewer renders at most 8192 on a side"
+        ));
+    }
+    Ok((w, h))
 }
 
 /// Parse the process's arguments and run the command.

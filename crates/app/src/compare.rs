@@ -236,7 +236,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .ok_or_else(|| anyhow::anyhow!("{}: camera {i} does not exist", scene.name))?,
         None => scene.cameras.first().copied().unwrap_or_else(|| {
             let (min, max) = scene.bounds();
-            Camera::framing(min, max, args.size.0 as f32 / args.size.1 as f32)
+            Camera::framing(
+                min,
+                max,
+                args.size.0 as f32 / args.size.1 as f32,
+                Camera::DEFAULT_YFOV_DEG,
+            )
         }),
     };
     let (width, height) = args.size;

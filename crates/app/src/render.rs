@@ -165,9 +165,7 @@ pub fn choose_camera(scene: &Scene, args: &RenderArgs) -> Result<Camera> {
         return Ok(*c);
     }
     let (min, max) = scene.bounds();
-    let mut c = Camera::framing(min, max, w as f32 / h as f32);
-    c.yfov_deg = args.yfov;
-    Ok(c)
+    Ok(Camera::framing(min, max, w as f32 / h as f32, args.yfov))
 }
 
 pub fn render(args: &RenderArgs) -> Result<()> {
@@ -180,6 +178,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     }
     if args.spp == 0 {
         bail!("--spp must be at least 1");
+    }
+    if !(args.yfov > 0.0 && args.yfov < 180.0) {
+        bail!(
+            "--yfov must be between 0 and 180 degrees, got {}",
+            args.yfov
+        );
     }
     if let Some(a) = args.clay
         && !(0.0..=1.0).contains(&a)
@@ -267,7 +271,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         output.image.write_exr(e)?;
     }
     let total_ms = ms(start);
-    let rays = output.primary_rays + output.shadow_rays;
+    // Rays per second count the work done: camera rays as traced.
+    let rays = output.primary_rays_traced + output.shadow_rays;
     let rays_per_second = rays as f64 / (render_ms / 1e3);
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
@@ -301,6 +306,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             },
             "rays": {
                 "primary": output.primary_rays,
+                "primary_traced": output.primary_rays_traced,
                 "shadow": output.shadow_rays,
                 "per_second": rays_per_second,
             },

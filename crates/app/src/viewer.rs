@@ -160,6 +160,17 @@ impl Orbit {
     }
 }
 
+/// The A/B split: a second renderer with the other lighting, shown right
+/// of a draggable divider on the same view.
+struct Split {
+    renderer: Renderer,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    texture_id: egui::TextureId,
+    /// Where the divider is, as a fraction of the image width.
+    divider: f32,
+}
+
 enum Dialog {
     OpenScene,
     OpenMap,
@@ -209,6 +220,10 @@ pub struct ViewerApp {
     restart: bool,
     scene_dirty: bool,
     dialog: Option<(Dialog, egui_file::FileDialog)>,
+    split: Option<Split>,
+    dragging_divider: bool,
+    /// GPU errors that escaped every error scope, shown instead of panicking.
+    gpu_errors: mediancut_gpu::context::ErrorLog,
 }
 
 impl ViewerApp {
@@ -245,9 +260,13 @@ impl ViewerApp {
                 .map(|w| format!("{}: {w}", scene.name)),
         );
         log.extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
+        let gpu_errors = mediancut_gpu::context::ErrorLog::install(&device);
         let mut renderer = Renderer::new(&device, &queue).map_err(|e| e.to_string())?;
         renderer.set_dispatch_rays(INITIAL_FRAME_RAYS / 4);
-        let size = options.size.unwrap_or((640, 480));
+        // Within the device's texture limit (8192, see `wgpu_setup`).
+        let size = options
+            .size
+            .map_or((640, 480), |(w, h)| (w.clamp(1, 8192), h.clamp(1, 8192)));
         let (texture, texture_view) = make_texture(&device, size);
         let texture_id = state.renderer.write().register_native_texture(
             &device,
@@ -294,6 +313,9 @@ impl ViewerApp {
             restart: true,
             scene_dirty: true,
             dialog: None,
+            split: None,
+            dragging_divider: false,
+            gpu_errors,
         };
         app.upload_map().map_err(|e| e.to_string())?;
         app.recut();
@@ -313,6 +335,70 @@ impl ViewerApp {
             0
         } else {
             self.renderer.samples_done()
+        }
+    }
+
+    /// Samples of the right-hand lighting of the A/B split, when it is on.
+    pub fn split_samples(&self) -> Option<u32> {
+        self.split.as_ref().map(|s| {
+            if self.restart || self.scene_dirty {
+                0
+            } else {
+                s.renderer.samples_done()
+            }
+        })
+    }
+
+    /// Whether the A/B split view is on.
+    pub fn split_enabled(&self) -> bool {
+        self.split.is_some()
+    }
+
+    /// Turn the A/B split view on or off: left of the divider the current
+    /// lighting, right of it the other one, rendered side by side.
+    pub fn set_split(&mut self, on: bool) {
+        if on == self.split.is_some() {
+            return;
+        }
+        if !on {
+            if let Some(split) = self.split.take() {
+                self.egui_renderer.write().free_texture(&split.texture_id);
+            }
+            return;
+        }
+        let result = (|| -> Result<Split, mediancut_gpu::RenderError> {
+            let mut renderer = Renderer::new(&self.device, &self.queue)?;
+            renderer.set_dispatch_rays(INITIAL_FRAME_RAYS / 4);
+            renderer.upload_environment(&self.map, &EnvSampler::new(&self.map))?;
+            renderer.upload_lights(&self.lights)?;
+            let (texture, view) = make_texture(&self.device, self.size);
+            let texture_id = self.egui_renderer.write().register_native_texture(
+                &self.device,
+                &view,
+                wgpu::FilterMode::Linear,
+            );
+            Ok(Split {
+                renderer,
+                texture,
+                view,
+                texture_id,
+                divider: 0.5,
+            })
+        })();
+        match result {
+            Ok(split) => {
+                self.split = Some(split);
+                // The new renderer needs the scene too.
+                self.scene_dirty = true;
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    fn other_mode(&self) -> Mode {
+        match self.mode {
+            Mode::Environment => Mode::MedianCut,
+            Mode::MedianCut => Mode::Environment,
         }
     }
 
@@ -342,6 +428,11 @@ impl ViewerApp {
                 if let Err(e) = self.renderer.upload_lights(&set) {
                     self.error = Some(e.to_string());
                 }
+                if let Some(split) = &mut self.split
+                    && let Err(e) = split.renderer.upload_lights(&set)
+                {
+                    self.error = Some(e.to_string());
+                }
                 self.lights = set;
             }
             Err(e) => self.error = Some(format!("{}: {e}", self.map.name)),
@@ -353,6 +444,9 @@ impl ViewerApp {
     fn upload_map(&mut self) -> Result<(), mediancut_gpu::RenderError> {
         let sampler = EnvSampler::new(&self.map);
         self.renderer.upload_environment(&self.map, &sampler)?;
+        if let Some(split) = &mut self.split {
+            split.renderer.upload_environment(&self.map, &sampler)?;
+        }
         self.restart = true;
         Ok(())
     }
@@ -407,6 +501,11 @@ impl ViewerApp {
         if let Err(e) = self.renderer.upload_scene(&scene, &bvh) {
             self.error = Some(e.to_string());
         }
+        if let Some(split) = &mut self.split
+            && let Err(e) = split.renderer.upload_scene(&scene, &bvh)
+        {
+            self.error = Some(e.to_string());
+        }
         self.scene_dirty = false;
         self.restart = true;
     }
@@ -423,10 +522,7 @@ impl ViewerApp {
     }
 
     fn max_samples(&self) -> u32 {
-        match self.mode {
-            Mode::Environment => MAX_SAMPLES_ENVIRONMENT,
-            Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
-        }
+        max_samples(self.mode)
     }
 
     /// One frame of GPU work: restart if needed, add samples, tone-map into the texture.
@@ -434,15 +530,32 @@ impl ViewerApp {
         if self.scene_dirty {
             self.upload_scene();
         }
+        let other = RenderSettings {
+            mode: self.other_mode(),
+            ..self.settings()
+        };
+        let other_max = max_samples(other.mode);
         if self.restart {
             if let Err(e) = self.renderer.begin(self.settings()) {
                 self.error = Some(e.to_string());
                 return;
             }
+            if let Some(split) = &mut self.split
+                && let Err(e) = split.renderer.begin(other)
+            {
+                self.error = Some(e.to_string());
+                return;
+            }
             self.restart = false;
         }
+        // With the split on, the two lightings share the frame's work.
+        let budget = if self.split.is_some() {
+            self.frame_rays / 2
+        } else {
+            self.frame_rays
+        };
         if self.renderer.samples_done() < self.max_samples()
-            && let Err(e) = self.renderer.step(self.frame_rays)
+            && let Err(e) = self.renderer.step(budget)
         {
             self.error = Some(e.to_string());
             return;
@@ -450,6 +563,26 @@ impl ViewerApp {
         if let Err(e) = self.renderer.display(&self.texture_view, self.exposure) {
             self.error = Some(e.to_string());
         }
+        if let Some(split) = &mut self.split {
+            let result = if split.renderer.samples_done() < other_max {
+                split.renderer.step(budget).map(|_| ())
+            } else {
+                Ok(())
+            };
+            if let Err(e) = result.and_then(|_| split.renderer.display(&split.view, self.exposure))
+            {
+                self.error = Some(e.to_string());
+            }
+        }
+    }
+
+    /// Whether either renderer still has samples to add.
+    fn busy(&self) -> bool {
+        self.renderer.samples_done() < self.max_samples()
+            || self
+                .split
+                .as_ref()
+                .is_some_and(|s| s.renderer.samples_done() < max_samples(self.other_mode()))
     }
 
     fn resize(&mut self, size: (u32, u32)) {
@@ -468,6 +601,19 @@ impl ViewerApp {
             );
         self.texture = texture;
         self.texture_view = view;
+        if let Some(split) = &mut self.split {
+            let (texture, view) = make_texture(&self.device, size);
+            self.egui_renderer
+                .write()
+                .update_egui_texture_from_wgpu_texture(
+                    &self.device,
+                    &view,
+                    wgpu::FilterMode::Linear,
+                    split.texture_id,
+                );
+            split.texture = texture;
+            split.view = view;
+        }
         self.restart = true;
     }
 
@@ -578,6 +724,13 @@ impl ViewerApp {
             }
         });
         ui.label("Space toggles");
+        let mut split = self.split.is_some();
+        if ui
+            .checkbox(&mut split, "A/B split (drag the divider)")
+            .changed()
+        {
+            self.set_split(split);
+        }
         ui.separator();
 
         ui.label("Median cut lights");
@@ -742,7 +895,7 @@ impl ViewerApp {
     fn map_panel(&mut self, ui: &mut egui::Ui) {
         let figure = self.figure.get_or_insert_with(|| {
             // A figure at most 1024 wide is plenty for a panel.
-            let image = regions_figure(&self.map, &self.lights, None);
+            let image = shrink(&regions_figure(&self.map, &self.lights, None), 1024);
             let bytes = image.to_srgb8(0.0);
             let color = egui::ColorImage::from_rgba_unmultiplied(
                 [image.width() as usize, image.height() as usize],
@@ -781,12 +934,73 @@ impl ViewerApp {
             egui::vec2(available.x, available.x / aspect)
         };
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
-        ui.painter().image(
-            self.texture_id,
-            rect,
-            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-            egui::Color32::WHITE,
-        );
+        let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        match &mut self.split {
+            None => {
+                ui.painter()
+                    .image(self.texture_id, rect, full, egui::Color32::WHITE);
+            }
+            Some(split) => {
+                // Left of the divider this lighting, right of it the other.
+                let d = split.divider;
+                let x = rect.left() + d * rect.width();
+                let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.bottom()));
+                let right = egui::Rect::from_min_max(egui::pos2(x, rect.top()), rect.max);
+                ui.painter().image(
+                    self.texture_id,
+                    left,
+                    egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(d, 1.0)),
+                    egui::Color32::WHITE,
+                );
+                ui.painter().image(
+                    split.texture_id,
+                    right,
+                    egui::Rect::from_min_max(egui::pos2(d, 0.0), egui::pos2(1.0, 1.0)),
+                    egui::Color32::WHITE,
+                );
+                ui.painter().line_segment(
+                    [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                    egui::Stroke::new(2.0, egui::Color32::WHITE),
+                );
+                let name = |m: Mode| match m {
+                    Mode::Environment => "Environment",
+                    Mode::MedianCut => "Median cut",
+                };
+                let font = egui::FontId::proportional(14.0);
+                ui.painter().text(
+                    left.left_top() + egui::vec2(6.0, 4.0),
+                    egui::Align2::LEFT_TOP,
+                    name(self.mode),
+                    font.clone(),
+                    egui::Color32::WHITE,
+                );
+                ui.painter().text(
+                    right.right_top() + egui::vec2(-6.0, 4.0),
+                    egui::Align2::RIGHT_TOP,
+                    name(match self.mode {
+                        Mode::Environment => Mode::MedianCut,
+                        Mode::MedianCut => Mode::Environment,
+                    }),
+                    font,
+                    egui::Color32::WHITE,
+                );
+                // Dragging near the divider moves it instead of the camera.
+                if response.drag_started()
+                    && let Some(p) = response.interact_pointer_pos()
+                {
+                    self.dragging_divider = (p.x - x).abs() < 8.0;
+                }
+                if self.dragging_divider {
+                    if let Some(p) = response.interact_pointer_pos() {
+                        split.divider = ((p.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
+                    }
+                    if response.drag_stopped() {
+                        self.dragging_divider = false;
+                    }
+                    return;
+                }
+            }
+        }
         // Orbit (left drag), pan (right or middle drag, or shift), zoom (scroll).
         let delta = response.drag_delta();
         let shift = ui.input(|i| i.modifiers.shift);
@@ -867,10 +1081,49 @@ impl eframe::App for ViewerApp {
         self.show_dialog(&ctx);
 
         self.advance();
+        if let Some(e) = self.gpu_errors.take().pop() {
+            self.error = Some(format!("GPU: {e}"));
+        }
         self.update_timing();
-        if self.renderer.samples_done() < self.max_samples() {
+        if self.busy() {
             ctx.request_repaint();
         }
+    }
+}
+
+/// Box-filter an image down by a whole factor until it is at most `max_width` wide.
+fn shrink(image: &mediancut_core::image::Image, max_width: u32) -> mediancut_core::image::Image {
+    let f = image.width().div_ceil(max_width).max(1);
+    if f == 1 {
+        return image.clone();
+    }
+    let (w, h) = ((image.width() / f).max(1), (image.height() / f).max(1));
+    let mut pixels = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0.0f32; 4];
+            for dy in 0..f {
+                for dx in 0..f {
+                    let p = image.pixel(
+                        (x * f + dx).min(image.width() - 1),
+                        (y * f + dy).min(image.height() - 1),
+                    );
+                    for c in 0..4 {
+                        sum[c] += p[c];
+                    }
+                }
+            }
+            pixels.push(sum.map(|s| s / (f * f) as f32));
+        }
+    }
+    mediancut_core::image::Image::from_pixels(w, h, pixels)
+}
+
+/// Samples at which a lighting stops accumulating.
+fn max_samples(mode: Mode) -> u32 {
+    match mode {
+        Mode::Environment => MAX_SAMPLES_ENVIRONMENT,
+        Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
     }
 }
 
@@ -878,7 +1131,12 @@ impl eframe::App for ViewerApp {
 fn initial_camera(scene: &Scene, size: (u32, u32)) -> Camera {
     scene.cameras.first().copied().unwrap_or_else(|| {
         let (min, max) = scene.bounds();
-        Camera::framing(min, max, size.0 as f32 / size.1 as f32)
+        Camera::framing(
+            min,
+            max,
+            size.0 as f32 / size.1 as f32,
+            Camera::DEFAULT_YFOV_DEG,
+        )
     })
 }
 

@@ -107,3 +107,36 @@ fn snapshot_of_the_window_in_median_cut_mode() {
         .max_failed_pixels(SNAPSHOT_FAILED_PIXELS);
     h.snapshot_options("viewer_median_cut", &options);
 }
+
+#[test]
+fn the_split_view_renders_both_lightings() {
+    let mut h = harness((160, 120));
+    run_until_samples(&mut h, 2);
+    let single = frame_pixels(&mut h);
+    h.get_by_label("A/B split (drag the divider)").click();
+    h.step();
+    assert!(h.state().split_enabled());
+    for _ in 0..400 {
+        if h.state().samples() >= 2 && h.state().split_samples().unwrap_or(0) >= 2 {
+            break;
+        }
+        h.step();
+    }
+    assert!(
+        h.state().split_samples().unwrap() >= 2,
+        "the right-hand lighting never accumulated"
+    );
+    let split = frame_pixels(&mut h);
+    let changed = single
+        .iter()
+        .zip(&split)
+        .filter(|(a, b)| a.abs_diff(**b) > 8)
+        .count();
+    assert!(
+        changed > 1000,
+        "only {changed} bytes changed with the split on"
+    );
+    h.get_by_label("A/B split (drag the divider)").click();
+    h.step();
+    assert!(!h.state().split_enabled());
+}

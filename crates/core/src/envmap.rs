@@ -22,6 +22,9 @@ use glam::{Mat3, Vec2, Vec3};
 /// The largest map we accept, in texels (16384 x 8192). Checked against the
 /// file's header before any pixel memory is allocated.
 pub const MAX_TEXELS: u64 = 16384 * 8192;
+/// Texel components above this are clamped to it (and counted in a
+/// warning): luminance sums and squares must stay finite.
+pub const MAX_RADIANCE: f32 = 1e18;
 /// The largest width or height we accept.
 pub const MAX_DIMENSION: u32 = 65536;
 
@@ -70,6 +73,8 @@ pub enum EnvMapError {
 pub enum EnvMapWarning {
     /// Texels that were NaN, infinite or negative; they are treated as zero.
     InvalidTexels { count: u64 },
+    /// Texels brighter than [`MAX_RADIANCE`]; they are clamped to it.
+    ClampedTexels { count: u64 },
     /// The map is not 2:1. It is still used: the mapping is defined in (u, v)
     /// and the solid angles are exact for any size, but texels are not square in angle.
     NotTwoToOne { width: u32, height: u32 },
@@ -81,6 +86,10 @@ impl std::fmt::Display for EnvMapWarning {
             EnvMapWarning::InvalidTexels { count } => write!(
                 f,
                 "{count} texels are NaN, infinite or negative; they are treated as zero"
+            ),
+            EnvMapWarning::ClampedTexels { count } => write!(
+                f,
+                "{count} texels are brighter than {MAX_RADIANCE:e}; they are clamped to it"
             ),
             EnvMapWarning::NotTwoToOne { width, height } => write!(
                 f,
@@ -118,20 +127,27 @@ impl EnvMap {
     ) -> Self {
         assert!(width > 0 && height > 0, "an environment map needs pixels");
         assert_eq!(texels.len(), width as usize * height as usize);
-        let mut invalid = 0u64;
+        let (mut invalid, mut clamped) = (0u64, 0u64);
         for t in &mut texels {
-            let mut bad = false;
+            let (mut bad, mut bright) = (false, false);
             for c in t.iter_mut() {
                 if !c.is_finite() || *c < 0.0 {
                     *c = 0.0;
                     bad = true;
+                } else if *c > MAX_RADIANCE {
+                    *c = MAX_RADIANCE;
+                    bright = true;
                 }
             }
             invalid += bad as u64;
+            clamped += bright as u64;
         }
         let mut warnings = Vec::new();
         if invalid > 0 {
             warnings.push(EnvMapWarning::InvalidTexels { count: invalid });
+        }
+        if clamped > 0 {
+            warnings.push(EnvMapWarning::ClampedTexels { count: clamped });
         }
         if width != 2 * height {
             warnings.push(EnvMapWarning::NotTwoToOne { width, height });
@@ -421,6 +437,21 @@ fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvMap, EnvMapError> {
         name.rsplit('.').next().unwrap_or("").to_ascii_uppercase()
     };
     let find = |wanted: &str| channels.iter().find(|c| short_name(c) == wanted);
+    // Subsampled or short channels would not line up with the pixels.
+    for c in channels.iter() {
+        if c.sample_data.len() != width * height {
+            return Err(EnvMapError::Exr {
+                path: path.to_owned(),
+                message: format!(
+                    "channel {} holds {} samples for {}x{} pixels (subsampled channels are not supported)",
+                    c.name,
+                    c.sample_data.len(),
+                    width,
+                    height
+                ),
+            });
+        }
+    }
     let values =
         |c: &AnyChannel<FlatSamples>| -> Vec<f32> { c.sample_data.values_as_f32().collect() };
     let texel_count = width * height;

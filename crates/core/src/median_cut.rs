@@ -358,19 +358,25 @@ pub fn lights_from_regions(
                 if placement == Placement::Center {
                     continue;
                 }
-                // Centroid weights: f32 within a row is ample for a position.
-                let (mut row_weight, mut row_wx) = (0.0f32, 0.0f32);
-                for (i, t) in row.iter().enumerate() {
-                    let lum = luminance(*t);
-                    let wgt = if placement == Placement::Lum2 {
-                        lum * lum
-                    } else {
-                        lum
-                    };
-                    row_weight += wgt;
-                    row_wx += wgt * i as f32;
-                }
-                let (row_weight, row_wx) = (row_weight as f64, row_wx as f64);
+                // Centroid weights: f32 within a row is ample for a position;
+                // squared luminance needs f64 to stay finite.
+                let (row_weight, row_wx) = if placement == Placement::Lum2 {
+                    let (mut sw, mut swx) = (0.0f64, 0.0f64);
+                    for (i, t) in row.iter().enumerate() {
+                        let lum = luminance(*t) as f64;
+                        sw += lum * lum;
+                        swx += lum * lum * i as f64;
+                    }
+                    (sw, swx)
+                } else {
+                    let (mut sw, mut swx) = (0.0f32, 0.0f32);
+                    for (i, t) in row.iter().enumerate() {
+                        let lum = luminance(*t);
+                        sw += lum;
+                        swx += lum * i as f32;
+                    }
+                    (sw as f64, swx as f64)
+                };
                 weight += row_weight * omega;
                 wx += (row_wx + row_weight * (r.x0 as f64 + 0.5)) * omega;
                 wy += row_weight * omega * (y as f64 + 0.5);

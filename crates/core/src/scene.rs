@@ -48,7 +48,6 @@ const KNOWN_EXTENSIONS: &[&str] = &[
     "KHR_materials_unlit",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_texture_transform",
-    "KHR_mesh_quantization",
 ];
 
 /// How texture coordinates outside [0, 1] are wrapped (glTF sampler modes).
@@ -194,10 +193,13 @@ impl Camera {
         }
     }
 
+    /// The default vertical field of view of an automatic framing.
+    pub const DEFAULT_YFOV_DEG: f32 = 40.0;
+
     /// A camera that frames a bounding box from the front (+Z), a little
-    /// to the right and above, so that the whole box is in view.
-    pub fn framing(min: Vec3, max: Vec3, aspect: f32) -> Self {
-        let yfov_deg = 40.0f32;
+    /// to the right and above, so that the whole box is in view with a
+    /// vertical field of view of `yfov_deg`.
+    pub fn framing(min: Vec3, max: Vec3, aspect: f32, yfov_deg: f32) -> Self {
         let centre = 0.5 * (min + max);
         let radius = (0.5 * (max - min).length()).max(1e-6);
         // The narrower of the two fields of view must hold the bounding sphere.
@@ -224,7 +226,7 @@ pub struct Scene {
     pub triangles: Vec<Triangle>,
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
-    /// The file's perspective cameras, in the order glTF numbers them.
+    /// The file's perspective cameras, in the order of their nodes in the file.
     pub cameras: Vec<Camera>,
     /// What was skipped or approximated, to tell the user once.
     pub warnings: Vec<String>,
@@ -296,10 +298,14 @@ impl Scene {
             ..Default::default()
         };
         for extension in document.extensions_used() {
-            if extension == "KHR_texture_transform" {
-                scene.warnings.push(
+            match extension {
+                "KHR_texture_transform" => scene.warnings.push(
                     "KHR_texture_transform is ignored: textures are applied untransformed".into(),
-                );
+                ),
+                "KHR_materials_pbrSpecularGlossiness" => scene.warnings.push(
+                    "KHR_materials_pbrSpecularGlossiness is ignored: materials use their metallic-roughness base colour (white if absent)".into(),
+                ),
+                _ => {}
             }
         }
 
@@ -344,6 +350,8 @@ impl Scene {
             .default_scene()
             .or_else(|| document.scenes().next());
         let mut skipped_modes = std::collections::BTreeMap::<String, usize>::new();
+        // Cameras in the order of their nodes in the file, whatever the hierarchy.
+        let mut cameras: Vec<(usize, Camera)> = Vec::new();
         if let Some(s) = gltf_scene {
             let mut stack: Vec<(gltf::Node, Mat4)> =
                 s.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
@@ -351,9 +359,10 @@ impl Scene {
                 let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
                 if let Some(camera) = node.camera() {
                     match camera.projection() {
-                        gltf::camera::Projection::Perspective(p) => scene
-                            .cameras
-                            .push(Camera::from_world_from_camera(world, p.yfov().to_degrees())),
+                        gltf::camera::Projection::Perspective(p) => cameras.push((
+                            node.index(),
+                            Camera::from_world_from_camera(world, p.yfov().to_degrees()),
+                        )),
                         gltf::camera::Projection::Orthographic(_) => scene
                             .warnings
                             .push("an orthographic camera was skipped".into()),
@@ -376,6 +385,8 @@ impl Scene {
                 }
             }
         }
+        cameras.sort_by_key(|(node, _)| *node);
+        scene.cameras = cameras.into_iter().map(|(_, c)| c).collect();
         for (mode, count) in skipped_modes {
             scene.warnings.push(format!(
                 "{count} primitives of mode {mode} were skipped: only triangles are rendered"

@@ -199,3 +199,18 @@ fn unsupported_and_broken_files_are_clear_errors() {
         scene.warnings
     );
 }
+
+#[test]
+fn cameras_come_in_the_order_of_their_nodes() {
+    let mut doc = test_document();
+    doc["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "camera": 0, "translation": [0.0, 0.0, 10.0] }));
+    doc["scenes"][0]["nodes"] = json!([4, 0, 1, 2]);
+    let scene = Scene::load_gltf(&write("two-cameras.gltf", &doc)).unwrap();
+    assert_eq!(scene.cameras.len(), 2);
+    // Node 3 (under the scaled node 2) comes before node 4, whatever the hierarchy.
+    assert!((Vec3::from(scene.cameras[0].eye) - Vec3::new(0.0, 2.0, 8.0)).length() < 1e-5);
+    assert!((Vec3::from(scene.cameras[1].eye) - Vec3::new(0.0, 0.0, 10.0)).length() < 1e-5);
+}

@@ -170,7 +170,11 @@ pub struct RenderOutput {
     /// Linear radiance per pixel; alpha is the fraction of camera samples that hit geometry.
     pub image: Image,
     pub samples: u32,
+    /// Camera rays, one per pixel per sample.
     pub primary_rays: u64,
+    /// Camera rays actually traced: median cut retraces each camera ray
+    /// once per chunk of lights (see median_cut.wgsl).
+    pub primary_rays_traced: u64,
     pub shadow_rays: u64,
 }
 
@@ -961,6 +965,13 @@ impl Renderer {
             image,
             samples: self.samples_done,
             primary_rays: settings.width as u64 * settings.height as u64 * self.samples_done as u64,
+            primary_rays_traced: settings.width as u64
+                * settings.height as u64
+                * self.samples_done as u64
+                * match settings.mode {
+                    Mode::MedianCut => self.light_count.div_ceil(LIGHTS_PER_DISPATCH).max(1) as u64,
+                    Mode::Environment => 1,
+                },
             shadow_rays,
         })
     }

@@ -335,7 +335,7 @@ fn median_cut_and_environment_converge_together_on_a_real_map_and_model() {
     let map = EnvMap::load(dir.join("env/studio_small_03_1k.hdr")).unwrap();
     let scene = Scene::load_gltf(&dir.join("models/BoxTextured/BoxTextured.gltf")).unwrap();
     let (min, max) = scene.bounds();
-    let camera = mediancut_core::scene::Camera::framing(min, max, 1.0);
+    let camera = mediancut_core::scene::Camera::framing(min, max, 1.0, 40.0);
     let errors = check_convergence(&scene, &map, camera);
     println!("errors (mc, env) at (4 lights, 16 spp), (64, 64), (1024, 256): {errors:?}");
 }
