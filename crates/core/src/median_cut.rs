@@ -197,6 +197,27 @@ pub fn energy_table(map: &EnvMap) -> SummedAreaTable {
 /// Partition the map into exactly `n` regions (see the module docs for the rule).
 pub fn partition(table: &SummedAreaTable, n: usize) -> Result<Vec<Region>, MedianCutError> {
     let (w, h) = (table.width() as u32, table.height() as u32);
+    partition_by(
+        w,
+        h,
+        n,
+        |r| split(table, r),
+        |r| table.integral(r.x0, r.y0, r.x1, r.y1),
+    )
+}
+
+/// The recursive partition both methods share: `n` regions of a `w x h`
+/// map, whole levels first (every region split by `split`, as in the
+/// paper), then the rest one at a time, each time splitting the region of
+/// greatest `priority` that has more than one pixel. A region that cannot
+/// be split is carried over whole.
+pub fn partition_by(
+    w: u32,
+    h: u32,
+    n: usize,
+    split: impl Fn(&Region) -> Option<(Region, Region)>,
+    priority: impl Fn(&Region) -> f64,
+) -> Result<Vec<Region>, MedianCutError> {
     if n == 0 {
         return Err(MedianCutError::NoLights);
     }
@@ -213,12 +234,11 @@ pub fn partition(table: &SummedAreaTable, n: usize) -> Result<Vec<Region>, Media
         x1: w,
         y1: h,
     }];
-    // Whole levels: every region is split, as in the paper.
     let levels = usize::BITS - 1 - n.leading_zeros();
     for _ in 0..levels {
         let mut next = Vec::with_capacity(regions.len() * 2);
         for r in &regions {
-            match split(table, r) {
+            match split(r) {
                 Some((a, b)) => {
                     next.push(a);
                     next.push(b);
@@ -228,18 +248,17 @@ pub fn partition(table: &SummedAreaTable, n: usize) -> Result<Vec<Region>, Media
         }
         regions = next;
     }
-    // The rest, one at a time: the most energetic region that can be split.
     while regions.len() < n {
         let (index, _) = regions
             .iter()
             .enumerate()
             .filter(|(_, r)| r.pixels() > 1)
-            .map(|(i, r)| (i, table.integral(r.x0, r.y0, r.x1, r.y1)))
+            .map(|(i, r)| (i, priority(r)))
             .fold((usize::MAX, f64::NEG_INFINITY), |best, cur| {
                 if cur.1 > best.1 { cur } else { best }
             });
         // n <= pixel count guarantees a splittable region exists.
-        let (a, b) = split(table, &regions[index]).expect("region has more than one pixel");
+        let (a, b) = split(&regions[index]).expect("region has more than one pixel");
         regions[index] = a;
         regions.insert(index + 1, b);
     }

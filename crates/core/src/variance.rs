@@ -26,7 +26,9 @@ use std::f64::consts::PI;
 use crate::color::luminance;
 use crate::envmap::{EnvMap, EnvTransform};
 use crate::lights::LightSet;
-use crate::median_cut::{MedianCutError, MedianCutOptions, Region, lights_from_regions};
+use crate::median_cut::{
+    MedianCutError, MedianCutOptions, Region, lights_from_regions, partition_by,
+};
 use crate::sat::SummedAreaTable;
 
 /// The moment tables variance minimization needs.
@@ -134,53 +136,13 @@ impl MomentTables {
 
 /// Partition into exactly `n` regions by variance minimization.
 pub fn partition(tables: &MomentTables, n: usize) -> Result<Vec<Region>, MedianCutError> {
-    let (w, h) = (tables.width(), tables.height());
-    if n == 0 {
-        return Err(MedianCutError::NoLights);
-    }
-    if n as u64 > w as u64 * h as u64 {
-        return Err(MedianCutError::TooManyLights {
-            lights: n,
-            width: w,
-            height: h,
-        });
-    }
-    let mut regions = vec![Region {
-        x0: 0,
-        y0: 0,
-        x1: w,
-        y1: h,
-    }];
-    let levels = usize::BITS - 1 - n.leading_zeros();
-    for _ in 0..levels {
-        let mut next = Vec::with_capacity(regions.len() * 2);
-        for r in &regions {
-            match tables.split(r) {
-                Some((a, b)) => {
-                    next.push(a);
-                    next.push(b);
-                }
-                None => next.push(*r),
-            }
-        }
-        regions = next;
-    }
-    while regions.len() < n {
-        let (index, _) = regions
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.pixels() > 1)
-            .map(|(i, r)| (i, tables.variance(r)))
-            .fold((usize::MAX, f64::NEG_INFINITY), |best, cur| {
-                if cur.1 > best.1 { cur } else { best }
-            });
-        let (a, b) = tables
-            .split(&regions[index])
-            .expect("region has more than one pixel");
-        regions[index] = a;
-        regions.insert(index + 1, b);
-    }
-    Ok(regions)
+    partition_by(
+        tables.width(),
+        tables.height(),
+        n,
+        |r| tables.split(r),
+        |r| tables.variance(r),
+    )
 }
 
 /// Cut a map into lights by variance minimization.

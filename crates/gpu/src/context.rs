@@ -51,11 +51,7 @@ impl GpuContext {
     /// (case-insensitive) when given (or `WGPU_ADAPTER_NAME` is set), else
     /// the best kind available: discrete, integrated, virtual, other, CPU.
     pub fn new(wanted: Option<&str>) -> Result<Self, ContextError> {
-        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
-        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
-        descriptor.backends = backends;
-        let instance = wgpu::Instance::new(descriptor);
-        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let (instance, adapters) = instance_and_adapters();
         if adapters.is_empty() {
             return Err(ContextError::NoAdapter);
         }
@@ -95,6 +91,10 @@ impl GpuContext {
                     .expect("adapters is not empty")
             }
         };
+        Self::on_adapter(instance, adapter)
+    }
+
+    fn on_adapter(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self, ContextError> {
         let (device, queue) = request_device(&adapter)?;
         let errors = ErrorLog::install(&device);
         Ok(GpuContext {
@@ -109,27 +109,12 @@ impl GpuContext {
     /// For tests: lavapipe (or another CPU adapter) when present, so that
     /// results do not depend on the machine's GPU; else whatever `new` picks.
     pub fn new_preferring_cpu() -> Result<Self, ContextError> {
-        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
-        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
-        descriptor.backends = backends;
-        let instance = wgpu::Instance::new(descriptor);
-        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let (instance, adapters) = instance_and_adapters();
         match adapters
             .iter()
             .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
         {
-            Some(adapter) => {
-                let adapter = adapter.clone();
-                let (device, queue) = request_device(&adapter)?;
-                let errors = ErrorLog::install(&device);
-                Ok(GpuContext {
-                    instance,
-                    adapter,
-                    device,
-                    queue,
-                    errors,
-                })
-            }
+            Some(adapter) => Self::on_adapter(instance, adapter.clone()),
             None => Self::new(None),
         }
     }
@@ -137,6 +122,16 @@ impl GpuContext {
     pub fn adapter_name(&self) -> String {
         self.adapter.get_info().name
     }
+}
+
+/// An instance for Vulkan (or the backends `WGPU_BACKEND` names) and its adapters.
+fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
+    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+    descriptor.backends = backends;
+    let instance = wgpu::Instance::new(descriptor);
+    let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+    (instance, adapters)
 }
 
 /// The limits the renderer asks for: WebGPU's defaults, with the adapter's

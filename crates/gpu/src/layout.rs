@@ -15,6 +15,17 @@ pub struct GpuNode {
     pub first: u32,
 }
 
+impl From<&mediancut_core::bvh::Node> for GpuNode {
+    fn from(n: &mediancut_core::bvh::Node) -> Self {
+        GpuNode {
+            min: n.min,
+            count: n.count,
+            max: n.max,
+            first: n.first,
+        }
+    }
+}
+
 /// `Triangle` in common.wgsl: a vertex and the two edges from it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
@@ -25,6 +36,21 @@ pub struct GpuTriangle {
     pub _pad1: u32,
     pub e2: [f32; 3],
     pub _pad2: u32,
+}
+
+impl GpuTriangle {
+    /// The GPU form of a triangle: edges computed exactly as the CPU
+    /// traversal computes them, so both intersect the same numbers.
+    pub fn new(p: &mediancut_core::bvh::TrianglePositions, material: u32) -> Self {
+        GpuTriangle {
+            v0: p[0].to_array(),
+            material,
+            e1: (p[1] - p[0]).to_array(),
+            _pad1: 0,
+            e2: (p[2] - p[0]).to_array(),
+            _pad2: 0,
+        }
+    }
 }
 
 /// `Shading` in shading.wgsl.

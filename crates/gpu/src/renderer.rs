@@ -77,29 +77,13 @@ pub struct PreparedScene {
 
 impl PreparedScene {
     pub fn new(scene: &Scene, bvh: &Bvh) -> Self {
-        let nodes = bvh
-            .nodes
-            .iter()
-            .map(|n| GpuNode {
-                min: n.min,
-                count: n.count,
-                max: n.max,
-                first: n.first,
-            })
-            .collect();
+        let nodes = bvh.nodes.iter().map(GpuNode::from).collect();
         let mut triangles = Vec::with_capacity(bvh.order.len());
         let mut shading = Vec::with_capacity(bvh.order.len());
         for (i, &original) in bvh.order.iter().enumerate() {
             let t = &scene.triangles[original as usize];
             let p = bvh.triangles[i];
-            triangles.push(GpuTriangle {
-                v0: p[0].to_array(),
-                material: t.material,
-                e1: (p[1] - p[0]).to_array(),
-                _pad1: 0,
-                e2: (p[2] - p[0]).to_array(),
-                _pad2: 0,
-            });
+            triangles.push(GpuTriangle::new(&p, t.material));
             let n = t.normals.unwrap_or([Vec3::ZERO; 3]);
             shading.push(GpuShading {
                 n0: n[0].to_array(),

@@ -18,27 +18,11 @@ pub fn trace_rays(
     any_hit: bool,
 ) -> Result<Vec<GpuHit>, RenderError> {
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let nodes: Vec<GpuNode> = bvh
-        .nodes
-        .iter()
-        .map(|n| GpuNode {
-            min: n.min,
-            count: n.count,
-            max: n.max,
-            first: n.first,
-        })
-        .collect();
+    let nodes: Vec<GpuNode> = bvh.nodes.iter().map(GpuNode::from).collect();
     let mut triangles: Vec<GpuTriangle> = bvh
         .triangles
         .iter()
-        .map(|p| GpuTriangle {
-            v0: p[0].to_array(),
-            material: 0,
-            e1: (p[1] - p[0]).to_array(),
-            _pad1: 0,
-            e2: (p[2] - p[0]).to_array(),
-            _pad2: 0,
-        })
+        .map(|p| GpuTriangle::new(p, 0))
         .collect();
     if triangles.is_empty() {
         triangles.push(bytemuck::Zeroable::zeroed());
