@@ -11,9 +11,10 @@ struct DisplayParams {
     rows_ahead: u32,
     // 2^exposure.
     scale: f32,
+    // The second frame of a difference view: its samples and rows ahead.
+    samples_b: u32,
+    rows_ahead_b: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 // The renderer's accumulator, read only (ray counts, then per-pixel sums).
@@ -31,6 +32,37 @@ fn srgb_encode(x: f32) -> f32 {
         return 12.92 * x;
     }
     return 1.055 * pow(x, 1.0 / 2.4) - 0.055;
+}
+
+// The second frame of a difference view.
+@group(0) @binding(3) var<storage, read> sums_b: AccumulatorView;
+
+fn mean_of(s: vec4f, samples: u32, rows_ahead: u32, y: u32) -> vec3f {
+    var n = samples;
+    if (y < rows_ahead) {
+        n += 1u;
+    }
+    if (n == 0u) {
+        return vec3f(0.0);
+    }
+    return s.rgb / f32(n);
+}
+
+// A heat map of |A - B| relative to B's luminance: black (none) through
+// red and yellow to white (100 % or more).
+@compute @workgroup_size(64, 1, 1)
+fn difference(@builtin(global_invocation_id) gid: vec3u) {
+    if (gid.x >= display_params.width || gid.y >= display_params.height) {
+        return;
+    }
+    let i = gid.y * display_params.width + gid.x;
+    let a = mean_of(sums.pixels[i], display_params.samples, display_params.rows_ahead, gid.y);
+    let b = mean_of(sums_b.pixels[i], display_params.samples_b, display_params.rows_ahead_b, gid.y);
+    let luminance = vec3f(0.2126, 0.7152, 0.0722);
+    let e = clamp(abs(dot(a - b, luminance)) / max(dot(b, luminance), 1e-3), 0.0, 1.0);
+    let t = 3.0 * e;
+    let c = vec3f(min(t, 1.0), clamp(t - 1.0, 0.0, 1.0), clamp(t - 2.0, 0.0, 1.0));
+    textureStore(output, vec2i(gid.xy), vec4f(c, 1.0));
 }
 
 @compute @workgroup_size(64, 1, 1)

@@ -169,6 +169,8 @@ struct Split {
     texture_id: egui::TextureId,
     /// Where the divider is, as a fraction of the image width.
     divider: f32,
+    /// Show the median cut side as its error against the environment side.
+    difference: bool,
 }
 
 enum Dialog {
@@ -349,6 +351,11 @@ impl ViewerApp {
         })
     }
 
+    /// Whether the split shows the median cut side as its difference from the environment side.
+    pub fn difference_enabled(&self) -> bool {
+        self.split.as_ref().is_some_and(|s| s.difference)
+    }
+
     /// Whether the A/B split view is on.
     pub fn split_enabled(&self) -> bool {
         self.split.is_some()
@@ -383,6 +390,7 @@ impl ViewerApp {
                 view,
                 texture_id,
                 divider: 0.5,
+                difference: false,
             })
         })();
         match result {
@@ -569,8 +577,19 @@ impl ViewerApp {
             } else {
                 Ok(())
             };
-            if let Err(e) = result.and_then(|_| split.renderer.display(&split.view, self.exposure))
-            {
+            // The difference view: the median cut side shows its relative
+            // error against the (converging) environment side.
+            let shown = result.and_then(|_| match (split.difference, self.mode) {
+                (true, Mode::Environment) => split
+                    .renderer
+                    .display_difference(&self.renderer, &split.view),
+                (true, Mode::MedianCut) => self
+                    .renderer
+                    .display_difference(&split.renderer, &self.texture_view)
+                    .and_then(|_| split.renderer.display(&split.view, self.exposure)),
+                (false, _) => split.renderer.display(&split.view, self.exposure),
+            });
+            if let Err(e) = shown {
                 self.error = Some(e.to_string());
             }
         }
@@ -730,6 +749,16 @@ impl ViewerApp {
             .changed()
         {
             self.set_split(split);
+        }
+        let mut difference = self.split.as_ref().is_some_and(|s| s.difference);
+        let toggled = ui
+            .add_enabled(
+                self.split.is_some(),
+                egui::Checkbox::new(&mut difference, "difference (median cut vs environment)"),
+            )
+            .changed();
+        if toggled && let Some(split) = &mut self.split {
+            split.difference = difference;
         }
         ui.separator();
 

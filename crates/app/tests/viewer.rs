@@ -136,6 +136,22 @@ fn the_split_view_renders_both_lightings() {
         changed > 1000,
         "only {changed} bytes changed with the split on"
     );
+    // The difference view turns the median cut side into a heat map.
+    h.get_by_label("difference (median cut vs environment)")
+        .click();
+    h.step();
+    h.step();
+    assert!(h.state().difference_enabled());
+    let difference = frame_pixels(&mut h);
+    let changed = split
+        .iter()
+        .zip(&difference)
+        .filter(|(a, b)| a.abs_diff(**b) > 8)
+        .count();
+    assert!(
+        changed > 1000,
+        "only {changed} bytes changed with the difference view on"
+    );
     h.get_by_label("A/B split (drag the divider)").click();
     h.step();
     assert!(!h.state().split_enabled());

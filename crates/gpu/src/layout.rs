@@ -155,7 +155,9 @@ pub struct GpuDisplayParams {
     pub samples: u32,
     pub rows_ahead: u32,
     pub scale: f32,
-    pub _pad: [u32; 3],
+    pub samples_b: u32,
+    pub rows_ahead_b: u32,
+    pub _pad0: u32,
 }
 
 /// Bytes before `pixels` in `Accumulator` (shading.wgsl): four ray-count words.
@@ -231,6 +233,11 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             "Hit",
             size_of::<GpuHit>(),
             fields!(GpuHit; t, triangle, b1, b2),
+        ),
+        (
+            "DisplayParams",
+            size_of::<GpuDisplayParams>(),
+            fields!(GpuDisplayParams; width, height, samples, rows_ahead, scale, samples_b, rows_ahead_b, _pad0),
         ),
     ]
 }

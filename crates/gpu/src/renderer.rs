@@ -13,7 +13,9 @@ use mediancut_core::scene::{Camera, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::layout::*;
-use crate::shaders::{DISPLAY_KERNEL, ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL};
+use crate::shaders::{
+    DIFFERENCE_KERNEL, DISPLAY_KERNEL, ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL,
+};
 
 /// Which lighting a frame uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -220,6 +222,7 @@ pub struct Renderer {
     pending_next: usize,
     rows_ahead: u32,
     display_pipeline: wgpu::ComputePipeline,
+    difference_pipeline: wgpu::ComputePipeline,
     display_params: wgpu::Buffer,
     /// Non-blocking read-back of the shadow-ray counter (for live statistics).
     counter: wgpu::Buffer,
@@ -302,6 +305,15 @@ impl Renderer {
             compilation_options: Default::default(),
             cache: None,
         });
+        let difference_pipeline =
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("difference"),
+                layout: None,
+                module: &display_module,
+                entry_point: Some(DIFFERENCE_KERNEL.entry_point),
+                compilation_options: Default::default(),
+                cache: None,
+            });
         let display_params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display params"),
             size: size_of::<GpuDisplayParams>() as u64,
@@ -357,6 +369,7 @@ impl Renderer {
             pending_next: 0,
             rows_ahead: 0,
             display_pipeline,
+            difference_pipeline,
             display_params,
             counter: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ray counter read back"),
@@ -815,7 +828,9 @@ impl Renderer {
             samples: self.samples_done,
             rows_ahead: self.rows_ahead,
             scale: 2f32.powf(exposure),
-            _pad: [0; 3],
+            samples_b: 0,
+            rows_ahead_b: 0,
+            _pad0: 0,
         };
         self.queue
             .write_buffer(&self.display_params, 0, bytemuck::bytes_of(&params));
@@ -894,6 +909,72 @@ impl Renderer {
         let primary = settings.width as u64
             * (settings.height as u64 * self.samples_done as u64 + self.rows_ahead as u64);
         result.map(|shadow| shadow + primary)
+    }
+
+    /// Write a heat map of this frame's difference from `other`'s (same
+    /// size, same device) into `target`: relative luminance error against
+    /// `other`, black (none) through red and yellow to white (100 %).
+    pub fn display_difference(
+        &self,
+        other: &Renderer,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let settings = self
+            .settings
+            .ok_or(RenderError::NotReady("call begin() first"))?;
+        let theirs = other
+            .settings
+            .ok_or(RenderError::NotReady("call begin() first"))?;
+        if (settings.width, settings.height) != (theirs.width, theirs.height) {
+            return Err(RenderError::NotReady("the two frames differ in size"));
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let params = GpuDisplayParams {
+            width: settings.width,
+            height: settings.height,
+            samples: self.samples_done,
+            rows_ahead: self.rows_ahead,
+            scale: 1.0,
+            samples_b: other.samples_done,
+            rows_ahead_b: other.rows_ahead,
+            _pad0: 0,
+        };
+        self.queue
+            .write_buffer(&self.display_params, 0, bytemuck::bytes_of(&params));
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("difference"),
+            layout: &self.difference_pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.display_params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.accumulator.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(target),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: other.accumulator.as_entire_binding(),
+                },
+            ],
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.difference_pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(settings.width.div_ceil(64), settings.height, 1);
+        }
+        self.queue.submit([encoder.finish()]);
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(RenderError::Gpu(e.to_string())),
+            None => Ok(()),
+        }
     }
 
     /// Block until submitted work is done (progressive rendering does not wait).

@@ -72,9 +72,16 @@ pub const DISPLAY_KERNEL: Kernel = Kernel {
     files: &[&DISPLAY],
 };
 
-pub const ALL_KERNELS: [&Kernel; 4] = [
+/// The difference view (same module as the display).
+pub const DIFFERENCE_KERNEL: Kernel = Kernel {
+    entry_point: "difference",
+    files: &[&DISPLAY],
+};
+
+pub const ALL_KERNELS: [&Kernel; 5] = [
     &MEDIAN_CUT_KERNEL,
     &ENVIRONMENT_KERNEL,
     &TRACE_KERNEL,
     &DISPLAY_KERNEL,
+    &DIFFERENCE_KERNEL,
 ];

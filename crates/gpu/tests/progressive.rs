@@ -127,6 +127,15 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
                 "{mode:?}: byte {i}: display {a} vs CPU {b}"
             );
         }
+        // A frame's difference from itself is black everywhere.
+        r.display_difference(&r, &texture.create_view(&Default::default()))
+            .unwrap();
+        let same = read_texture(&ctx, &texture, w, h);
+        assert!(
+            same.chunks_exact(4)
+                .all(|p| p[0] == 0 && p[1] == 0 && p[2] == 0),
+            "{mode:?}"
+        );
     }
     assert!(ctx.errors.take().is_empty());
 }
