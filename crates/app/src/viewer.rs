@@ -52,8 +52,9 @@ const TARGET_FRAME_SECONDS: f64 = 0.12;
 /// adapter named by `--adapter` or else the best kind, with the renderer's limits.
 pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
-    setup.instance_descriptor.backends =
-        wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+    setup.instance_descriptor.backends = wgpu::Backends::from_env()
+        .filter(|b| !b.is_empty())
+        .unwrap_or(wgpu::Backends::VULKAN);
     setup.native_adapter_selector = Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| {
         if adapters.is_empty() {
             return Err(mediancut_gpu::ContextError::NoAdapter.to_string());

@@ -126,7 +126,9 @@ impl GpuContext {
 
 /// An instance for Vulkan (or the backends `WGPU_BACKEND` names) and its adapters.
 fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
-    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN);
+    let backends = wgpu::Backends::from_env()
+        .filter(|b| !b.is_empty())
+        .unwrap_or(wgpu::Backends::VULKAN);
     let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
     descriptor.backends = backends;
     let instance = wgpu::Instance::new(descriptor);
