@@ -245,3 +245,55 @@ fn no_vulkan_adapter_says_what_to_install() {
     );
     assert!(!dir.join("render.png").exists());
 }
+
+#[test]
+fn no_output_overwrites_an_input_or_another_output() {
+    let dir = scratch("overwrite");
+    std::fs::write(dir.join("map.hdr"), b"#?RADIANCE\n").unwrap();
+    let before = std::fs::read(dir.join("map.hdr")).unwrap();
+    // --stats over the map.
+    let out = mediancut(&dir, &["lights", "map.hdr", "--stats", "map.hdr"]);
+    assert!(
+        !out.status.success() && stderr(&out).contains("refusing to overwrite"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(dir.join("map.hdr")).unwrap(), before);
+    // Two outputs on one path.
+    let out = mediancut(&dir, &["lights", "-o", "same.json", "--gltf", "same.json"]);
+    assert!(
+        !out.status.success() && stderr(&out).contains("two outputs"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("same.json").exists());
+    // A file the scene refers to: its buffer.
+    let doc = r#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data.bin"}]}"#;
+    std::fs::write(dir.join("scene.gltf"), doc).unwrap();
+    std::fs::write(dir.join("data.bin"), b"abcd").unwrap();
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "scene.gltf",
+            "--size",
+            "8x8",
+            "--stats",
+            "data.bin",
+        ],
+    );
+    assert!(
+        !out.status.success() && stderr(&out).contains("refusing to overwrite"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(dir.join("data.bin")).unwrap(), b"abcd");
+    // A missing referenced file is named.
+    std::fs::remove_file(dir.join("data.bin")).unwrap();
+    let out = mediancut(&dir, &["render", "scene.gltf", "--size", "8x8"]);
+    assert!(
+        !out.status.success() && stderr(&out).contains("data.bin"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -106,7 +106,7 @@ fn compare_report_errors_reuse_and_consistency() {
     }
     assert!(dir.join("index.html").exists() && dir.join("error-vs-time.svg").exists());
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
-    assert!(html.contains("error-vs-time.svg") && html.contains("runs/env-16spp-error.png"));
+    assert!(html.contains("error-vs-time.svg") && html.contains("runs/env-16spp-48x36-error.png"));
 
     // Same settings: the reference and every run are reused, untouched.
     let ref_time = std::fs::metadata(dir.join("ref.exr"))

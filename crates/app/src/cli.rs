@@ -64,7 +64,12 @@ pub struct EnvArgs {
     )]
     pub env_rotate: f32,
     /// Multiply the map's radiance by S.
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub env_scale: f32,
 }
 
@@ -163,23 +168,43 @@ pub fn load_map(path: Option<&Path>) -> Result<EnvMap> {
     Ok(map)
 }
 
-/// Refuse to write an output over one of the inputs.
-pub fn check_output(output: &Path, inputs: &[Option<&Path>]) -> Result<()> {
-    let canonical_out = output
+/// Where a path will point once written: its folder made absolute.
+fn resolved(path: &Path) -> Option<PathBuf> {
+    let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .map_or_else(std::env::current_dir, std::fs::canonicalize)
-        .ok()
-        .and_then(|dir| output.file_name().map(|f| dir.join(f)));
-    for input in inputs.iter().flatten() {
-        if let (Some(out), Ok(inp)) = (&canonical_out, std::fs::canonicalize(input))
-            && *out == inp
-        {
+        .ok()?;
+    Some(dir.join(path.file_name()?))
+}
+
+/// Refuse outputs that would overwrite an input (a map, a scene or a file
+/// the scene refers to) or each other.
+pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
+    let inputs: Vec<PathBuf> = inputs
+        .iter()
+        .filter_map(|p| std::fs::canonicalize(p).ok())
+        .collect();
+    let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
+    for output in outputs {
+        let Some(out) = resolved(output) else {
+            continue;
+        };
+        if inputs.contains(&out) {
             bail!(
                 "{}: refusing to overwrite an input file with an output; choose another output path",
                 output.display()
             );
         }
+        if let Some((_, other)) = seen.iter().find(|(p, _)| *p == out) {
+            bail!(
+                "{}: given for two outputs ({} and {}); choose different paths",
+                output.display(),
+                other.display(),
+                output.display()
+            );
+        }
+        seen.push((out, output));
     }
     Ok(())
 }
@@ -187,14 +212,14 @@ pub fn check_output(output: &Path, inputs: &[Option<&Path>]) -> Result<()> {
 fn lights(args: &LightsArgs) -> Result<()> {
     let start = Instant::now();
     let transform = args.env.transform()?;
-    let inputs = [args.map.as_deref()];
-    check_output(&args.output, &inputs)?;
-    if let Some(g) = &args.gltf {
-        check_output(g, &inputs)?;
-    }
+    let inputs: Vec<PathBuf> = args.map.iter().cloned().collect();
+    let mut outputs: Vec<&Path> = vec![&args.output];
+    outputs.extend(args.gltf.as_deref());
     if !args.no_preview {
-        check_output(&args.preview, &inputs)?;
+        outputs.push(&args.preview);
     }
+    outputs.extend(args.stats.as_deref());
+    check_outputs(&outputs, &inputs)?;
 
     let t = Instant::now();
     let map = load_map(args.map.as_deref())?;

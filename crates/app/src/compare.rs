@@ -199,7 +199,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         || args.mc_spp == 0
         || args.reference_spp == 0
     {
-        bail!("light counts and sample counts must be at least 1");
+        bail!("--lights, --spp, --mc-spp and --reference-spp must all be at least 1");
     }
     for input in [args.scene.as_deref(), args.env.as_deref()]
         .into_iter()
@@ -280,7 +280,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         for &placement in &args.place {
             for &n in &args.lights {
                 jobs.push(Job {
-                    id: format!("mc-{}-{}-{n}", method.name(), placement.name()),
+                    id: format!(
+                        "mc-{}-{}-{n}-{}x{}",
+                        method.name(),
+                        placement.name(),
+                        args.size.0,
+                        args.size.1
+                    ),
                     mode: Mode::MedianCut,
                     method: Some(method),
                     placement: Some(placement),
@@ -292,7 +298,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     }
     for &spp in &args.spp {
         jobs.push(Job {
-            id: format!("env-{spp}spp"),
+            id: format!("env-{spp}spp-{}x{}", args.size.0, args.size.1),
             mode: Mode::Environment,
             method: None,
             placement: None,
@@ -672,7 +678,7 @@ fn report_html(
     html.push_str("</div>\n<p>Error maps: relative luminance error, black (none) through red and yellow to white (100 %).</p>\n<h2>Regions and lights</h2>\n<div class=\"grid\">\n");
     for (method, n, path) in figures {
         html.push_str(&format!(
-            "<div class=\"cell\"><img src=\"{path}\" width=\"400\"><br>{} , {n} lights</div>\n",
+            "<div class=\"cell\"><img src=\"{path}\" width=\"400\"><br>{}, {n} lights</div>\n",
             method.name()
         ));
     }

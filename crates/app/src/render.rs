@@ -13,7 +13,7 @@ use mediancut_core::scene::{Camera, Scene, default_scene};
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
-use crate::cli::{EnvArgs, check_output, load_map, ms, write_json};
+use crate::cli::{EnvArgs, check_outputs, load_map, ms, write_json};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -171,11 +171,16 @@ pub fn choose_camera(scene: &Scene, args: &RenderArgs) -> Result<Camera> {
 pub fn render(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let transform = args.env_args.transform()?;
-    let inputs = [args.scene.as_deref(), args.env.as_deref()];
-    check_output(&args.output, &inputs)?;
-    if let Some(e) = &args.exr {
-        check_output(e, &inputs)?;
+    // Nothing the user gave us is overwritten: not the scene, not the files
+    // it refers to, not the map; and no two outputs share a path.
+    let mut inputs: Vec<PathBuf> = args.scene.iter().chain(args.env.iter()).cloned().collect();
+    if let Some(scene) = &args.scene {
+        inputs.extend(mediancut_core::scene::referenced_files(scene));
     }
+    let mut outputs: Vec<&Path> = vec![&args.output];
+    outputs.extend(args.exr.as_deref());
+    outputs.extend(args.stats.as_deref());
+    check_outputs(&outputs, &inputs)?;
     if args.spp == 0 {
         bail!("--spp must be at least 1");
     }

@@ -87,11 +87,7 @@ fn toggle_light_count_and_errors() {
     h.get_by_label_contains("error:");
     let before = h.state().samples();
     run_until_samples(&mut h, before + 1);
-    assert_eq!(
-        h.state().map.name,
-        "built-in sky 1024x512",
-        "the map it had is kept"
-    );
+    assert_eq!(h.state().map.name, "built-in sky", "the map it had is kept");
 }
 
 #[test]

@@ -31,11 +31,10 @@ pub const MAX_DIMENSION: u32 = 65536;
 /// Errors from loading an environment map. Every message names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum EnvMapError {
-    #[error("{path}: cannot read the file: {source}")]
+    #[error("{path}: cannot read the file: {error}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error(
         "{path}: unknown image format (expected an OpenEXR file or a Radiance .hdr file; the first bytes are neither)"
@@ -244,9 +243,9 @@ impl EnvMap {
     /// Load an OpenEXR or Radiance .hdr map, recognised by its first bytes.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvMapError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| EnvMapError::Io {
+        let bytes = std::fs::read(path).map_err(|error| EnvMapError::Io {
             path: path.to_owned(),
-            source,
+            error,
         })?;
         Self::decode(path, &bytes)
     }

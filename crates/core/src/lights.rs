@@ -45,23 +45,20 @@ pub struct LightSet {
 
 #[derive(Debug, thiserror::Error)]
 pub enum LightsError {
-    #[error("{path}: cannot write: {source}")]
+    #[error("{path}: cannot write: {error}")]
     Write {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read: {error}")]
     Read {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{path}: not a lights.json file: {source}")]
+    #[error("{path}: not a lights.json file: {error}")]
     Parse {
         path: PathBuf,
-        #[source]
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
     #[error(transparent)]
     Image(#[from] ImageError),
@@ -97,20 +94,20 @@ impl LightSet {
     }
 
     pub fn write_json(&self, path: &Path) -> Result<(), LightsError> {
-        std::fs::write(path, self.to_json() + "\n").map_err(|source| LightsError::Write {
+        std::fs::write(path, self.to_json() + "\n").map_err(|error| LightsError::Write {
             path: path.to_owned(),
-            source,
+            error,
         })
     }
 
     pub fn read_json(path: &Path) -> Result<Self, LightsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| LightsError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| LightsError::Read {
             path: path.to_owned(),
-            source,
+            error,
         })?;
-        serde_json::from_str(&text).map_err(|source| LightsError::Parse {
+        serde_json::from_str(&text).map_err(|error| LightsError::Parse {
             path: path.to_owned(),
-            source,
+            error,
         })
     }
 
@@ -162,9 +159,9 @@ impl LightSet {
 
     pub fn write_gltf(&self, path: &Path) -> Result<(), LightsError> {
         let text = serde_json::to_string_pretty(&self.to_gltf()).expect("glTF JSON serialises");
-        std::fs::write(path, text + "\n").map_err(|source| LightsError::Write {
+        std::fs::write(path, text + "\n").map_err(|error| LightsError::Write {
             path: path.to_owned(),
-            source,
+            error,
         })
     }
 }

@@ -31,6 +31,12 @@ pub enum SceneError {
         "{path}: the file requires the glTF extension {extension}, which mediancut does not implement; re-export the model without it"
     )]
     UnsupportedExtension { path: PathBuf, extension: String },
+    #[error("{path}: the file refers to {referenced}, which cannot be read: {error}")]
+    MissingFile {
+        path: PathBuf,
+        referenced: PathBuf,
+        error: std::io::Error,
+    },
     #[error("{path}: the scene has no triangles{detail}")]
     NoTriangles { path: PathBuf, detail: String },
     #[error("{path}: camera {index} does not exist (the file has {count} perspective cameras)")]
@@ -291,6 +297,15 @@ impl Scene {
                 });
             }
         }
+        for referenced in referenced_uris(&header, path) {
+            if let Err(error) = std::fs::metadata(&referenced) {
+                return Err(SceneError::MissingFile {
+                    path: path.to_owned(),
+                    referenced,
+                    error,
+                });
+            }
+        }
         drop(header);
         let (document, buffers, images) = gltf::import(path).map_err(gltf_error)?;
         let mut scene = Scene {
@@ -404,6 +419,42 @@ impl Scene {
         }
         Ok(scene)
     }
+}
+
+/// The files a glTF file refers to (external buffers and images), resolved
+/// against its folder; the file itself is not included. Empty when the file
+/// cannot be parsed.
+pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    match gltf::Gltf::from_slice_without_validation(&bytes) {
+        Ok(gltf) => referenced_uris(&gltf, path),
+        Err(_) => Vec::new(),
+    }
+}
+
+fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let resolve = |uri: &str| -> Option<PathBuf> {
+        if uri.starts_with("data:") {
+            return None;
+        }
+        // URIs are percent-encoded; spaces are the usual case.
+        Some(dir.join(uri.replace("%20", " ")))
+    };
+    let mut out = Vec::new();
+    for b in gltf.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = b.source() {
+            out.extend(resolve(uri));
+        }
+    }
+    for i in gltf.images() {
+        if let gltf::image::Source::Uri { uri, .. } = i.source() {
+            out.extend(resolve(uri));
+        }
+    }
+    out
 }
 
 fn add_primitive(

@@ -97,12 +97,7 @@ pub fn default_sky(width: u32) -> EnvMap {
             texels.push(c);
         }
     }
-    EnvMap::from_texels(
-        format!("built-in sky {width}x{height}"),
-        width,
-        height,
-        texels,
-    )
+    EnvMap::from_texels("built-in sky", width, height, texels)
 }
 
 #[cfg(test)]
