@@ -210,6 +210,8 @@ pub struct ViewerApp {
     pub median_cut_ms: f64,
     /// Show times and rates (off for reproducible screenshots).
     pub show_timings: bool,
+    /// Stop accumulating at this many samples per pixel.
+    pub stop_at: Option<u32>,
     frame_ms: f64,
     last_frame: Option<Instant>,
     /// The last ray count read back, and when.
@@ -304,6 +306,7 @@ impl ViewerApp {
             log,
             median_cut_ms: 0.0,
             show_timings: true,
+            stop_at: None,
             frame_ms: 0.0,
             last_frame: None,
             rays_seen: None,
@@ -530,8 +533,17 @@ impl ViewerApp {
         }
     }
 
+    /// Samples at which accumulation stops: the lighting's own limit, or
+    /// the user's "stop at" when lower.
+    fn limit(&self, lighting_limit: u32) -> u32 {
+        match self.stop_at {
+            Some(n) if n > 0 => n.min(lighting_limit),
+            _ => lighting_limit,
+        }
+    }
+
     fn max_samples(&self) -> u32 {
-        max_samples(self.mode)
+        self.limit(max_samples(self.mode))
     }
 
     /// One frame of GPU work: restart if needed, add samples, tone-map into the texture.
@@ -543,7 +555,7 @@ impl ViewerApp {
             mode: self.other_mode(),
             ..self.settings()
         };
-        let other_max = max_samples(other.mode);
+        let other_max = self.limit(max_samples(other.mode));
         if self.restart {
             if let Err(e) = self.renderer.begin(self.settings()) {
                 self.error = Some(e.to_string());
@@ -599,10 +611,9 @@ impl ViewerApp {
     /// Whether either renderer still has samples to add.
     fn busy(&self) -> bool {
         self.renderer.samples_done() < self.max_samples()
-            || self
-                .split
-                .as_ref()
-                .is_some_and(|s| s.renderer.samples_done() < max_samples(self.other_mode()))
+            || self.split.as_ref().is_some_and(|s| {
+                s.renderer.samples_done() < self.limit(max_samples(self.other_mode()))
+            })
     }
 
     fn resize(&mut self, size: (u32, u32)) {
@@ -610,31 +621,28 @@ impl ViewerApp {
             return;
         }
         self.size = size;
-        let (texture, view) = make_texture(&self.device, size);
+        (self.texture, self.texture_view) = self.replace_texture(self.texture_id);
+        if let Some(id) = self.split.as_ref().map(|s| s.texture_id) {
+            let (texture, view) = self.replace_texture(id);
+            let split = self.split.as_mut().expect("checked above");
+            split.texture = texture;
+            split.view = view;
+        }
+        self.restart = true;
+    }
+
+    /// A new texture of the current size behind an egui texture id.
+    fn replace_texture(&self, id: egui::TextureId) -> (wgpu::Texture, wgpu::TextureView) {
+        let (texture, view) = make_texture(&self.device, self.size);
         self.egui_renderer
             .write()
             .update_egui_texture_from_wgpu_texture(
                 &self.device,
                 &view,
                 wgpu::FilterMode::Linear,
-                self.texture_id,
+                id,
             );
-        self.texture = texture;
-        self.texture_view = view;
-        if let Some(split) = &mut self.split {
-            let (texture, view) = make_texture(&self.device, size);
-            self.egui_renderer
-                .write()
-                .update_egui_texture_from_wgpu_texture(
-                    &self.device,
-                    &view,
-                    wgpu::FilterMode::Linear,
-                    split.texture_id,
-                );
-            split.texture = texture;
-            split.view = view;
-        }
-        self.restart = true;
+        (texture, view)
     }
 
     fn update_timing(&mut self) {
@@ -809,6 +817,16 @@ impl ViewerApp {
 
         ui.heading("Image");
         ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure (stops)"));
+        ui.horizontal(|ui| {
+            let mut stop = self.stop_at.is_some();
+            ui.checkbox(&mut stop, "stop at");
+            let mut n = self.stop_at.unwrap_or(256);
+            ui.add_enabled(
+                stop,
+                egui::DragValue::new(&mut n).range(1..=65536).suffix(" spp"),
+            );
+            self.stop_at = stop.then_some(n);
+        });
         let rotate = ui.add(
             egui::Slider::new(&mut self.env_rotate, -180.0..=180.0).text("env rotation (deg)"),
         );

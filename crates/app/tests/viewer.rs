@@ -94,7 +94,13 @@ fn toggle_light_count_and_errors() {
 fn snapshot_of_the_window_in_median_cut_mode() {
     let mut h = harness((160, 120));
     h.state_mut().toggle_mode();
+    // Exactly 4 samples, whatever the frame budget did: deterministic pixels.
+    h.state_mut().stop_at = Some(4);
     run_until_samples(&mut h, 4);
+    for _ in 0..3 {
+        h.step();
+    }
+    assert_eq!(h.state().samples(), 4);
     // Hide what changes from run to run.
     h.state_mut().show_timings = false;
     h.step();

@@ -818,44 +818,81 @@ impl Renderer {
     /// `target`: an `Rgba8Unorm` texture of the frame's size with
     /// `STORAGE_BINDING` usage (egui draws such a texture as it is).
     pub fn display(&self, target: &wgpu::TextureView, exposure: f32) -> Result<(), RenderError> {
+        self.run_display(&self.display_pipeline, target, 2f32.powf(exposure), None)
+    }
+
+    /// Write a heat map of this frame's difference from `other`'s (same
+    /// size, same device) into `target`: relative luminance error against
+    /// `other`, black (none) through red and yellow to white (100 %).
+    pub fn display_difference(
+        &self,
+        other: &Renderer,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        self.run_display(&self.difference_pipeline, target, 1.0, Some(other))
+    }
+
+    /// One dispatch of a display kernel over this frame (and `other`'s).
+    fn run_display(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        target: &wgpu::TextureView,
+        scale: f32,
+        other: Option<&Renderer>,
+    ) -> Result<(), RenderError> {
         let settings = self
             .settings
             .ok_or(RenderError::NotReady("call begin() first"))?;
+        if let Some(o) = other {
+            let theirs = o
+                .settings
+                .ok_or(RenderError::NotReady("call begin() first"))?;
+            if (settings.width, settings.height) != (theirs.width, theirs.height) {
+                return Err(RenderError::NotReady("the two frames differ in size"));
+            }
+        }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let params = GpuDisplayParams {
             width: settings.width,
             height: settings.height,
             samples: self.samples_done,
             rows_ahead: self.rows_ahead,
-            scale: 2f32.powf(exposure),
-            samples_b: 0,
-            rows_ahead_b: 0,
+            scale,
+            samples_b: other.map_or(0, |o| o.samples_done),
+            rows_ahead_b: other.map_or(0, |o| o.rows_ahead),
             _pad0: 0,
         };
         self.queue
             .write_buffer(&self.display_params, 0, bytemuck::bytes_of(&params));
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: self.display_params.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: self.accumulator.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(target),
+            },
+        ];
+        if let Some(o) = other {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 3,
+                resource: o.accumulator.as_entire_binding(),
+            });
+        }
         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("display"),
-            layout: &self.display_pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.display_params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.accumulator.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(target),
-                },
-            ],
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
         });
         let mut encoder = self.device.create_command_encoder(&Default::default());
         {
             let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.display_pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(settings.width.div_ceil(64), settings.height, 1);
         }
@@ -909,72 +946,6 @@ impl Renderer {
         let primary = settings.width as u64
             * (settings.height as u64 * self.samples_done as u64 + self.rows_ahead as u64);
         result.map(|shadow| shadow + primary)
-    }
-
-    /// Write a heat map of this frame's difference from `other`'s (same
-    /// size, same device) into `target`: relative luminance error against
-    /// `other`, black (none) through red and yellow to white (100 %).
-    pub fn display_difference(
-        &self,
-        other: &Renderer,
-        target: &wgpu::TextureView,
-    ) -> Result<(), RenderError> {
-        let settings = self
-            .settings
-            .ok_or(RenderError::NotReady("call begin() first"))?;
-        let theirs = other
-            .settings
-            .ok_or(RenderError::NotReady("call begin() first"))?;
-        if (settings.width, settings.height) != (theirs.width, theirs.height) {
-            return Err(RenderError::NotReady("the two frames differ in size"));
-        }
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let params = GpuDisplayParams {
-            width: settings.width,
-            height: settings.height,
-            samples: self.samples_done,
-            rows_ahead: self.rows_ahead,
-            scale: 1.0,
-            samples_b: other.samples_done,
-            rows_ahead_b: other.rows_ahead,
-            _pad0: 0,
-        };
-        self.queue
-            .write_buffer(&self.display_params, 0, bytemuck::bytes_of(&params));
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("difference"),
-            layout: &self.difference_pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.display_params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.accumulator.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(target),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: other.accumulator.as_entire_binding(),
-                },
-            ],
-        });
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.difference_pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(settings.width.div_ceil(64), settings.height, 1);
-        }
-        self.queue.submit([encoder.finish()]);
-        match pollster::block_on(scope.pop()) {
-            Some(e) => Err(RenderError::Gpu(e.to_string())),
-            None => Ok(()),
-        }
     }
 
     /// Block until submitted work is done (progressive rendering does not wait).
