@@ -425,6 +425,15 @@ impl ViewerApp {
 
     /// Median cut again (light count, placement, map or transform changed).
     fn recut(&mut self) {
+        // A map has at most one light per pixel.
+        let pixels = self.map.width() as usize * self.map.height() as usize;
+        if self.light_count > pixels {
+            self.log.push(format!(
+                "{}: {} lights limited to the map's {pixels} pixels",
+                self.map.name, self.light_count
+            ));
+            self.light_count = pixels;
+        }
         let t = Instant::now();
         match cut_lights(
             &self.map,

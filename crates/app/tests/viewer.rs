@@ -158,3 +158,40 @@ fn the_split_view_renders_both_lightings() {
     h.step();
     assert!(!h.state().split_enabled());
 }
+
+/// A file dropped on the window, as the windowing integration would hand it over.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl eframe::egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_dropped_map_is_opened() {
+    // A 4x2 Radiance map, flat RGBE, every texel 1.0.
+    let path =
+        std::env::temp_dir().join(format!("mediancut-viewer-drop-{}.hdr", std::process::id()));
+    let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n".to_vec();
+    for _ in 0..8 {
+        bytes.extend_from_slice(&[128, 128, 128, 129]);
+    }
+    std::fs::write(&path, bytes).unwrap();
+    let mut h = harness((64, 48));
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(path.clone())));
+    h.step();
+    assert_eq!(h.state().error, None);
+    assert_eq!(h.state().map.width(), 4);
+    assert!(h.state().map.name.contains("mediancut-viewer-drop"));
+    assert!((h.state().map.texel(0, 0)[0] - 1.0).abs() < 1e-6);
+    // The lights follow the new map, their count limited to its 8 pixels.
+    assert_eq!(h.state().lights.map.width, 4);
+    assert_eq!(h.state().lights.lights.len(), 8);
+}
