@@ -15,13 +15,14 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
     }
     let x = gid.x;
     let y = gid.y + params.row_offset;
+    // Only the first chunk of lights adds the background and the coverage.
+    let first_chunk = params.light_offset == 0u;
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
         var rng = rng_seed(pixel, params.first_sample + s, params.seed);
         let ray = camera_ray(x, y, &rng);
         let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
-        let first_chunk = params.light_offset == 0u;
         if (hit.triangle == NO_HIT) {
             if (first_chunk) {
                 sum += vec4f(background(ray.direction), 0.0);

@@ -143,6 +143,20 @@ fn find_interval(base: u32, n: u32, u: f32) -> u32 {
     return clamp(first, 1u, n) - 1u;
 }
 
+// Sample one piecewise-constant 1D distribution whose n + 1 CDF entries
+// start at cdf: (piece, x in [0, 1)), as PiecewiseConstant1D::sample.
+fn sample_piece(cdf: u32, n: u32, u: f32) -> vec2f {
+    let piece = find_interval(cdf, n, u);
+    let c0 = env[cdf + piece];
+    let c1 = env[cdf + piece + 1u];
+    var d = u - c0;
+    if (c1 - c0 > 0.0) {
+        d /= c1 - c0;
+    }
+    let x = min((f32(piece) + clamp(d, 0.0, 1.0)) / f32(n), 0.99999994);
+    return vec2f(f32(piece), x);
+}
+
 struct EnvSample {
     direction: vec3f,
     // Solid-angle density; 0 where the mapping is singular.
@@ -160,24 +174,12 @@ fn sample_environment(u: vec2f) -> EnvSample {
     let conditional_cdf = marginal_func + h;
     let conditional_func = conditional_cdf + h * (w + 1u);
 
-    let row = find_interval(marginal_cdf, h, u.y);
-    let c0 = env[marginal_cdf + row];
-    let c1 = env[marginal_cdf + row + 1u];
-    var dv = u.y - c0;
-    if (c1 - c0 > 0.0) {
-        dv /= c1 - c0;
-    }
-    let v = min((f32(row) + clamp(dv, 0.0, 1.0)) / f32(h), 0.99999994);
-
-    let row_cdf = conditional_cdf + row * (w + 1u);
-    let col = find_interval(row_cdf, w, u.x);
-    let d0 = env[row_cdf + col];
-    let d1 = env[row_cdf + col + 1u];
-    var du = u.x - d0;
-    if (d1 - d0 > 0.0) {
-        du /= d1 - d0;
-    }
-    let uu = min((f32(col) + clamp(du, 0.0, 1.0)) / f32(w), 0.99999994);
+    let row_sample = sample_piece(marginal_cdf, h, u.y);
+    let row = u32(row_sample.x);
+    let v = row_sample.y;
+    let col_sample = sample_piece(conditional_cdf + row * (w + 1u), w, u.x);
+    let col = u32(col_sample.x);
+    let uu = col_sample.y;
 
     var pdf_uv = 1.0;
     if (params.env_integral > 0.0) {

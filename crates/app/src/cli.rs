@@ -7,6 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use mediancut_core::color::luminance_f64;
 use mediancut_core::envmap::{EnvMap, EnvTransform};
+use mediancut_core::lights::LightSet;
 use mediancut_core::lights::regions_figure;
 use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
 use mediancut_core::sky::default_sky;
@@ -50,6 +51,32 @@ pub struct ViewArgs {
     /// Render resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_view_size)]
     pub size: (u32, u32),
+}
+
+/// How a map is cut into lights (`lights` and `render`).
+#[derive(Debug, Clone, Args)]
+pub struct CutArgs {
+    /// Number of lights (any n >= 1; powers of two give the paper's partition).
+    #[arg(short = 'n', long = "lights", default_value_t = 64)]
+    pub lights: usize,
+    /// Where each region's light points: centroid, center or lum2.
+    #[arg(long, default_value = "centroid")]
+    pub place: Placement,
+    /// How the map is partitioned: median-cut (Debevec 2005) or variance
+    /// (variance minimization, Viriyothai & Debevec 2009).
+    #[arg(long, default_value = "median-cut")]
+    pub method: Method,
+}
+
+impl CutArgs {
+    /// Cut `map` into lights as asked.
+    pub fn cut(&self, map: &EnvMap, transform: &EnvTransform) -> Result<LightSet> {
+        let options = MedianCutOptions {
+            lights: self.lights,
+            placement: self.place,
+        };
+        cut_lights(map, transform, self.method, &options).with_context(|| map.name.clone())
+    }
 }
 
 /// How the environment map is placed in the world.
@@ -96,16 +123,8 @@ pub struct LightsArgs {
     /// The environment map (OpenEXR or Radiance .hdr, equirectangular); the
     /// built-in sky when omitted.
     pub map: Option<PathBuf>,
-    /// Number of lights (any n >= 1; powers of two give the paper's partition).
-    #[arg(short = 'n', long = "lights", default_value_t = 64)]
-    pub lights: usize,
-    /// Where each region's light points: centroid, center or lum2.
-    #[arg(long, default_value = "centroid")]
-    pub place: Placement,
-    /// How the map is partitioned: median-cut (Debevec 2005) or variance
-    /// (variance minimization, Viriyothai & Debevec 2009).
-    #[arg(long, default_value = "median-cut")]
-    pub method: Method,
+    #[command(flatten)]
+    pub cut: CutArgs,
     #[command(flatten)]
     pub env: EnvArgs,
     /// The lights as JSON.
@@ -226,12 +245,7 @@ fn lights(args: &LightsArgs) -> Result<()> {
     let load_ms = ms(t);
 
     let t = Instant::now();
-    let options = MedianCutOptions {
-        lights: args.lights,
-        placement: args.place,
-    };
-    let set =
-        cut_lights(&map, &transform, args.method, &options).with_context(|| map.name.clone())?;
+    let set = args.cut.cut(&map, &transform)?;
     let cut_ms = ms(t);
 
     set.write_json(&args.output)?;

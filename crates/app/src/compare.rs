@@ -184,6 +184,13 @@ pub fn heat_map(image: &Image, reference: &Image) -> Image {
     Image::from_pixels(image.width(), image.height(), pixels)
 }
 
+/// A saved EXR, if it is there, readable and of the expected size.
+fn read_sized_exr(path: &Path, width: u32, height: u32) -> Option<Image> {
+    Image::read_exr(path)
+        .ok()
+        .filter(|i| (i.width(), i.height()) == (width, height))
+}
+
 fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
     serde_json::from_slice(&std::fs::read(path).ok()?).ok()
 }
@@ -325,26 +332,31 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     };
     let ref_exr = args.output.join("ref.exr");
     let ref_json = args.output.join("ref.json");
-    let reused_reference = read_json::<ImageSettings>(&ref_json).as_ref()
-        == Some(&reference_settings)
-        && Image::read_exr(&ref_exr).is_ok_and(|i| (i.width(), i.height()) == (width, height));
-    if !reused_reference {
-        bar.set_message(format!("reference, {} spp", args.reference_spp));
-        let _ = std::fs::remove_file(&ref_json);
-        renderer.begin(settings_for(
-            &reference_settings,
-            Mode::Environment,
-            transform,
-        ))?;
-        renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
-        let out = renderer.read()?;
-        out.image.write_exr(&ref_exr)?;
-        out.image
-            .write_png(&args.output.join("ref.png"), args.exposure)?;
-        write_json(&ref_json, &serde_json::to_value(&reference_settings)?)?;
-    }
+    let previous_reference = (read_json::<ImageSettings>(&ref_json).as_ref()
+        == Some(&reference_settings))
+    .then(|| read_sized_exr(&ref_exr, width, height))
+    .flatten();
+    let reused_reference = previous_reference.is_some();
+    let reference = match previous_reference {
+        Some(image) => image,
+        None => {
+            bar.set_message(format!("reference, {} spp", args.reference_spp));
+            let _ = std::fs::remove_file(&ref_json);
+            renderer.begin(settings_for(
+                &reference_settings,
+                Mode::Environment,
+                transform,
+            ))?;
+            renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
+            let out = renderer.read()?;
+            out.image.write_exr(&ref_exr)?;
+            out.image
+                .write_png(&args.output.join("ref.png"), args.exposure)?;
+            write_json(&ref_json, &serde_json::to_value(&reference_settings)?)?;
+            Image::read_exr(&ref_exr)?
+        }
+    };
     bar.inc(1);
-    let reference = Image::read_exr(&ref_exr)?;
 
     let mut records = Vec::new();
     for job in &jobs {
@@ -359,12 +371,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         };
         let exr = runs_dir.join(format!("{}.exr", job.id));
         let record_path = runs_dir.join(format!("{}.json", job.id));
-        let previous = read_json::<RunRecord>(&record_path).filter(|r| {
-            r.settings == settings
-                && Image::read_exr(&exr).is_ok_and(|i| (i.width(), i.height()) == (width, height))
-        });
-        let (record, reused) = match previous {
-            Some(r) => (r, true),
+        let previous = read_json::<RunRecord>(&record_path)
+            .filter(|r| r.settings == settings)
+            .and_then(|r| Some((r, read_sized_exr(&exr, width, height)?)));
+        // Metrics and pictures always come from the saved EXR.
+        let (record, image, reused) = match previous {
+            Some((r, image)) => (r, image, true),
             None => {
                 // The record is written last: a render interrupted before it is redone.
                 let _ = std::fs::remove_file(&record_path);
@@ -406,11 +418,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                     lights_used,
                 };
                 write_json(&record_path, &serde_json::to_value(&record)?)?;
-                (record, false)
+                (record, Image::read_exr(&exr)?, false)
             }
         };
-        // Metrics and pictures always come from the saved EXR.
-        let image = Image::read_exr(&exr)?;
         image.write_png(&runs_dir.join(format!("{}.png", job.id)), args.exposure)?;
         heat_map(&image, &reference)
             .write_png(&runs_dir.join(format!("{}-error.png", job.id)), 0.0)?;
@@ -423,6 +433,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     // Figures of the map: each method's regions at each light count.
     let mut figures = Vec::new();
     let placement = args.place.first().copied().unwrap_or_default();
+    std::fs::create_dir_all(args.output.join("figures"))?;
     for &method in &args.methods {
         for &n in &args.lights {
             let set = cut_lights(
@@ -435,7 +446,6 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 },
             )?;
             let name = format!("figures/{}-{n}.png", method.name());
-            std::fs::create_dir_all(args.output.join("figures"))?;
             regions_figure(&map, &set, None).write_png(&args.output.join(&name), 0.0)?;
             figures.push((method, n, name));
         }

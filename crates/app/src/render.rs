@@ -3,17 +3,16 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::distribution::EnvSampler;
-use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
 use mediancut_core::scene::{Camera, Scene, default_scene};
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
-use crate::cli::{EnvArgs, check_outputs, load_map, ms, write_json};
+use crate::cli::{CutArgs, EnvArgs, check_outputs, load_map, ms, write_json};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -42,15 +41,8 @@ pub struct RenderArgs {
     /// Which lighting to render with.
     #[arg(long, value_enum, default_value = "median-cut")]
     pub mode: ModeArg,
-    /// Median cut lights.
-    #[arg(short = 'n', long = "lights", default_value_t = 64)]
-    pub lights: usize,
-    /// Where each median cut light points: centroid, center or lum2.
-    #[arg(long, default_value = "centroid")]
-    pub place: Placement,
-    /// How the map is partitioned into lights: median-cut or variance.
-    #[arg(long, default_value = "median-cut")]
-    pub method: Method,
+    #[command(flatten)]
+    pub cut: CutArgs,
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
@@ -212,16 +204,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let load_map_ms = ms(t);
 
     let t = Instant::now();
-    let lights = cut_lights(
-        &map,
-        &transform,
-        args.method,
-        &MedianCutOptions {
-            lights: args.lights,
-            placement: args.place,
-        },
-    )
-    .with_context(|| map.name.clone())?;
+    let lights = args.cut.cut(&map, &transform)?;
     let median_cut_ms = ms(t);
     let t = Instant::now();
     let sampler = EnvSampler::new(&map);
@@ -284,9 +267,9 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "adapter": adapter,
             "mode": mode.name(),
             "lights": match mode { Mode::MedianCut => renderer.light_count() as usize, Mode::Environment => 0 },
-            "lights_requested": args.lights,
-            "placement": args.place.name(),
-            "method": args.method.name(),
+            "lights_requested": args.cut.lights,
+            "placement": args.cut.place.name(),
+            "method": args.cut.method.name(),
             "spp": args.spp,
             "width": width,
             "height": height,
