@@ -36,6 +36,17 @@ struct Params {
     light_offset: u32,
     light_end: u32,
     _pad0: u32,
+    // A struct member of a uniform block: 16-byte aligned.
+    env_layout: EnvLayout,
+}
+
+// Where the sampling tables start in `env`, in elements (computed once, by
+// mediancut_gpu::pack).
+struct EnvLayout {
+    marginal_cdf: u32,
+    marginal_func: u32,
+    conditional_cdf: u32,
+    conditional_func: u32,
 }
 
 // Per-triangle shading attributes, in BVH order.
@@ -82,9 +93,8 @@ struct Accumulator {
 // For texture t: texture_info[4t .. 4t+4] = (texel offset, width, height,
 // wrap_s | wrap_t << 16); the texels (packed sRGB RGBA8) follow.
 @group(0) @binding(5) var<storage, read> textures: array<u32>;
-// The map's texels as RGBA f32, then the sampling tables: marginal CDF
-// (H + 1), marginal function (H), conditional CDFs (H x (W + 1)),
-// conditional functions (H x W).
+// The map's texels as RGBA f32, then the sampling tables at the offsets
+// of params.env_layout.
 @group(0) @binding(6) var<storage, read> env: array<f32>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
@@ -169,21 +179,18 @@ struct EnvSample {
 fn sample_environment(u: vec2f) -> EnvSample {
     let w = params.env_width;
     let h = params.env_height;
-    let marginal_cdf = 4u * w * h;
-    let marginal_func = marginal_cdf + h + 1u;
-    let conditional_cdf = marginal_func + h;
-    let conditional_func = conditional_cdf + h * (w + 1u);
+    let tables = params.env_layout;
 
-    let row_sample = sample_piece(marginal_cdf, h, u.y);
+    let row_sample = sample_piece(tables.marginal_cdf, h, u.y);
     let row = u32(row_sample.x);
     let v = row_sample.y;
-    let col_sample = sample_piece(conditional_cdf + row * (w + 1u), w, u.x);
+    let col_sample = sample_piece(tables.conditional_cdf + row * (w + 1u), w, u.x);
     let col = u32(col_sample.x);
     let uu = col_sample.y;
 
     var pdf_uv = 1.0;
     if (params.env_integral > 0.0) {
-        pdf_uv = env[conditional_func + row * w + col] / params.env_integral;
+        pdf_uv = env[tables.conditional_func + row * w + col] / params.env_integral;
     }
     // The one change of coordinates: dOmega = 2 pi^2 sin(theta) du dv.
     let sin_theta = sin(PI * v);

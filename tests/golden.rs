@@ -5,9 +5,9 @@
 use std::path::PathBuf;
 
 use mediancut_core::bvh::Bvh;
-use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
@@ -23,12 +23,13 @@ fn golden(mode: Mode, spp: u32, name: &str) {
     let scene = default_scene();
     let map = default_sky(512);
     let transform = EnvTransform::default();
-    let lights = median_cut(
+    let lights = cut_lights(
         &map,
         &transform,
-        &MedianCutOptions {
+        &CutOptions {
             lights: 64,
             placement: Placement::Centroid,
+            ..Default::default()
         },
     )
     .unwrap();

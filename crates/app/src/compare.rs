@@ -18,17 +18,18 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
-use mediancut_core::lights::regions_figure;
-use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
+use mediancut_core::lights::{CutOptions, Placement, regions_figure};
+use mediancut_core::partition::Method;
 use mediancut_core::scene::Camera;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use crate::cli::{EnvArgs, load_map, ms, write_json};
-use crate::render::{load_scene, parse_size};
+use crate::inputs::{
+    CameraArgs, EnvArgs, cut, load_map, load_scene_as, ms, parse_size, write_json,
+};
 
 /// The epsilon of relative MSE.
 pub const REL_MSE_EPSILON: f64 = 0.01;
@@ -61,9 +62,8 @@ pub struct CompareArgs {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "320x240", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Use the scene's camera number I.
-    #[arg(long, value_name = "I")]
-    pub camera: Option<usize>,
+    #[command(flatten)]
+    pub view: CameraArgs,
     /// Replace every material with a grey Lambertian (0.8, or the value given).
     #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
     pub clay: Option<f32>,
@@ -119,10 +119,21 @@ struct RunRecord {
 struct Job {
     id: String,
     mode: Mode,
-    method: Option<Method>,
-    placement: Option<Placement>,
-    lights: Option<usize>,
+    /// How median cut jobs cut the map; `None` for environment jobs.
+    cut: Option<CutOptions>,
     spp: u32,
+}
+
+impl Job {
+    fn method(&self) -> Option<Method> {
+        self.cut.map(|c| c.method)
+    }
+    fn placement(&self) -> Option<Placement> {
+        self.cut.map(|c| c.placement)
+    }
+    fn lights(&self) -> Option<usize> {
+        self.cut.map(|c| c.lights)
+    }
 }
 
 /// Errors of an image against the reference.
@@ -162,7 +173,7 @@ pub fn errors(image: &Image, reference: &Image, exposure: f32) -> Errors {
 /// A heat map of relative luminance error: black (none) through red and
 /// yellow to white (100 % or more of the reference's local brightness).
 pub fn heat_map(image: &Image, reference: &Image) -> Image {
-    let lum = |p: &[f32; 4]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    let lum = |p: &[f32; 4]| mediancut_core::color::luminance([p[0], p[1], p[2]]);
     let mean = reference.pixels().iter().map(lum).sum::<f32>() / reference.pixels().len() as f32;
     let pixels = image
         .pixels()
@@ -227,30 +238,10 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&runs_dir)
         .with_context(|| format!("{}: cannot create the report folder", args.output.display()))?;
 
-    let mut scene = load_scene(args.scene.as_deref())?;
-    if let Some(a) = args.clay {
-        if !(0.0..=1.0).contains(&a) {
-            bail!("--clay albedo must be in [0, 1], got {a}");
-        }
-        scene.make_clay(a);
-    }
+    let scene = load_scene_as(args.scene.as_deref(), args.clay)?;
     let bvh = Bvh::build(&scene.triangles);
     let map = load_map(args.env.as_deref())?;
-    let camera = match args.camera {
-        Some(i) => *scene
-            .cameras
-            .get(i)
-            .ok_or_else(|| anyhow::anyhow!("{}: camera {i} does not exist", scene.name))?,
-        None => scene.cameras.first().copied().unwrap_or_else(|| {
-            let (min, max) = scene.bounds();
-            Camera::framing(
-                min,
-                max,
-                args.size.0 as f32 / args.size.1 as f32,
-                Camera::DEFAULT_YFOV_DEG,
-            )
-        }),
-    };
+    let camera = args.view.choose(&scene, args.size)?;
     let (width, height) = args.size;
     let base_settings = ImageSettings {
         scene: args
@@ -295,9 +286,11 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                         args.size.1
                     ),
                     mode: Mode::MedianCut,
-                    method: Some(method),
-                    placement: Some(placement),
-                    lights: Some(n),
+                    cut: Some(CutOptions {
+                        lights: n,
+                        placement,
+                        method,
+                    }),
                     spp: args.mc_spp,
                 });
             }
@@ -307,9 +300,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         jobs.push(Job {
             id: format!("env-{spp}spp-{}x{}", args.size.0, args.size.1),
             mode: Mode::Environment,
-            method: None,
-            placement: None,
-            lights: None,
+            cut: None,
             spp,
         });
     }
@@ -363,9 +354,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         bar.set_message(job.id.clone());
         let settings = ImageSettings {
             mode: job.mode.name().into(),
-            method: job.method.map(|m| m.name().into()),
-            placement: job.placement.map(|p| p.name().into()),
-            lights: job.lights,
+            method: job.method().map(|m| m.name().into()),
+            placement: job.placement().map(|p| p.name().into()),
+            lights: job.lights(),
             spp: job.spp,
             ..base_settings.clone()
         };
@@ -383,17 +374,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 let t = Instant::now();
                 let lights_used = match job.mode {
                     Mode::MedianCut => {
-                        let options = MedianCutOptions {
-                            lights: job.lights.expect("median cut jobs have a count"),
-                            placement: job.placement.expect("median cut jobs have a placement"),
-                        };
-                        let set = cut_lights(
-                            &map,
-                            &transform,
-                            job.method.expect("median cut jobs have a method"),
-                            &options,
-                        )
-                        .with_context(|| map.name.clone())?;
+                        let options = job.cut.unwrap_or_default();
+                        let set = cut(&map, &transform, &options)?;
                         renderer.upload_lights(&set)?;
                         renderer.light_count()
                     }
@@ -436,13 +418,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(args.output.join("figures"))?;
     for &method in &args.methods {
         for &n in &args.lights {
-            let set = cut_lights(
+            let set = cut(
                 &map,
                 &transform,
-                method,
-                &MedianCutOptions {
+                &CutOptions {
                     lights: n,
                     placement,
+                    method,
                 },
             )?;
             let name = format!("figures/{}-{n}.png", method.name());
@@ -457,9 +439,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             json!({
                 "id": job.id,
                 "mode": job.mode.name(),
-                "method": job.method.map(|m| m.name()),
-                "placement": job.placement.map(|p| p.name()),
-                "lights": job.lights,
+                "method": job.method().map(|m| m.name()),
+                "placement": job.placement().map(|p| p.name()),
+                "lights": job.lights(),
                 "lights_used": r.lights_used,
                 "spp": job.spp,
                 "ms": { "preprocess": r.preprocess_ms, "render": r.render_ms, "total": r.preprocess_ms + r.render_ms },
@@ -534,8 +516,8 @@ fn plot_svg(records: &[Record]) -> String {
             let series = match job.mode {
                 Mode::MedianCut => format!(
                     "{} ({})",
-                    job.method.map_or("", |m| m.name()),
-                    job.placement.map_or("", |p| p.name())
+                    job.method().map_or("", |m| m.name()),
+                    job.placement().map_or("", |p| p.name())
                 ),
                 Mode::Environment => "environment".into(),
             };
@@ -663,9 +645,9 @@ fn report_html(
             "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.0}</td><td>{:.0}</td><td>{}</td><td>{:.5}</td><td>{:.5}</td><td>{:.5}</td></tr>\n",
             job.id,
             job.mode.name(),
-            job.method.map_or("", |m| m.name()),
-            job.placement.map_or("", |p| p.name()),
-            job.lights.map_or(String::new(), |n| n.to_string()),
+            job.method().map_or("", |m| m.name()),
+            job.placement().map_or("", |p| p.name()),
+            job.lights().map_or(String::new(), |n| n.to_string()),
             job.spp,
             r.preprocess_ms,
             r.render_ms,

@@ -1,8 +1,11 @@
-//! Front ends of `mediancut`: the command line ([`cli`], [`render`],
-//! [`compare`]) and
-//! the desktop viewer ([`viewer`]).
+//! Front ends of `mediancut`: the command line ([`cli`] dispatching to
+//! [`lights`], [`render`] and [`compare`]) and the desktop viewer
+//! ([`viewer`]); [`inputs`] is what they all share. Commands import
+//! `inputs`, never each other.
 
 pub mod cli;
 pub mod compare;
+pub mod inputs;
+pub mod lights;
 pub mod render;
 pub mod viewer;

@@ -5,14 +5,15 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use glam::Vec3;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::distribution::EnvSampler;
-use mediancut_core::scene::{Camera, Scene, default_scene};
+use mediancut_core::envmap::EnvSampler;
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
-use crate::cli::{CutArgs, EnvArgs, check_outputs, load_map, ms, write_json};
+use crate::inputs::{
+    CameraArgs, CutArgs, EnvArgs, check_clay, check_outputs, load_map, load_scene_as, ms,
+    parse_size, write_json,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -49,21 +50,8 @@ pub struct RenderArgs {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Use the scene's camera number I (glTF order).
-    #[arg(long, value_name = "I", conflicts_with_all = ["eye", "target"])]
-    pub camera: Option<usize>,
-    /// Camera position X,Y,Z (with --target).
-    #[arg(long, value_parser = parse_vec3, requires = "target", allow_negative_numbers = true)]
-    pub eye: Option<Vec3>,
-    /// Point the camera looks at, X,Y,Z (with --eye).
-    #[arg(long, value_parser = parse_vec3, requires = "eye", allow_negative_numbers = true)]
-    pub target: Option<Vec3>,
-    /// Camera up vector X,Y,Z.
-    #[arg(long, value_parser = parse_vec3, default_value = "0,1,0", allow_negative_numbers = true)]
-    pub up: Vec3,
-    /// Vertical field of view in degrees (explicit and automatic cameras).
-    #[arg(long, default_value_t = 40.0)]
-    pub yfov: f32,
+    #[command(flatten)]
+    pub view: CameraArgs,
     /// Replace every material with a grey Lambertian of this albedo (0.8 when given alone).
     #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
     pub clay: Option<f32>,
@@ -89,77 +77,6 @@ pub struct RenderArgs {
     pub seed: u32,
 }
 
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("'{s}' is not WIDTHxHEIGHT"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("'{s}' is not WIDTHxHEIGHT"))
-    };
-    let (w, h) = (parse(w)?, parse(h)?);
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("{w}x{h}: each side must be from 1 to 16384"));
-    }
-    Ok((w, h))
-}
-
-pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|c| c.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("'{s}' is not X,Y,Z"))?;
-    match v[..] {
-        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!("'{s}' is not X,Y,Z")),
-    }
-}
-
-/// Load a scene, or build the default one; print its warnings once.
-pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
-    let scene = match path {
-        Some(p) => Scene::load_gltf(p)?,
-        None => default_scene(),
-    };
-    for w in &scene.warnings {
-        eprintln!("warning: {}: {w}", scene.name);
-    }
-    Ok(scene)
-}
-
-/// The camera DESIGN.md prescribes: explicit, else the scene's (--camera
-/// or its first), else an automatic framing of the bounds.
-pub fn choose_camera(scene: &Scene, args: &RenderArgs) -> Result<Camera> {
-    let (w, h) = args.size;
-    if let (Some(eye), Some(target)) = (args.eye, args.target) {
-        if (target - eye).length_squared() == 0.0 {
-            bail!("--eye and --target are the same point");
-        }
-        return Ok(Camera {
-            eye: eye.to_array(),
-            target: target.to_array(),
-            up: args.up.to_array(),
-            yfov_deg: args.yfov,
-        });
-    }
-    if let Some(i) = args.camera {
-        return scene.cameras.get(i).copied().ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}: camera {i} does not exist (the scene has {} perspective cameras)",
-                scene.name,
-                scene.cameras.len()
-            )
-        });
-    }
-    if let Some(c) = scene.cameras.first() {
-        return Ok(*c);
-    }
-    let (min, max) = scene.bounds();
-    Ok(Camera::framing(min, max, w as f32 / h as f32, args.yfov))
-}
-
 pub fn render(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let transform = args.env_args.transform()?;
@@ -176,24 +93,17 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if args.spp == 0 {
         bail!("--spp must be at least 1");
     }
-    if !(args.yfov > 0.0 && args.yfov < 180.0) {
-        bail!(
-            "--yfov must be between 0 and 180 degrees, got {}",
-            args.yfov
-        );
-    }
-    if let Some(a) = args.clay
-        && !(0.0..=1.0).contains(&a)
-    {
-        bail!("--clay albedo must be in [0, 1], got {a}");
+    check_clay(args.clay)?;
+    let camera_request = args.view.request();
+    if !(camera_request.yfov_deg > 0.0 && camera_request.yfov_deg < 180.0) {
+        bail!(mediancut_core::scene::CameraError::BadFieldOfView(
+            camera_request.yfov_deg
+        ));
     }
     let mode: Mode = args.mode.into();
 
     let t = Instant::now();
-    let mut scene = load_scene(args.scene.as_deref())?;
-    if let Some(albedo) = args.clay {
-        scene.make_clay(albedo);
-    }
+    let scene = load_scene_as(args.scene.as_deref(), args.clay)?;
     let load_scene_ms = ms(t);
     let t = Instant::now();
     let bvh = Bvh::build(&scene.triangles);
@@ -210,7 +120,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let sampler = EnvSampler::new(&map);
     let env_table_ms = ms(t);
 
-    let camera = choose_camera(&scene, args)?;
+    let camera = args.view.choose(&scene, args.size)?;
     let (width, height) = args.size;
 
     let context = GpuContext::new(args.adapter.as_deref())?;

@@ -16,12 +16,12 @@ use eframe::egui_wgpu;
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::color::luminance_f64;
-use mediancut_core::distribution::EnvSampler;
-use mediancut_core::envmap::{EnvMap, EnvTransform};
-use mediancut_core::lights::{LightSet, regions_figure};
-use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights, median_cut};
-use mediancut_core::scene::{Camera, Scene, default_scene};
-use mediancut_core::sky::default_sky;
+use mediancut_core::envmap::{EnvMap, EnvSampler, EnvTransform};
+use mediancut_core::lights::{CutOptions, LightSet, Placement, cut_lights, regions_figure};
+use mediancut_core::partition::Method;
+use mediancut_core::scene::{Camera, CameraRequest, Scene, default_scene};
+
+use crate::inputs::{MAX_TEXTURE_SIDE, read_map, read_scene};
 use mediancut_gpu::wgpu;
 use mediancut_gpu::{Mode, RenderSettings, Renderer};
 
@@ -52,39 +52,16 @@ const TARGET_FRAME_SECONDS: f64 = 0.12;
 /// adapter named by `--adapter` or else the best kind, with the renderer's limits.
 pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
-    setup.instance_descriptor.backends = wgpu::Backends::from_env()
-        .filter(|b| !b.is_empty())
-        .unwrap_or(wgpu::Backends::VULKAN);
+    setup.instance_descriptor.backends = mediancut_gpu::context::backends();
+    let wanted = mediancut_gpu::context::wanted_adapter(adapter.as_deref());
     setup.native_adapter_selector = Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| {
-        if adapters.is_empty() {
-            return Err(mediancut_gpu::ContextError::NoAdapter.to_string());
-        }
-        if let Some(name) = &adapter {
-            let lower = name.to_lowercase();
-            return adapters
-                .iter()
-                .find(|a| a.get_info().name.to_lowercase().contains(&lower))
-                .cloned()
-                .ok_or_else(|| format!("no adapter's name contains '{name}'"));
-        }
-        let rank = |a: &wgpu::Adapter| match (a.get_info().device_type, prefer_cpu) {
-            (wgpu::DeviceType::Cpu, true) => 0,
-            (wgpu::DeviceType::DiscreteGpu, _) => 1,
-            (wgpu::DeviceType::IntegratedGpu, _) => 2,
-            (wgpu::DeviceType::VirtualGpu, _) => 3,
-            (wgpu::DeviceType::Other, _) => 4,
-            (wgpu::DeviceType::Cpu, false) => 5,
-        };
-        Ok(adapters
-            .iter()
-            .min_by_key(|a| rank(a))
-            .cloned()
-            .expect("not empty"))
+        mediancut_gpu::context::choose_adapter(adapters, wanted.as_deref(), prefer_cpu)
+            .map_err(|e| e.to_string())
     }));
     setup.device_descriptor = Arc::new(|adapter| wgpu::DeviceDescriptor {
         label: Some("mediancut viewer"),
         required_limits: wgpu::Limits {
-            max_texture_dimension_2d: 8192,
+            max_texture_dimension_2d: MAX_TEXTURE_SIDE,
             ..mediancut_gpu::context::required_limits(adapter)
         },
         ..Default::default()
@@ -244,20 +221,14 @@ impl ViewerApp {
         let mut error = None;
         // Start from the files given, falling back to the built-ins with the
         // error shown: the app always opens.
-        let scene = match &options.scene {
-            Some(p) => Scene::load_gltf(p).unwrap_or_else(|e| {
-                error = Some(e.to_string());
-                default_scene()
-            }),
-            None => default_scene(),
-        };
-        let map = match &options.env {
-            Some(p) => EnvMap::load(p).unwrap_or_else(|e| {
-                error = Some(e.to_string());
-                default_sky(1024)
-            }),
-            None => default_sky(1024),
-        };
+        let scene = read_scene(options.scene.as_deref()).unwrap_or_else(|e| {
+            error = Some(e.to_string());
+            default_scene()
+        });
+        let map = read_map(options.env.as_deref()).unwrap_or_else(|e| {
+            error = Some(e.to_string());
+            read_map(None).expect("the built-in sky always builds")
+        });
         log.extend(
             scene
                 .warnings
@@ -268,10 +239,10 @@ impl ViewerApp {
         let gpu_errors = mediancut_gpu::context::ErrorLog::install(&device);
         let mut renderer = Renderer::new(&device, &queue).map_err(|e| e.to_string())?;
         renderer.set_dispatch_rays(INITIAL_FRAME_RAYS / 4);
-        // Within the device's texture limit (8192, see `wgpu_setup`).
-        let size = options
-            .size
-            .map_or((640, 480), |(w, h)| (w.clamp(1, 8192), h.clamp(1, 8192)));
+        // Within the device's texture limit (see `wgpu_setup`).
+        let size = options.size.map_or((640, 480), |(w, h)| {
+            (w.clamp(1, MAX_TEXTURE_SIDE), h.clamp(1, MAX_TEXTURE_SIDE))
+        });
         let (texture, texture_view) = make_texture(&device, size);
         let texture_id = state.renderer.write().register_native_texture(
             &device,
@@ -279,7 +250,7 @@ impl ViewerApp {
             wgpu::FilterMode::Linear,
         );
         let home = Orbit::from_camera(&initial_camera(&scene, size));
-        let lights = median_cut(&map, &EnvTransform::default(), &MedianCutOptions::default())
+        let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())
             .map_err(|e| e.to_string())?;
         let mut app = ViewerApp {
             device,
@@ -438,10 +409,10 @@ impl ViewerApp {
         match cut_lights(
             &self.map,
             &self.transform(),
-            self.method,
-            &MedianCutOptions {
+            &CutOptions {
                 lights: self.light_count,
                 placement: self.placement,
+                method: self.method,
             },
         ) {
             Ok(set) => {
@@ -480,7 +451,7 @@ impl ViewerApp {
             .unwrap_or("")
             .to_ascii_lowercase();
         match ext.as_str() {
-            "gltf" | "glb" => match Scene::load_gltf(path) {
+            "gltf" | "glb" => match read_scene(Some(path)) {
                 Ok(scene) => {
                     self.log.extend(
                         scene
@@ -496,7 +467,7 @@ impl ViewerApp {
                 }
                 Err(e) => self.error = Some(e.to_string()),
             },
-            _ => match EnvMap::load(path) {
+            _ => match read_map(Some(path)) {
                 Ok(map) => {
                     self.log
                         .extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
@@ -952,7 +923,7 @@ impl ViewerApp {
     fn map_panel(&mut self, ui: &mut egui::Ui) {
         let figure = self.figure.get_or_insert_with(|| {
             // A figure at most 1024 wide is plenty for a panel.
-            let image = shrink(&regions_figure(&self.map, &self.lights, None), 1024);
+            let image = regions_figure(&self.map, &self.lights, None).shrunk(1024);
             let bytes = image.to_srgb8(0.0);
             let color = egui::ColorImage::from_rgba_unmultiplied(
                 [image.width() as usize, image.height() as usize],
@@ -1148,34 +1119,6 @@ impl eframe::App for ViewerApp {
     }
 }
 
-/// Box-filter an image down by a whole factor until it is at most `max_width` wide.
-fn shrink(image: &mediancut_core::image::Image, max_width: u32) -> mediancut_core::image::Image {
-    let f = image.width().div_ceil(max_width).max(1);
-    if f == 1 {
-        return image.clone();
-    }
-    let (w, h) = ((image.width() / f).max(1), (image.height() / f).max(1));
-    let mut pixels = Vec::with_capacity((w * h) as usize);
-    for y in 0..h {
-        for x in 0..w {
-            let mut sum = [0.0f32; 4];
-            for dy in 0..f {
-                for dx in 0..f {
-                    let p = image.pixel(
-                        (x * f + dx).min(image.width() - 1),
-                        (y * f + dy).min(image.height() - 1),
-                    );
-                    for c in 0..4 {
-                        sum[c] += p[c];
-                    }
-                }
-            }
-            pixels.push(sum.map(|s| s / (f * f) as f32));
-        }
-    }
-    mediancut_core::image::Image::from_pixels(w, h, pixels)
-}
-
 /// Samples at which a lighting stops accumulating.
 fn max_samples(mode: Mode) -> u32 {
     match mode {
@@ -1184,17 +1127,12 @@ fn max_samples(mode: Mode) -> u32 {
     }
 }
 
-/// The scene's own camera (the first), else a framing of its bounds.
+/// The scene's own camera (the first), else a framing of its bounds: the
+/// rule every command follows, with nothing asked for.
 fn initial_camera(scene: &Scene, size: (u32, u32)) -> Camera {
-    scene.cameras.first().copied().unwrap_or_else(|| {
-        let (min, max) = scene.bounds();
-        Camera::framing(
-            min,
-            max,
-            size.0 as f32 / size.1 as f32,
-            Camera::DEFAULT_YFOV_DEG,
-        )
-    })
+    scene
+        .camera(&CameraRequest::default(), size.0 as f32 / size.1 as f32)
+        .expect("the default request names no camera and a valid field of view")
 }
 
 fn make_texture(device: &wgpu::Device, (w, h): (u32, u32)) -> (wgpu::Texture, wgpu::TextureView) {

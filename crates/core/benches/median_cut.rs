@@ -7,9 +7,8 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use mediancut_core::color::luminance;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::median_cut::{
-    MedianCutOptions, Placement, energy_table, median_cut, partition,
-};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
+use mediancut_core::partition::{EnergyTable, partition};
 use mediancut_core::sky::default_sky;
 
 fn bench(c: &mut Criterion) {
@@ -22,21 +21,22 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.bench_function("summed-area table", |b| {
-        b.iter(|| black_box(energy_table(black_box(&map))))
+        b.iter(|| black_box(EnergyTable::new(black_box(&map))))
     });
-    let table = energy_table(&map);
+    let table = EnergyTable::new(&map);
     group.bench_function("partition into 256 regions", |b| {
         b.iter(|| black_box(partition(black_box(&table), 256).unwrap()))
     });
     group.bench_function("median cut, 256 lights (table + partition + lights)", |b| {
         b.iter(|| {
             black_box(
-                median_cut(
+                cut_lights(
                     black_box(&map),
                     &EnvTransform::default(),
-                    &MedianCutOptions {
+                    &CutOptions {
                         lights: 256,
                         placement: Placement::Centroid,
+                        ..Default::default()
                     },
                 )
                 .unwrap(),

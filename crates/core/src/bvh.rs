@@ -28,6 +28,11 @@ pub struct Node {
 /// Triangle vertices in BVH order.
 pub type TrianglePositions = [Vec3; 3];
 
+/// What [`Bvh::validate`] found wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("invalid BVH: {0}")]
+pub struct InvalidBvh(pub String);
+
 /// How the tree came out: for `--stats` and for judging a build.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct BvhStats {
@@ -205,7 +210,11 @@ impl Bvh {
 
     /// Walk the tree: every node reached exactly once, children inside their
     /// parents, every triangle in exactly one leaf and inside its leaf's box.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidBvh> {
+        self.check().map_err(InvalidBvh)
+    }
+
+    fn check(&self) -> Result<(), String> {
         let n = self.nodes.len();
         let mut reached = vec![0u32; n];
         let mut triangle_seen = vec![0u32; self.triangles.len()];
@@ -523,7 +532,7 @@ pub fn intersect_brute_force(
     best
 }
 
-/// Used by stats: the scene's diagonal in f64.
+/// The diagonal of the root's box, in f64 (it scales the shadow-ray offset).
 pub fn diagonal(bvh: &Bvh) -> f64 {
     let b = node_box(&bvh.nodes[0]);
     if b.min.x > b.max.x {

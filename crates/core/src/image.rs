@@ -52,9 +52,34 @@ impl Image {
     pub fn pixels(&self) -> &[[f32; 4]] {
         &self.pixels
     }
-    pub fn pixels_mut(&mut self) -> &mut [[f32; 4]] {
-        &mut self.pixels
+    /// Box-filtered down by a whole factor until at most `max_width` wide.
+    pub fn shrunk(&self, max_width: u32) -> Image {
+        let f = self.width.div_ceil(max_width).max(1);
+        if f == 1 {
+            return self.clone();
+        }
+        let (w, h) = ((self.width / f).max(1), (self.height / f).max(1));
+        let mut pixels = Vec::with_capacity((w * h) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                let mut sum = [0.0f32; 4];
+                for dy in 0..f {
+                    for dx in 0..f {
+                        let p = self.pixel(
+                            (x * f + dx).min(self.width - 1),
+                            (y * f + dy).min(self.height - 1),
+                        );
+                        for c in 0..4 {
+                            sum[c] += p[c];
+                        }
+                    }
+                }
+                pixels.push(sum.map(|s| s / (f * f) as f32));
+            }
+        }
+        Image::from_pixels(w, h, pixels)
     }
+
     pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
         self.pixels[y as usize * self.width as usize + x as usize]
     }

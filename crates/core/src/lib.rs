@@ -1,5 +1,6 @@
-//! CPU heart of `mediancut`: environment maps, Debevec's median cut, the
-//! importance-sampling tables, glTF scenes, the BVH and image output.
+//! CPU heart of `mediancut`: environment maps and their importance sampler,
+//! the partitions of median cut and variance minimization, the lights cut
+//! from them, glTF scenes and cameras, the BVH and image output.
 //!
 //! Nothing here knows about the GPU; `mediancut-gpu` consumes these types.
 //! Conventions (frames, the equirectangular mapping, units) are those of
@@ -11,12 +12,11 @@ pub mod distribution;
 pub mod envmap;
 pub mod image;
 pub mod lights;
-pub mod median_cut;
+pub mod partition;
 pub mod sat;
 pub mod scene;
 pub mod sky;
-pub mod variance;
 
 pub use envmap::{EnvMap, EnvTransform};
-pub use lights::{DirectionalLight, LightSet};
-pub use median_cut::{MedianCutOptions, Placement};
+pub use lights::{CutOptions, DirectionalLight, LightSet, Placement};
+pub use partition::Method;

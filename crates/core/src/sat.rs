@@ -81,11 +81,6 @@ impl SummedAreaTable {
         let at = |x: u32, y: u32| self.table[y as usize * stride + x as usize];
         at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0)
     }
-
-    /// Sum over the whole grid.
-    pub fn total(&self) -> f64 {
-        self.integral(0, 0, self.width as u32, self.height as u32)
-    }
 }
 
 #[cfg(test)]

@@ -7,18 +7,18 @@ use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::{DVec3, Vec2};
 use mediancut_core::EnvMap;
 use mediancut_core::envmap::{EnvTransform, uv_to_direction, uv_to_direction_f64};
-use mediancut_core::median_cut::{
-    MedianCutOptions, Placement, Region, energy_table, median_cut, partition, split,
-};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
+use mediancut_core::partition::{EnergyTable, Region, Splitter, partition};
 use proptest::prelude::*;
 
 fn cut(map: &EnvMap, n: usize, placement: Placement) -> mediancut_core::LightSet {
-    median_cut(
+    cut_lights(
         map,
         &EnvTransform::default(),
-        &MedianCutOptions {
+        &CutOptions {
             lights: n,
             placement,
+            ..Default::default()
         },
     )
     .unwrap()
@@ -133,7 +133,7 @@ fn the_latitude_correction_splits_polar_regions_across_their_height() {
     // its height.
     let (w, h) = (256u32, 128u32);
     let map = EnvMap::uniform(w, h, [1.0; 3]);
-    let table = energy_table(&map);
+    let table = EnergyTable::new(&map);
     let polar = Region {
         x0: 0,
         y0: 0,
@@ -145,7 +145,7 @@ fn the_latitude_correction_splits_polar_regions_across_their_height() {
         * (std::f64::consts::PI * 5.0 / h as f64).sin();
     let angular_height = 10.0 * std::f64::consts::PI / h as f64;
     assert!(angular_width < angular_height, "test premise");
-    let (a, b) = split(&table, &polar).unwrap();
+    let (a, b) = table.split(&polar).unwrap();
     assert_eq!(
         (a.x0, a.x1, b.x0, b.x1),
         (0, 12, 0, 12),
@@ -159,7 +159,7 @@ fn the_latitude_correction_splits_polar_regions_across_their_height() {
         x1: 12,
         y1: 69,
     };
-    let (a, b) = split(&table, &equatorial).unwrap();
+    let (a, b) = table.split(&equatorial).unwrap();
     assert_eq!((a.y0, a.y1, b.y0, b.y1), (59, 69, 59, 69));
 }
 
@@ -241,15 +241,16 @@ fn diffuse_irradiance_converges_on_real_maps() {
 fn rotation_turns_light_directions_and_scale_multiplies_irradiance() {
     let map = gradient_map(128, 64);
     let base = cut(&map, 16, Placement::Centroid);
-    let turned = median_cut(
+    let turned = cut_lights(
         &map,
         &EnvTransform {
             rotate_deg: 90.0,
             scale: 2.0,
         },
-        &MedianCutOptions {
+        &CutOptions {
             lights: 16,
             placement: Placement::Centroid,
+            ..Default::default()
         },
     )
     .unwrap();
@@ -282,7 +283,7 @@ proptest! {
     fn partition_is_exact_and_conserves_energy(map in arbitrary_map(), n in 1usize..80) {
         let (w, h) = (map.width(), map.height());
         let n = n.min((w * h) as usize);
-        let table = energy_table(&map);
+        let table = EnergyTable::new(&map);
         let regions = partition(&table, n).unwrap();
         prop_assert_eq!(regions.len(), n);
         // Every pixel in exactly one region, no region empty.

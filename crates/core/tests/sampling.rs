@@ -7,7 +7,7 @@ use common::{Pcg, gradient_map};
 use glam::Vec2;
 use mediancut_core::EnvMap;
 use mediancut_core::color::luminance;
-use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvSampler;
 
 fn spiky_map() -> EnvMap {
     let mut map = gradient_map(64, 32);

@@ -7,17 +7,17 @@ use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::DVec3;
 use mediancut_core::EnvMap;
 use mediancut_core::envmap::{EnvTransform, uv_to_direction_f64};
-use mediancut_core::median_cut::{MedianCutOptions, Method, Placement, cut_lights};
-use mediancut_core::variance::{MomentTables, partition};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
+use mediancut_core::partition::{Method, MomentTables, partition};
 
 fn cut(map: &EnvMap, method: Method, n: usize) -> mediancut_core::LightSet {
     cut_lights(
         map,
         &EnvTransform::default(),
-        method,
-        &MedianCutOptions {
+        &CutOptions {
             lights: n,
             placement: Placement::Centroid,
+            method,
         },
     )
     .unwrap()
@@ -33,7 +33,7 @@ fn energy_is_conserved_and_partitions_are_exact() {
         for n in [1usize, 2, 5, 16, 64, 200] {
             let set = cut(&map, Method::Variance, n);
             assert_eq!(set.lights.len(), n);
-            assert_eq!(set.method, "variance");
+            assert_eq!(set.method, Method::Variance);
             let (sum, exact) = (set.total_irradiance(), map.integral());
             for c in 0..3 {
                 assert!(

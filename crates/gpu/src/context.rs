@@ -52,45 +52,8 @@ impl GpuContext {
     /// the best kind available: discrete, integrated, virtual, other, CPU.
     pub fn new(wanted: Option<&str>) -> Result<Self, ContextError> {
         let (instance, adapters) = instance_and_adapters();
-        if adapters.is_empty() {
-            return Err(ContextError::NoAdapter);
-        }
-        let from_env = std::env::var("WGPU_ADAPTER_NAME").ok();
-        let wanted = wanted.map(str::to_string).or(from_env);
-        let adapter = match &wanted {
-            Some(name) => {
-                let lower = name.to_lowercase();
-                adapters
-                    .iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&lower))
-                    .cloned()
-                    .ok_or_else(|| ContextError::NoSuchAdapter {
-                        wanted: name.clone(),
-                        available: adapters
-                            .iter()
-                            .map(|a| {
-                                let i = a.get_info();
-                                format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
-                            })
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                    })?
-            }
-            None => {
-                let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
-                    wgpu::DeviceType::DiscreteGpu => 0,
-                    wgpu::DeviceType::IntegratedGpu => 1,
-                    wgpu::DeviceType::VirtualGpu => 2,
-                    wgpu::DeviceType::Other => 3,
-                    wgpu::DeviceType::Cpu => 4,
-                };
-                adapters
-                    .iter()
-                    .min_by_key(|a| rank(a))
-                    .cloned()
-                    .expect("adapters is not empty")
-            }
-        };
+        let wanted = wanted_adapter(wanted);
+        let adapter = choose_adapter(&adapters, wanted.as_deref(), false)?;
         Self::on_adapter(instance, adapter)
     }
 
@@ -110,13 +73,12 @@ impl GpuContext {
     /// results do not depend on the machine's GPU; else whatever `new` picks.
     pub fn new_preferring_cpu() -> Result<Self, ContextError> {
         let (instance, adapters) = instance_and_adapters();
-        match adapters
-            .iter()
-            .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
-        {
-            Some(adapter) => Self::on_adapter(instance, adapter.clone()),
-            None => Self::new(None),
-        }
+        let wanted = match adapters.iter().any(is_cpu) {
+            true => None,
+            false => wanted_adapter(None),
+        };
+        let adapter = choose_adapter(&adapters, wanted.as_deref(), true)?;
+        Self::on_adapter(instance, adapter)
     }
 
     pub fn adapter_name(&self) -> String {
@@ -124,11 +86,73 @@ impl GpuContext {
     }
 }
 
+fn is_cpu(a: &wgpu::Adapter) -> bool {
+    a.get_info().device_type == wgpu::DeviceType::Cpu
+}
+
+/// The adapter asked for: `wanted` when given, else `WGPU_ADAPTER_NAME`.
+pub fn wanted_adapter(wanted: Option<&str>) -> Option<String> {
+    wanted
+        .map(str::to_string)
+        .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+}
+
+/// The one adapter ranking: the first adapter whose name contains `wanted`
+/// (case-insensitive) when given; else the best kind available, discrete,
+/// integrated, virtual, other, then CPU (or CPU first when `prefer_cpu`,
+/// as tests ask, so that results do not depend on the machine's GPU).
+pub fn choose_adapter(
+    adapters: &[wgpu::Adapter],
+    wanted: Option<&str>,
+    prefer_cpu: bool,
+) -> Result<wgpu::Adapter, ContextError> {
+    if adapters.is_empty() {
+        return Err(ContextError::NoAdapter);
+    }
+    if let Some(name) = wanted {
+        let lower = name.to_lowercase();
+        return adapters
+            .iter()
+            .find(|a| a.get_info().name.to_lowercase().contains(&lower))
+            .cloned()
+            .ok_or_else(|| ContextError::NoSuchAdapter {
+                wanted: name.to_string(),
+                available: adapters
+                    .iter()
+                    .map(|a| {
+                        let i = a.get_info();
+                        format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+    }
+    let rank = |a: &&wgpu::Adapter| match a.get_info().device_type {
+        wgpu::DeviceType::Cpu if prefer_cpu => 0,
+        wgpu::DeviceType::DiscreteGpu => 1,
+        wgpu::DeviceType::IntegratedGpu => 2,
+        wgpu::DeviceType::VirtualGpu => 3,
+        wgpu::DeviceType::Other => 4,
+        wgpu::DeviceType::Cpu => 5,
+    };
+    Ok(adapters
+        .iter()
+        .min_by_key(rank)
+        .cloned()
+        .expect("not empty"))
+}
+
+/// The backends we use: those `WGPU_BACKEND` names, else Vulkan (also when
+/// it is set but empty).
+pub fn backends() -> wgpu::Backends {
+    wgpu::Backends::from_env()
+        .filter(|b| !b.is_empty())
+        .unwrap_or(wgpu::Backends::VULKAN)
+}
+
 /// An instance for Vulkan (or the backends `WGPU_BACKEND` names) and its adapters.
 fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
-    let backends = wgpu::Backends::from_env()
-        .filter(|b| !b.is_empty())
-        .unwrap_or(wgpu::Backends::VULKAN);
+    let backends = backends();
     let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
     descriptor.backends = backends;
     let instance = wgpu::Instance::new(descriptor);

@@ -1,6 +1,6 @@
 //! GPU data layouts: `#[repr(C)]` Pod structs that mirror the WGSL structs
 //! of `shaders/` byte for byte (vec3 + u32 packing, explicit padding). The
-//! sizes are pinned here; `tests/layout.rs` checks every size and field
+//! sizes are pinned here; `tests/shaders.rs` checks every size and field
 //! offset against naga's reflection of the WGSL.
 
 use bytemuck::{Pod, Zeroable};
@@ -115,6 +115,23 @@ pub struct GpuParams {
     pub light_offset: u32,
     pub light_end: u32,
     pub _pad0: u32,
+    /// A struct member of a uniform block: 16-byte aligned.
+    pub env_layout: GpuEnvLayout,
+}
+
+/// `EnvLayout` in shading.wgsl: where the sampling tables start in the
+/// environment array, in f32 elements (see [`crate::pack::PackedEnvironment`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
+pub struct GpuEnvLayout {
+    /// The marginal CDF over rows (H + 1 entries).
+    pub marginal_cdf: u32,
+    /// The marginal function (H entries).
+    pub marginal_func: u32,
+    /// The conditional CDFs, one per row (H x (W + 1) entries).
+    pub conditional_cdf: u32,
+    /// The conditional functions (H x W entries).
+    pub conditional_func: u32,
 }
 
 /// `TraceParams` in trace.wgsl.
@@ -169,7 +186,8 @@ const _: () = {
     assert!(size_of::<GpuShading>() == 80);
     assert!(size_of::<GpuMaterial>() == 32);
     assert!(size_of::<GpuLight>() == 32);
-    assert!(size_of::<GpuParams>() == 160);
+    assert!(size_of::<GpuParams>() == 176);
+    assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
     assert!(size_of::<GpuHit>() == 16);
@@ -217,7 +235,12 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
-                light_end, _pad0),
+                light_end, _pad0, env_layout),
+        ),
+        (
+            "EnvLayout",
+            size_of::<GpuEnvLayout>(),
+            fields!(GpuEnvLayout; marginal_cdf, marginal_func, conditional_cdf, conditional_func),
         ),
         (
             "TraceParams",

@@ -8,8 +8,9 @@ use glam::Vec3;
 use mediancut_core::EnvMap;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvTransform;
+use mediancut_core::lights::Placement;
 use mediancut_core::lights::{DirectionalLight, LightSet, MapInfo};
-use mediancut_core::median_cut::{Placement, Region};
+use mediancut_core::partition::{Method, Region};
 use mediancut_core::scene::{Scene, shapes};
 use mediancut_gpu::Mode;
 
@@ -92,7 +93,7 @@ fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
             height: 1,
             integral: [irradiance; 3],
         },
-        method: "test".into(),
+        method: Method::MedianCut,
         placement: Placement::Centroid,
         lights: vec![DirectionalLight {
             direction: d.to_array(),

@@ -5,7 +5,7 @@
 mod common;
 
 use mediancut_core::bvh::Bvh;
-use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::envmap::EnvTransform;
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;

@@ -4,11 +4,11 @@
 
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::distribution::EnvSampler;
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::envmap::{EnvMap, EnvTransform};
 use mediancut_core::image::Image;
 use mediancut_core::lights::LightSet;
-use mediancut_core::median_cut::{MedianCutOptions, Placement, median_cut};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::scene::{Camera, Material, Scene, Triangle};
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
@@ -41,12 +41,13 @@ pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
     let lights = match job.lights {
         Some(l) => l,
         None => {
-            owned = median_cut(
+            owned = cut_lights(
                 job.map,
                 &job.transform,
-                &MedianCutOptions {
+                &CutOptions {
                     lights: 64,
                     placement: Placement::Centroid,
+                    ..Default::default()
                 },
             )
             .unwrap();
@@ -71,12 +72,13 @@ pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
 }
 
 pub fn lights(map: &EnvMap, n: usize) -> LightSet {
-    median_cut(
+    cut_lights(
         map,
         &EnvTransform::default(),
-        &MedianCutOptions {
+        &CutOptions {
             lights: n,
             placement: Placement::Centroid,
+            ..Default::default()
         },
     )
     .unwrap()

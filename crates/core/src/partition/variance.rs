@@ -19,16 +19,13 @@
 //! **Light counts** follow median cut's rule: whole levels for the largest
 //! power of two below `n`, then the region of greatest variance is split,
 //! one at a time, until there are `n`. A one-pixel region is never split.
-//! Placement and energy are exactly median cut's (see [`crate::median_cut`]).
+//! Placement and energy are exactly median cut's (see [`crate::lights`]).
 
 use std::f64::consts::PI;
 
+use super::{Region, Splitter};
 use crate::color::luminance;
-use crate::envmap::{EnvMap, EnvTransform};
-use crate::lights::LightSet;
-use crate::median_cut::{
-    MedianCutError, MedianCutOptions, Region, lights_from_regions, partition_by,
-};
+use crate::envmap::EnvMap;
 use crate::sat::SummedAreaTable;
 
 /// The moment tables variance minimization needs.
@@ -71,13 +68,6 @@ impl MomentTables {
         }
     }
 
-    fn width(&self) -> u32 {
-        self.energy.width() as u32
-    }
-    fn height(&self) -> u32 {
-        self.energy.height() as u32
-    }
-
     /// The region's energy.
     pub fn energy(&self, r: &Region) -> f64 {
         self.energy.integral(r.x0, r.y0, r.x1, r.y1)
@@ -93,13 +83,19 @@ impl MomentTables {
         let (t, t2, p, p2) = (q(&self.theta), q(&self.theta2), q(&self.phi), q(&self.phi2));
         let var_theta = (t2 - t * t / e).max(0.0);
         let var_phi = (p2 - p * p / e).max(0.0);
-        let theta_mid = PI * 0.5 * (r.y0 + r.y1) as f64 / self.height() as f64;
+        let theta_mid = PI * 0.5 * (r.y0 + r.y1) as f64 / self.energy.height() as f64;
         var_theta + theta_mid.sin().powi(2) * var_phi
+    }
+}
+
+impl Splitter for MomentTables {
+    fn size(&self) -> (u32, u32) {
+        (self.energy.width() as u32, self.energy.height() as u32)
     }
 
     /// The split of `r` that minimises the larger half's variance; `None`
     /// for a single pixel. Ties go to the cut nearest the middle.
-    pub fn split(&self, r: &Region) -> Option<(Region, Region)> {
+    fn split(&self, r: &Region) -> Option<(Region, Region)> {
         if r.pixels() <= 1 {
             return None;
         }
@@ -132,32 +128,8 @@ impl MomentTables {
         }
         best.map(|(_, _, a, b)| (a, b))
     }
-}
 
-/// Partition into exactly `n` regions by variance minimization.
-pub fn partition(tables: &MomentTables, n: usize) -> Result<Vec<Region>, MedianCutError> {
-    partition_by(
-        tables.width(),
-        tables.height(),
-        n,
-        |r| tables.split(r),
-        |r| tables.variance(r),
-    )
-}
-
-/// Cut a map into lights by variance minimization.
-pub fn variance_cut(
-    map: &EnvMap,
-    transform: &EnvTransform,
-    options: &MedianCutOptions,
-) -> Result<LightSet, MedianCutError> {
-    let tables = MomentTables::new(map);
-    let regions = partition(&tables, options.lights)?;
-    Ok(lights_from_regions(
-        map,
-        transform,
-        &regions,
-        options.placement,
-        "variance",
-    ))
+    fn priority(&self, r: &Region) -> f64 {
+        self.variance(r)
+    }
 }

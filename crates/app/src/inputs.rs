@@ -1,0 +1,264 @@
+//! What every command and the viewer share: reading the scene and the map
+//! (with their defaults), the arguments that say how to cut, place the map
+//! and choose the camera, output checks, and small helpers. One home, so
+//! that `render`, `compare`, `lights` and `view` behave alike.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use glam::Vec3;
+use mediancut_core::envmap::{EnvMap, EnvMapError, EnvTransform};
+use mediancut_core::lights::{CutOptions, LightSet, Placement, cut_lights};
+use mediancut_core::partition::Method;
+use mediancut_core::scene::{Camera, CameraRequest, Scene, SceneError, default_scene};
+use mediancut_core::sky::default_sky;
+use mediancut_gpu::renderer::MAX_IMAGE_SIDE;
+
+/// Width of the built-in sky when no map is given.
+pub const DEFAULT_SKY_WIDTH: u32 = 1024;
+/// The viewer's textures, and so its render sizes, are at most this on a side.
+pub const MAX_TEXTURE_SIDE: u32 = 8192;
+
+/// How a map is cut into lights (`lights` and `render`).
+#[derive(Debug, Clone, Args)]
+pub struct CutArgs {
+    /// Number of lights (any n >= 1; powers of two give the paper's partition).
+    #[arg(short = 'n', long = "lights", default_value_t = 64)]
+    pub lights: usize,
+    /// Where each region's light points: centroid, center or lum2.
+    #[arg(long, default_value = "centroid")]
+    pub place: Placement,
+    /// How the map is partitioned: median-cut (Debevec 2005) or variance
+    /// (variance minimization, Viriyothai & Debevec 2009).
+    #[arg(long, default_value = "median-cut")]
+    pub method: Method,
+}
+
+impl CutArgs {
+    pub fn options(&self) -> CutOptions {
+        CutOptions {
+            lights: self.lights,
+            placement: self.place,
+            method: self.method,
+        }
+    }
+
+    /// Cut `map` into lights as asked.
+    pub fn cut(&self, map: &EnvMap, transform: &EnvTransform) -> Result<LightSet> {
+        cut(map, transform, &self.options())
+    }
+}
+
+/// Cut `map` into lights; errors name the map.
+pub fn cut(map: &EnvMap, transform: &EnvTransform, options: &CutOptions) -> Result<LightSet> {
+    cut_lights(map, transform, options).with_context(|| map.name.clone())
+}
+
+/// How the environment map is placed in the world.
+#[derive(Debug, Clone, Args)]
+pub struct EnvArgs {
+    /// Rotate the map about +Y by this many degrees (+90 turns +Z toward +X).
+    #[arg(
+        long,
+        value_name = "DEGREES",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub env_rotate: f32,
+    /// Multiply the map's radiance by S.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub env_scale: f32,
+}
+
+impl EnvArgs {
+    pub fn transform(&self) -> Result<EnvTransform> {
+        if !self.env_rotate.is_finite() {
+            bail!("--env-rotate must be a finite number of degrees");
+        }
+        if !(self.env_scale.is_finite() && self.env_scale >= 0.0) {
+            bail!(
+                "--env-scale must be a finite number >= 0, got {}",
+                self.env_scale
+            );
+        }
+        Ok(EnvTransform {
+            rotate_deg: self.env_rotate,
+            scale: self.env_scale,
+        })
+    }
+}
+
+/// Which camera renders the scene (`render` and `compare`).
+#[derive(Debug, Clone, Args)]
+pub struct CameraArgs {
+    /// Use the scene's camera number I (glTF order).
+    #[arg(long, value_name = "I", conflicts_with_all = ["eye", "target"])]
+    pub camera: Option<usize>,
+    /// Camera position X,Y,Z (with --target).
+    #[arg(long, value_parser = parse_vec3, requires = "target", allow_negative_numbers = true)]
+    pub eye: Option<Vec3>,
+    /// Point the camera looks at, X,Y,Z (with --eye).
+    #[arg(long, value_parser = parse_vec3, requires = "eye", allow_negative_numbers = true)]
+    pub target: Option<Vec3>,
+    /// Camera up vector X,Y,Z.
+    #[arg(long, value_parser = parse_vec3, default_value = "0,1,0", allow_negative_numbers = true)]
+    pub up: Vec3,
+    /// Vertical field of view in degrees (explicit and automatic cameras).
+    #[arg(long, default_value_t = Camera::DEFAULT_YFOV_DEG)]
+    pub yfov: f32,
+}
+
+impl CameraArgs {
+    pub fn request(&self) -> CameraRequest {
+        CameraRequest {
+            look: self.eye.zip(self.target),
+            up: self.up,
+            index: self.camera,
+            yfov_deg: self.yfov,
+        }
+    }
+
+    /// The camera for an image of `size` (DESIGN.md's rule, in core).
+    pub fn choose(&self, scene: &Scene, (w, h): (u32, u32)) -> Result<Camera> {
+        Ok(scene.camera(&self.request(), w as f32 / h as f32)?)
+    }
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("'{s}' is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("'{s}' is not WIDTHxHEIGHT"))
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        return Err(format!(
+            "{w}x{h}: each side must be from 1 to {MAX_IMAGE_SIDE}"
+        ));
+    }
+    Ok((w, h))
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("'{s}' is not X,Y,Z"))?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!("'{s}' is not X,Y,Z")),
+    }
+}
+
+/// The scene at `path`, or the built-in scene.
+pub fn read_scene(path: Option<&Path>) -> Result<Scene, SceneError> {
+    match path {
+        Some(p) => Scene::load_gltf(p),
+        None => Ok(default_scene()),
+    }
+}
+
+/// The map at `path`, or the built-in sky.
+pub fn read_map(path: Option<&Path>) -> Result<EnvMap, EnvMapError> {
+    match path {
+        Some(p) => EnvMap::load(p),
+        None => Ok(default_sky(DEFAULT_SKY_WIDTH)),
+    }
+}
+
+/// [`read_scene`], its warnings printed once.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    let scene = read_scene(path)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {}: {w}", scene.name);
+    }
+    Ok(scene)
+}
+
+/// [`read_map`], its warnings printed once.
+pub fn load_map(path: Option<&Path>) -> Result<EnvMap> {
+    let map = read_map(path)?;
+    for w in &map.warnings {
+        eprintln!("warning: {}: {w}", map.name);
+    }
+    Ok(map)
+}
+
+/// Where a path will point once written: its folder made absolute.
+fn resolved(path: &Path) -> Option<PathBuf> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map_or_else(std::env::current_dir, std::fs::canonicalize)
+        .ok()?;
+    Some(dir.join(path.file_name()?))
+}
+
+/// Refuse outputs that would overwrite an input (a map, a scene or a file
+/// the scene refers to) or each other.
+pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
+    let inputs: Vec<PathBuf> = inputs
+        .iter()
+        .filter_map(|p| std::fs::canonicalize(p).ok())
+        .collect();
+    let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
+    for output in outputs {
+        let Some(out) = resolved(output) else {
+            continue;
+        };
+        if inputs.contains(&out) {
+            bail!(
+                "{}: refusing to overwrite an input file with an output; choose another output path",
+                output.display()
+            );
+        }
+        if let Some((_, other)) = seen.iter().find(|(p, _)| *p == out) {
+            bail!(
+                "{}: given for two outputs ({} and {}); choose different paths",
+                output.display(),
+                other.display(),
+                output.display()
+            );
+        }
+        seen.push((out, output));
+    }
+    Ok(())
+}
+
+/// Read the scene and apply `--clay` (checked first).
+pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>) -> Result<Scene> {
+    check_clay(clay)?;
+    let mut scene = load_scene(path)?;
+    if let Some(albedo) = clay {
+        scene.make_clay(albedo);
+    }
+    Ok(scene)
+}
+
+/// `--clay ALBEDO` must be an albedo.
+pub fn check_clay(clay: Option<f32>) -> Result<()> {
+    match clay {
+        Some(a) if !(0.0..=1.0).contains(&a) => bail!("--clay albedo must be in [0, 1], got {a}"),
+        _ => Ok(()),
+    }
+}
+
+pub fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)? + "\n";
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}

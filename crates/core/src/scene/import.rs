@@ -1,0 +1,350 @@
+//! glTF 2.0 files flattened into a [`Scene`]: world-space triangles with
+//! Lambertian materials, textures and cameras.
+//!
+//! What is read: `.gltf` with external or embedded (data URI) buffers, and
+//! `.glb`; the default scene's node hierarchy with matrix and TRS
+//! transforms (a mesh may be instanced by several nodes; negative
+//! determinants are fine since triangles are two-sided); TRIANGLES,
+//! TRIANGLE_STRIP and TRIANGLE_FAN primitives, indexed or not, sparse
+//! accessors included; normals (flat shading when absent); TEXCOORD_0; the
+//! base colour factor and texture (sRGB, with the sampler's wrap modes);
+//! perspective cameras.
+//!
+//! What is not: points and lines are skipped with a warning; orthographic
+//! cameras are skipped with a warning; files that require an extension we do
+//! not implement (Draco, meshopt, ...) are refused with an error that says so.
+//! Other material properties (metal, roughness, emission, normal maps) are
+//! ignored: the material model is Lambertian `albedo / pi` (DESIGN.md).
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat3, Mat4, Vec2, Vec3};
+
+use super::{Camera, Material, Scene, SceneError, Texture, Triangle, Wrap};
+
+/// Extensions that change nothing for us, or that we read.
+const KNOWN_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_texture_transform",
+];
+
+impl Scene {
+    /// Load a `.gltf` or `.glb` file.
+    pub fn load_gltf(path: &Path) -> Result<Self, SceneError> {
+        let gltf_error = |e: gltf::Error| SceneError::Gltf {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        // Refuse what we cannot read before the importer fails obscurely.
+        let bytes = std::fs::read(path).map_err(|e| SceneError::Gltf {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let header = gltf::Gltf::from_slice_without_validation(&bytes).map_err(gltf_error)?;
+        for extension in header.extensions_required() {
+            if !KNOWN_EXTENSIONS.contains(&extension) {
+                return Err(SceneError::UnsupportedExtension {
+                    path: path.to_owned(),
+                    extension: extension.to_string(),
+                });
+            }
+        }
+        for referenced in referenced_uris(&header, path) {
+            if let Err(error) = std::fs::metadata(&referenced) {
+                return Err(SceneError::MissingFile {
+                    path: path.to_owned(),
+                    referenced,
+                    error,
+                });
+            }
+        }
+        drop(header);
+        let (document, buffers, images) = gltf::import(path).map_err(gltf_error)?;
+        let mut scene = Scene {
+            name: path.display().to_string(),
+            ..Default::default()
+        };
+        for extension in document.extensions_used() {
+            match extension {
+                "KHR_texture_transform" => scene.warnings.push(
+                    "KHR_texture_transform is ignored: textures are applied untransformed".into(),
+                ),
+                "KHR_materials_pbrSpecularGlossiness" => scene.warnings.push(
+                    "KHR_materials_pbrSpecularGlossiness is ignored: materials use their metallic-roughness base colour (white if absent)".into(),
+                ),
+                _ => {}
+            }
+        }
+
+        // Materials: glTF's, then the default material at the end.
+        for m in document.materials() {
+            let pbr = m.pbr_metallic_roughness();
+            let texture = pbr.base_color_texture().map(|info| {
+                if info.tex_coord() != 0 {
+                    scene.warnings.push(format!(
+                        "material '{}' uses TEXCOORD_{} for its base colour; TEXCOORD_0 is used",
+                        m.name().unwrap_or("unnamed"),
+                        info.tex_coord()
+                    ));
+                }
+                let tex = info.texture();
+                let sampler = tex.sampler();
+                let wrap = |w: gltf::texture::WrappingMode| match w {
+                    gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+                    gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+                    gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+                };
+                let image = &images[tex.source().index()];
+                scene.textures.push(Texture {
+                    width: image.width,
+                    height: image.height,
+                    texels: pack_image(image),
+                    wrap_s: wrap(sampler.wrap_s()),
+                    wrap_t: wrap(sampler.wrap_t()),
+                });
+                scene.textures.len() - 1
+            });
+            scene.materials.push(Material {
+                name: m.name().unwrap_or("unnamed").to_string(),
+                base_color: pbr.base_color_factor(),
+                texture,
+            });
+        }
+        let default_material = scene.materials.len() as u32;
+        scene.materials.push(Material::default());
+
+        let gltf_scene = document
+            .default_scene()
+            .or_else(|| document.scenes().next());
+        let mut skipped_modes = std::collections::BTreeMap::<String, usize>::new();
+        // Cameras in the order of their nodes in the file, whatever the hierarchy.
+        let mut cameras: Vec<(usize, Camera)> = Vec::new();
+        if let Some(s) = gltf_scene {
+            let mut stack: Vec<(gltf::Node, Mat4)> =
+                s.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+            while let Some((node, parent)) = stack.pop() {
+                let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+                if let Some(camera) = node.camera() {
+                    match camera.projection() {
+                        gltf::camera::Projection::Perspective(p) => cameras.push((
+                            node.index(),
+                            Camera::from_world_from_camera(world, p.yfov().to_degrees()),
+                        )),
+                        gltf::camera::Projection::Orthographic(_) => scene
+                            .warnings
+                            .push("an orthographic camera was skipped".into()),
+                    }
+                }
+                if let Some(mesh) = node.mesh() {
+                    for prim in mesh.primitives() {
+                        add_primitive(
+                            &mut scene,
+                            &prim,
+                            &buffers,
+                            world,
+                            default_material,
+                            &mut skipped_modes,
+                        );
+                    }
+                }
+                for child in node.children() {
+                    stack.push((child, world));
+                }
+            }
+        }
+        cameras.sort_by_key(|(node, _)| *node);
+        scene.cameras = cameras.into_iter().map(|(_, c)| c).collect();
+        for (mode, count) in skipped_modes {
+            scene.warnings.push(format!(
+                "{count} primitives of mode {mode} were skipped: only triangles are rendered"
+            ));
+        }
+        if scene.triangles.is_empty() {
+            return Err(SceneError::NoTriangles {
+                path: path.to_owned(),
+                detail: if scene.warnings.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", scene.warnings.join("; "))
+                },
+            });
+        }
+        Ok(scene)
+    }
+}
+
+/// The files a glTF file refers to (external buffers and images), resolved
+/// against its folder; the file itself is not included. Empty when the file
+/// cannot be parsed.
+pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    match gltf::Gltf::from_slice_without_validation(&bytes) {
+        Ok(gltf) => referenced_uris(&gltf, path),
+        Err(_) => Vec::new(),
+    }
+}
+
+fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let resolve = |uri: &str| -> Option<PathBuf> {
+        if uri.starts_with("data:") {
+            return None;
+        }
+        // URIs are percent-encoded; spaces are the usual case.
+        Some(dir.join(uri.replace("%20", " ")))
+    };
+    let mut out = Vec::new();
+    for b in gltf.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = b.source() {
+            out.extend(resolve(uri));
+        }
+    }
+    for i in gltf.images() {
+        if let gltf::image::Source::Uri { uri, .. } = i.source() {
+            out.extend(resolve(uri));
+        }
+    }
+    out
+}
+
+fn add_primitive(
+    scene: &mut Scene,
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    world: Mat4,
+    default_material: u32,
+    skipped: &mut std::collections::BTreeMap<String, usize>,
+) {
+    use gltf::mesh::Mode;
+    let mode = prim.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
+        *skipped.entry(format!("{mode:?}")).or_default() += 1;
+        return;
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let Some(positions) = reader.read_positions() else {
+        scene
+            .warnings
+            .push("a primitive without positions was skipped".into());
+        return;
+    };
+    let positions: Vec<Vec3> = positions
+        .map(|p| world.transform_point3(Vec3::from(p)))
+        .collect();
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    let normals: Option<Vec<Vec3>> = reader.read_normals().map(|ns| {
+        ns.map(|n| (normal_matrix * Vec3::from(n)).normalize_or_zero())
+            .collect()
+    });
+    let uvs: Option<Vec<Vec2>> = reader
+        .read_tex_coords(0)
+        .map(|t| t.into_f32().map(Vec2::from).collect());
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..positions.len() as u32).collect(),
+    };
+    let material = prim
+        .material()
+        .index()
+        .map_or(default_material, |i| i as u32);
+    let mut corners: Vec<[u32; 3]> = Vec::new();
+    match mode {
+        Mode::Triangles => {
+            for c in indices.chunks_exact(3) {
+                corners.push([c[0], c[1], c[2]]);
+            }
+        }
+        Mode::TriangleStrip => {
+            for i in 2..indices.len() {
+                // Keep a consistent winding: every other triangle is flipped.
+                if i % 2 == 0 {
+                    corners.push([indices[i - 2], indices[i - 1], indices[i]]);
+                } else {
+                    corners.push([indices[i - 1], indices[i - 2], indices[i]]);
+                }
+            }
+        }
+        Mode::TriangleFan => {
+            for i in 2..indices.len() {
+                corners.push([indices[i - 1], indices[i], indices[0]]);
+            }
+        }
+        _ => unreachable!("filtered above"),
+    }
+    let mut out_of_range = 0usize;
+    for c in corners {
+        if c.iter().any(|&i| i as usize >= positions.len()) {
+            out_of_range += 1;
+            continue;
+        }
+        let p = c.map(|i| positions[i as usize]);
+        if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
+            out_of_range += 1;
+            continue;
+        }
+        let tri = Triangle {
+            positions: p,
+            normals: normals.as_ref().and_then(|n| {
+                let ns = c.map(|i| n.get(i as usize).copied().unwrap_or(Vec3::ZERO));
+                ns.iter().all(|n| n.length_squared() > 0.0).then_some(ns)
+            }),
+            uvs: uvs.as_ref().map_or([Vec2::ZERO; 3], |u| {
+                c.map(|i| u.get(i as usize).copied().unwrap_or(Vec2::ZERO))
+            }),
+            material,
+        };
+        scene.triangles.push(tri);
+    }
+    if out_of_range > 0 {
+        scene.warnings.push(format!(
+            "{out_of_range} triangles with out-of-range indices or non-finite positions were skipped"
+        ));
+    }
+}
+
+/// Convert any glTF image to packed sRGB RGBA8.
+fn pack_image(image: &gltf::image::Data) -> Vec<u32> {
+    use gltf::image::Format;
+    let px = &image.pixels;
+    let n = image.width as usize * image.height as usize;
+    let pack = |r: u8, g: u8, b: u8, a: u8| {
+        r as u32 | (g as u32) << 8 | (b as u32) << 16 | (a as u32) << 24
+    };
+    let f32_at = |i: usize| f32::from_le_bytes([px[i], px[i + 1], px[i + 2], px[i + 3]]);
+    let encode = |v: f32| (crate::color::srgb_from_linear(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8;
+    (0..n)
+        .map(|i| match image.format {
+            Format::R8 => pack(px[i], px[i], px[i], 255),
+            Format::R8G8 => pack(px[2 * i], px[2 * i + 1], 0, 255),
+            Format::R8G8B8 => pack(px[3 * i], px[3 * i + 1], px[3 * i + 2], 255),
+            Format::R8G8B8A8 => pack(px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]),
+            // 16-bit images: the high byte (little-endian storage).
+            Format::R16 => pack(px[2 * i + 1], px[2 * i + 1], px[2 * i + 1], 255),
+            Format::R16G16 => pack(px[4 * i + 1], px[4 * i + 3], 0, 255),
+            Format::R16G16B16 => pack(px[6 * i + 1], px[6 * i + 3], px[6 * i + 5], 255),
+            Format::R16G16B16A16 => {
+                pack(px[8 * i + 1], px[8 * i + 3], px[8 * i + 5], px[8 * i + 7])
+            }
+            Format::R32G32B32FLOAT => pack(
+                encode(f32_at(12 * i)),
+                encode(f32_at(12 * i + 4)),
+                encode(f32_at(12 * i + 8)),
+                255,
+            ),
+            Format::R32G32B32A32FLOAT => pack(
+                encode(f32_at(16 * i)),
+                encode(f32_at(16 * i + 4)),
+                encode(f32_at(16 * i + 8)),
+                (f32_at(16 * i + 12).clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
+            ),
+        })
+        .collect()
+}

@@ -1,0 +1,80 @@
+//! The long-lived part of rendering: the bind group layout and the compute
+//! pipelines of both lighting kernels, built once per device.
+
+use crate::layout::GpuParams;
+use crate::plan::Mode;
+use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL};
+
+/// Bindings of the lighting kernels, in the order of common.wgsl and
+/// shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1-7 the
+/// scene, map and lights (read-only storage), 8 the accumulator.
+pub const STORAGE_BINDINGS: u32 = 8;
+
+pub struct RenderKernels {
+    pub layout: wgpu::BindGroupLayout,
+    median_cut: wgpu::ComputePipeline,
+    environment: wgpu::ComputePipeline,
+}
+
+impl RenderKernels {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let storage = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage {
+                    read_only: binding < STORAGE_BINDINGS,
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(size_of::<GpuParams>() as u64),
+            },
+            count: None,
+        }];
+        entries.extend((1..=STORAGE_BINDINGS).map(storage));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("render bindings"),
+            entries: &entries,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("render"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |kernel: &Kernel| {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(kernel.entry_point),
+                source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.entry_point),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(kernel.entry_point),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        RenderKernels {
+            median_cut: pipeline(&MEDIAN_CUT_KERNEL),
+            environment: pipeline(&ENVIRONMENT_KERNEL),
+            layout,
+        }
+    }
+
+    pub fn pipeline(&self, mode: Mode) -> &wgpu::ComputePipeline {
+        match mode {
+            Mode::MedianCut => &self.median_cut,
+            Mode::Environment => &self.environment,
+        }
+    }
+}

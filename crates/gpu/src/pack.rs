@@ -1,0 +1,164 @@
+//! Host-side packing: a scene, an environment map and a light set turned
+//! into the arrays the kernels read (types from [`crate::layout`]). Pure
+//! CPU work, testable without a device.
+
+use glam::Vec3;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::envmap::{EnvMap, EnvSampler};
+use mediancut_core::lights::LightSet;
+use mediancut_core::scene::Scene;
+
+use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
+
+/// The scene in GPU layout: what [`Renderer::upload_scene`] sends.
+pub struct PreparedScene {
+    pub nodes: Vec<GpuNode>,
+    pub triangles: Vec<GpuTriangle>,
+    pub shading: Vec<GpuShading>,
+    pub materials: Vec<GpuMaterial>,
+    /// Four words per texture (offset, width, height, wraps), then texels.
+    pub textures: Vec<u32>,
+    /// Shadow-ray offset along the geometric normal.
+    pub ray_epsilon: f32,
+}
+
+impl PreparedScene {
+    pub fn new(scene: &Scene, bvh: &Bvh) -> Self {
+        let nodes = bvh.nodes.iter().map(GpuNode::from).collect();
+        let mut triangles = Vec::with_capacity(bvh.order.len());
+        let mut shading = Vec::with_capacity(bvh.order.len());
+        for (i, &original) in bvh.order.iter().enumerate() {
+            let t = &scene.triangles[original as usize];
+            let p = bvh.triangles[i];
+            triangles.push(GpuTriangle::new(&p, t.material));
+            let n = t.normals.unwrap_or([Vec3::ZERO; 3]);
+            shading.push(GpuShading {
+                n0: n[0].to_array(),
+                flat_shaded: t.normals.is_none() as u32,
+                n1: n[1].to_array(),
+                _pad0: 0,
+                n2: n[2].to_array(),
+                _pad1: 0,
+                uv0: t.uvs[0].to_array(),
+                uv1: t.uvs[1].to_array(),
+                uv2: t.uvs[2].to_array(),
+                _pad2: [0.0; 2],
+            });
+        }
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| GpuMaterial {
+                base_color: m.base_color,
+                texture: m.texture.map_or(u32::MAX, |t| t as u32),
+                _pad: [0; 3],
+            })
+            .collect();
+        let mut textures = vec![0u32; 4 * scene.textures.len()];
+        for (i, t) in scene.textures.iter().enumerate() {
+            textures[4 * i] = 0; // patched below, once the header's size is known
+            textures[4 * i + 1] = t.width;
+            textures[4 * i + 2] = t.height;
+            textures[4 * i + 3] = t.wrap_s as u32 | (t.wrap_t as u32) << 16;
+        }
+        for (i, t) in scene.textures.iter().enumerate() {
+            textures[4 * i] = textures.len() as u32;
+            textures.extend_from_slice(&t.texels);
+        }
+        let diagonal = mediancut_core::bvh::diagonal(bvh) as f32;
+        PreparedScene {
+            nodes,
+            triangles,
+            shading,
+            materials,
+            textures,
+            ray_epsilon: 1e-5 * diagonal,
+        }
+    }
+}
+
+/// The map and its sampling tables as one f32 array (`env` in
+/// shading.wgsl): the texels as RGBA, then the tables where `layout` says.
+pub struct PackedEnvironment {
+    pub data: Vec<f32>,
+    pub layout: GpuEnvLayout,
+    pub width: u32,
+    pub height: u32,
+    /// Integral of the sampling weights (luminance x sin theta) over [0,1]^2.
+    pub integral: f32,
+}
+
+impl PackedEnvironment {
+    pub fn new(map: &EnvMap, sampler: &EnvSampler) -> Self {
+        let dist = sampler.distribution();
+        let (w, h) = (map.width() as usize, map.height() as usize);
+        let mut data = Vec::with_capacity(4 * w * h + 2 * h + 1 + h * (w + 1) + h * w);
+        for t in map.texels() {
+            data.extend_from_slice(&[t[0], t[1], t[2], 0.0]);
+        }
+        let offset = |data: &Vec<f32>| data.len() as u32;
+        let marginal_cdf = offset(&data);
+        data.extend_from_slice(dist.marginal().cdf());
+        let marginal_func = offset(&data);
+        data.extend_from_slice(dist.marginal().func());
+        let conditional_cdf = offset(&data);
+        for c in dist.conditionals() {
+            data.extend_from_slice(c.cdf());
+        }
+        let conditional_func = offset(&data);
+        for c in dist.conditionals() {
+            data.extend_from_slice(c.func());
+        }
+        PackedEnvironment {
+            data,
+            layout: GpuEnvLayout {
+                marginal_cdf,
+                marginal_func,
+                conditional_cdf,
+                conditional_func,
+            },
+            width: map.width(),
+            height: map.height(),
+            integral: dist.integral(),
+        }
+    }
+}
+
+/// The lights that carry energy, in GPU layout.
+pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
+    set.lights
+        .iter()
+        .filter(|l| l.irradiance.iter().any(|&c| c > 0.0))
+        .map(|l| GpuLight {
+            direction: l.direction.map(|c| c as f32),
+            _pad0: 0,
+            irradiance: l.irradiance.map(|c| c as f32),
+            _pad1: 0,
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn environment_tables_sit_where_the_layout_says() {
+        let texels = (0..6 * 3).map(|i| [i as f32, 0.5, 2.0]).collect();
+        let map = EnvMap::from_texels("ramp", 6, 3, texels);
+        let sampler = EnvSampler::new(&map);
+        let packed = PackedEnvironment::new(&map, &sampler);
+        let dist = sampler.distribution();
+        let l = packed.layout;
+        let at = |start: u32, len: usize| &packed.data[start as usize..start as usize + len];
+        assert_eq!(l.marginal_cdf, 4 * 6 * 3);
+        assert_eq!(at(l.marginal_cdf, 4), dist.marginal().cdf());
+        assert_eq!(at(l.marginal_func, 3), dist.marginal().func());
+        for (row, c) in dist.conditionals().iter().enumerate() {
+            assert_eq!(at(l.conditional_cdf + row as u32 * 7, 7), c.cdf());
+            assert_eq!(at(l.conditional_func + row as u32 * 6, 6), c.func());
+        }
+        assert_eq!(packed.data.len(), l.conditional_func as usize + 6 * 3);
+        assert_eq!(&packed.data[4 * 7..4 * 7 + 4], &[7.0, 0.5, 2.0, 0.0]);
+    }
+}
