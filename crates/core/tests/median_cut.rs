@@ -304,9 +304,126 @@ proptest! {
                 prop_assert!((sum[c] - exact[c]).abs() <= 1e-9 * exact[c].abs() + 1e-300);
             }
             for l in &set.lights {
-                prop_assert!(l.region.contains_uv(l.uv[0], l.uv[1], w, h), "{:?} outside {:?}", l.uv, l.region);
+                // A centroid over the sphere may leave a region that wraps
+                // around a pole; the rectangle's centre never does.
+                if placement == Placement::Center {
+                    prop_assert!(l.region.contains_uv(l.uv[0], l.uv[1], w, h), "{:?} outside {:?}", l.uv, l.region);
+                }
                 prop_assert!((DVec3::from(l.direction).length() - 1.0).abs() < 1e-9);
             }
+        }
+    }
+}
+
+/// The plain reading of the paper, written independently of the library:
+/// each region's light along the normalised mean of its texels' unit
+/// vectors weighted by luminance x solid angle, texel by texel.
+fn reference_directions(map: &EnvMap, regions: &[Region]) -> Vec<DVec3> {
+    let (w, h) = (map.width(), map.height());
+    regions
+        .iter()
+        .map(|r| {
+            let mut sum = DVec3::ZERO;
+            for y in r.y0..r.y1 {
+                let omega = map.row_solid_angle(y);
+                for x in r.x0..r.x1 {
+                    let d = DVec3::from(uv_to_direction_f64(
+                        (x as f64 + 0.5) / w as f64,
+                        (y as f64 + 0.5) / h as f64,
+                    ));
+                    sum += mediancut_core::color::luminance(map.texel(x, y)) as f64 * omega * d;
+                }
+            }
+            sum.normalize_or_zero()
+        })
+        .collect()
+}
+
+/// Mean relative error of diffuse irradiance (luminance) over `normals`
+/// when each light of `set` points along `directions`.
+fn irradiance_error_with(
+    set: &mediancut_core::LightSet,
+    directions: &[DVec3],
+    normals: &[DVec3],
+    exact: &[f64],
+) -> f64 {
+    let scale = exact.iter().sum::<f64>() / exact.len() as f64;
+    let mut err = 0.0;
+    for (n, e) in normals.iter().zip(exact) {
+        let approx: f64 = set
+            .lights
+            .iter()
+            .zip(directions)
+            .map(|(l, d)| mediancut_core::color::luminance_f64(l.irradiance) * n.dot(*d).max(0.0))
+            .sum();
+        err += (approx - e).abs();
+    }
+    err / normals.len() as f64 / scale
+}
+
+/// Our centroid placement against the plain reference: the same directions
+/// (so no worse), and the error falls as lights are added.
+fn check_against_reference(map: &EnvMap) -> Vec<(usize, f64, f64)> {
+    let mut rng = Pcg::new(11);
+    let normals: Vec<DVec3> = (0..200).map(|_| rng.unit_vector()).collect();
+    let exact = exact_irradiance(map, &normals);
+    let mut rows = Vec::new();
+    for n in [16, 64, 256] {
+        let set = cut(map, n, Placement::Centroid);
+        let regions: Vec<Region> = set.lights.iter().map(|l| l.region).collect();
+        let reference = reference_directions(map, &regions);
+        for (l, d) in set.lights.iter().zip(&reference) {
+            if *d != DVec3::ZERO {
+                let ours = DVec3::from(l.direction);
+                assert!(
+                    ours.dot(*d) > 1.0 - 1e-9,
+                    "{}: n={n}: {ours} vs {d}",
+                    map.name
+                );
+            }
+        }
+        let ours: Vec<DVec3> = set
+            .lights
+            .iter()
+            .map(|l| DVec3::from(l.direction))
+            .collect();
+        let (e_ours, e_ref) = (
+            irradiance_error_with(&set, &ours, &normals, &exact),
+            irradiance_error_with(&set, &reference, &normals, &exact),
+        );
+        assert!(
+            e_ours <= e_ref * (1.0 + 1e-6) + 1e-12,
+            "{}: n={n}: ours {e_ours} vs reference {e_ref}",
+            map.name
+        );
+        rows.push((n, e_ours, e_ref));
+    }
+    for pair in rows.windows(2) {
+        assert!(
+            pair[1].1 < pair[0].1,
+            "{}: error does not fall: {rows:?}",
+            map.name
+        );
+    }
+    rows
+}
+
+#[test]
+fn centroid_matches_a_plain_reference_on_synthetic_maps() {
+    check_against_reference(&gradient_map(256, 128));
+    check_against_reference(&mediancut_core::sky::default_sky(512));
+}
+
+#[test]
+#[ignore = "needs MEDIANCUT_ASSETS"]
+fn centroid_matches_a_plain_reference_on_real_maps() {
+    for path in asset_maps() {
+        let map = load_asset_map(&path);
+        for (n, ours, reference) in check_against_reference(&map) {
+            println!(
+                "{}: {n} lights: irradiance error {ours:.5} (plain reference {reference:.5})",
+                path.display()
+            );
         }
     }
 }

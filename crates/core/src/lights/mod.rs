@@ -4,10 +4,16 @@
 //!
 //! Each region becomes one light whose RGB irradiance is the sum of
 //! `L dOmega` over the region's pixels (f64), so the lights' irradiance sums
-//! to the map's integral. Its direction is set by [`Placement`].
+//! to the map's integral. Its direction is set by [`Placement`]: by default
+//! the region's energy centroid over the sphere, a mean of unit vectors (not
+//! a centroid in (u, v), which points wide regions near the poles the wrong
+//! way); `uv` is then that direction's texture coordinates, which may lie
+//! outside a region that wraps far around a pole.
 
 pub mod figure;
 pub mod files;
+
+use std::f64::consts::PI;
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -23,12 +29,13 @@ pub use files::LightsError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Placement {
-    /// The centroid of luminance x solid angle over the region's pixels (the paper).
+    /// The energy centroid over the sphere: the normalised sum of
+    /// `Y dOmega d` over the region's texels (`d` the texel's direction).
     #[default]
     Centroid,
     /// The centre of the region's pixel rectangle.
     Center,
-    /// The centroid weighted by luminance squared x solid angle, which pulls
+    /// The same over directions with `Y^2 dOmega` weights, which pulls
     /// the light toward the region's brightest texels.
     Lum2,
 }
@@ -166,16 +173,20 @@ pub fn lights_from_regions(
     let (w, h) = (map.width(), map.height());
     let world_from_map = transform.world_from_map().as_dmat3();
     let scale = transform.scale as f64;
-    let row_omega: Vec<f64> = (0..h).map(|y| row_solid_angle(w, h, y)).collect();
+    let rows: Vec<RowGeometry> = (0..h).map(|y| RowGeometry::new(w, h, y)).collect();
+    // sin and cos of the longitude of each column's centre.
+    let columns: Vec<(f64, f64)> = (0..w)
+        .map(|x| (2.0 * PI * (x as f64 + 0.5) / w as f64).sin_cos())
+        .collect();
     let lights: Vec<DirectionalLight> = regions
         .iter()
         .map(|r| {
             let mut rgb = [0.0f64; 3];
-            // Weighted sums of pixel centres for the centroid.
-            let (mut weight, mut wx, mut wy) = (0.0f64, 0.0f64, 0.0f64);
+            // The weighted sum of texel directions, for the centroid.
+            let mut sum = DVec3::ZERO;
             let w_us = w as usize;
             for y in r.y0..r.y1 {
-                let omega = row_omega[y as usize];
+                let row_geometry = &rows[y as usize];
                 let start = y as usize * w_us;
                 let row = &map.texels()[start + r.x0 as usize..start + r.x1 as usize];
                 // Irradiance in f64: it must sum to the map's integral exactly.
@@ -186,46 +197,47 @@ pub fn lights_from_regions(
                     row_rgb[2] += t[2] as f64;
                 }
                 for c in 0..3 {
-                    rgb[c] += row_rgb[c] * omega;
+                    rgb[c] += row_rgb[c] * row_geometry.omega;
                 }
                 if placement == Placement::Center {
                     continue;
                 }
-                // Centroid weights: f32 within a row is ample for a position;
-                // squared luminance needs f64 to stay finite.
-                let (row_weight, row_wx) = if placement == Placement::Lum2 {
-                    let (mut sw, mut swx) = (0.0f64, 0.0f64);
-                    for (i, t) in row.iter().enumerate() {
-                        let lum = luminance(*t) as f64;
-                        sw += lum * lum;
-                        swx += lum * lum * i as f64;
-                    }
-                    (sw, swx)
-                } else {
-                    let (mut sw, mut swx) = (0.0f32, 0.0f32);
-                    for (i, t) in row.iter().enumerate() {
-                        let lum = luminance(*t);
-                        sw += lum;
-                        swx += lum * i as f32;
-                    }
-                    (sw as f64, swx as f64)
-                };
-                weight += row_weight * omega;
-                wx += (row_wx + row_weight * (r.x0 as f64 + 0.5)) * omega;
-                wy += row_weight * omega * (y as f64 + 0.5);
+                // Within a row theta is fixed: sum the weights and their
+                // longitude sines and cosines, then turn them into a vector.
+                let (mut weight, mut weight_sin, mut weight_cos) = (0.0f64, 0.0f64, 0.0f64);
+                for (t, &(sin_phi, cos_phi)) in row.iter().zip(&columns[r.x0 as usize..]) {
+                    let lum = luminance(*t) as f64;
+                    let wt = if placement == Placement::Lum2 {
+                        lum * lum
+                    } else {
+                        lum
+                    };
+                    weight += wt;
+                    weight_sin += wt * sin_phi;
+                    weight_cos += wt * cos_phi;
+                }
+                let (sin_theta, cos_theta) = (row_geometry.sin_theta, row_geometry.cos_theta);
+                sum += row_geometry.omega
+                    * DVec3::new(
+                        sin_theta * weight_sin,
+                        cos_theta * weight,
+                        -sin_theta * weight_cos,
+                    );
             }
-            let centre = (0.5 * (r.x0 + r.x1) as f64, 0.5 * (r.y0 + r.y1) as f64);
-            let (px, py) = match placement {
-                Placement::Center => centre,
-                _ if weight > 0.0 => (wx / weight, wy / weight),
-                _ => centre,
+            let centre = uv_to_direction_f64(
+                0.5 * (r.x0 + r.x1) as f64 / w as f64,
+                0.5 * (r.y0 + r.y1) as f64 / h as f64,
+            );
+            // A region whose energy has no mean direction (none at all, or
+            // spread evenly around it) falls back to its centre.
+            let d_map = match placement {
+                Placement::Center => DVec3::from(centre),
+                _ => sum.try_normalize().unwrap_or(DVec3::from(centre)),
             };
-            let (u, v) = (px / w as f64, py / h as f64);
-            let d_map = glam::DVec3::from(uv_to_direction_f64(u, v));
             let d_world = (world_from_map * d_map).normalize();
             DirectionalLight {
                 direction: d_world.to_array(),
-                uv: [u, v],
+                uv: direction_to_uv_f64(d_map),
                 irradiance: rgb.map(|c| c * scale),
                 region: *r,
             }
@@ -250,4 +262,30 @@ pub fn lights_from_regions(
         placement,
         lights,
     }
+}
+
+/// What every texel of one map row shares: its solid angle and colatitude.
+struct RowGeometry {
+    omega: f64,
+    sin_theta: f64,
+    cos_theta: f64,
+}
+
+impl RowGeometry {
+    fn new(w: u32, h: u32, y: u32) -> Self {
+        let (sin_theta, cos_theta) = (PI * (y as f64 + 0.5) / h as f64).sin_cos();
+        RowGeometry {
+            omega: row_solid_angle(w, h, y),
+            sin_theta,
+            cos_theta,
+        }
+    }
+}
+
+/// A map-space unit direction to texture coordinates, in double precision
+/// (DESIGN.md: `u = atan2(x, -z) / 2pi` wrapped into [0, 1), `v = acos(y) / pi`).
+fn direction_to_uv_f64(d: DVec3) -> [f64; 2] {
+    let u = d.x.atan2(-d.z) / (2.0 * PI);
+    let u = if u < 0.0 { u + 1.0 } else { u };
+    [u.min(1.0 - f64::EPSILON), d.y.clamp(-1.0, 1.0).acos() / PI]
 }
