@@ -2,6 +2,14 @@
 // one shadow ray per light facing the surface. Camera samples are jittered
 // within the pixel (box filter); rays that miss see the environment map.
 //
+// Interleaved sampling (Keller & Heidrich 2001): with I = light_interleave,
+// pixel sample g evaluates the lights k with k = (g + r) mod I, r a rotation
+// that differs from pixel to pixel, each weighted by I. Over I consecutive
+// samples every light is evaluated exactly once, at one of the pixel's
+// sub-pixel positions, so the pixel's average is the full light sum (exact
+// on a flat, unshadowed surface) with n shadow rays per pixel instead of
+// n x I. I = 1 evaluates every light at every sample.
+//
 // Each dispatch sums a chunk of the lights, retracing the same camera ray
 // (its random numbers depend only on pixel and sample): this bounds the work
 // of one invocation, which keeps long light lists under GPU watchdogs and
@@ -17,10 +25,13 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
     let y = gid.y + params.row_offset;
     // Only the first chunk of lights adds the background and the coverage.
     let first_chunk = params.light_offset == 0u;
+    let stride = max(params.light_interleave, 1u);
+    let rotation = pcg_hash(pixel ^ pcg_hash(params.seed)) % stride;
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
-        var rng = rng_seed(pixel, params.first_sample + s, params.seed);
+        let sample = params.first_sample + s;
+        var rng = rng_seed(pixel, sample, params.seed);
         let ray = camera_ray(x, y, &rng);
         let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
         if (hit.triangle == NO_HIT) {
@@ -30,8 +41,11 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
             continue;
         }
         let surface = surface_at(hit, ray.direction);
+        // The first light of the chunk in this sample's residue class.
+        let phase = (sample % stride + rotation) % stride;
+        let first = params.light_offset + (phase + stride - params.light_offset % stride) % stride;
         var irradiance = vec3f(0.0);
-        for (var k = params.light_offset; k < params.light_end; k++) {
+        for (var k = first; k < params.light_end; k += stride) {
             let light = lights[k];
             let cos_theta = dot(surface.normal, light.direction);
             if (cos_theta <= 0.0) {
@@ -42,7 +56,7 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
                 irradiance += light.irradiance * cos_theta;
             }
         }
-        sum += vec4f(surface.albedo * INV_PI * irradiance, select(0.0, 1.0, first_chunk));
+        sum += vec4f(surface.albedo * INV_PI * f32(stride) * irradiance, select(0.0, 1.0, first_chunk));
     }
     count_shadow_rays(shadow_rays);
     accumulator.pixels[pixel] += sum;

@@ -35,7 +35,9 @@ struct Params {
     // dispatch with light_offset 0 also adds the background and coverage.
     light_offset: u32,
     light_end: u32,
-    _pad0: u32,
+    // Interleaved sampling: each sample evaluates every light_interleave-th
+    // light (see median_cut.wgsl); 1 evaluates all.
+    light_interleave: u32,
     // A struct member of a uniform block: 16-byte aligned.
     env_layout: EnvLayout,
 }

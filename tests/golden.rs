@@ -45,6 +45,7 @@ fn golden(mode: Mode, spp: u32, name: &str) {
         height: 120,
         env_transform: transform,
         seed: 0,
+        light_interleave: 1,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::inputs::{
-    CameraArgs, EnvArgs, cut, load_map, load_scene_as, ms, parse_size, write_json,
+    CameraArgs, EnvArgs, LightsPerSample, cut, load_map, load_scene_as, ms, parse_size, write_json,
 };
 
 /// The epsilon of relative MSE.
@@ -56,6 +56,12 @@ pub struct CompareArgs {
     /// Samples per pixel of the median cut renders (antialiasing only).
     #[arg(long, default_value_t = 4)]
     pub mc_spp: u32,
+    /// How median cut renders spread their lights over a pixel's samples:
+    /// all (every light at every sample, the default here: the study's
+    /// errors at a given spp), interleaved (each light once per pixel, far
+    /// fewer shadow rays), or "all,interleaved" to compare them at equal time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub lights_per_sample: Vec<LightsPerSample>,
     /// Samples per pixel of the environment-lit reference.
     #[arg(long, default_value_t = 1024)]
     pub reference_spp: u32,
@@ -98,6 +104,7 @@ struct ImageSettings {
     method: Option<String>,
     placement: Option<String>,
     lights: Option<usize>,
+    lights_per_sample: Option<LightsPerSample>,
     spp: u32,
     seed: u32,
     version: String,
@@ -121,6 +128,8 @@ struct Job {
     mode: Mode,
     /// How median cut jobs cut the map; `None` for environment jobs.
     cut: Option<CutOptions>,
+    /// How median cut jobs spread lights over samples.
+    lights_per_sample: Option<LightsPerSample>,
     spp: u32,
 }
 
@@ -259,6 +268,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         method: None,
         placement: None,
         lights: None,
+        lights_per_sample: None,
         spp: 0,
         seed: args.seed,
         version: env!("CARGO_PKG_VERSION").into(),
@@ -277,22 +287,29 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     for &method in &args.methods {
         for &placement in &args.place {
             for &n in &args.lights {
-                jobs.push(Job {
-                    id: format!(
-                        "mc-{}-{}-{n}-{}x{}",
-                        method.name(),
-                        placement.name(),
-                        args.size.0,
-                        args.size.1
-                    ),
-                    mode: Mode::MedianCut,
-                    cut: Some(CutOptions {
-                        lights: n,
-                        placement,
-                        method,
-                    }),
-                    spp: args.mc_spp,
-                });
+                for &per_sample in &args.lights_per_sample {
+                    jobs.push(Job {
+                        id: format!(
+                            "mc-{}-{}-{n}{}-{}x{}",
+                            method.name(),
+                            placement.name(),
+                            match per_sample {
+                                LightsPerSample::Interleaved => "",
+                                LightsPerSample::All => "-all",
+                            },
+                            args.size.0,
+                            args.size.1
+                        ),
+                        mode: Mode::MedianCut,
+                        cut: Some(CutOptions {
+                            lights: n,
+                            placement,
+                            method,
+                        }),
+                        lights_per_sample: Some(per_sample),
+                        spp: args.mc_spp,
+                    });
+                }
             }
         }
     }
@@ -301,6 +318,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             id: format!("env-{spp}spp-{}x{}", args.size.0, args.size.1),
             mode: Mode::Environment,
             cut: None,
+            lights_per_sample: None,
             spp,
         });
     }
@@ -337,6 +355,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 &reference_settings,
                 Mode::Environment,
                 transform,
+                0,
             ))?;
             renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
             let out = renderer.read()?;
@@ -357,6 +376,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             method: job.method().map(|m| m.name().into()),
             placement: job.placement().map(|p| p.name().into()),
             lights: job.lights(),
+            lights_per_sample: job.lights_per_sample,
             spp: job.spp,
             ..base_settings.clone()
         };
@@ -386,7 +406,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                     Mode::Environment => env_table_ms,
                 };
                 let t = Instant::now();
-                renderer.begin(settings_for(&settings, job.mode, transform))?;
+                renderer.begin(settings_for(&settings, job.mode, transform, lights_used))?;
                 renderer.render(job.spp, &mut |_, _| bar.tick())?;
                 let out = renderer.read()?;
                 let render_ms = ms(t);
@@ -442,6 +462,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 "method": job.method().map(|m| m.name()),
                 "placement": job.placement().map(|p| p.name()),
                 "lights": job.lights(),
+                "lights_per_sample": job.lights_per_sample.map(|l| l.name()),
                 "lights_used": r.lights_used,
                 "spp": job.spp,
                 "ms": { "preprocess": r.preprocess_ms, "render": r.render_ms, "total": r.preprocess_ms + r.render_ms },
@@ -493,6 +514,7 @@ fn settings_for(
     s: &ImageSettings,
     mode: Mode,
     transform: mediancut_core::envmap::EnvTransform,
+    lights: u32,
 ) -> RenderSettings {
     RenderSettings {
         mode,
@@ -501,6 +523,9 @@ fn settings_for(
         height: s.height,
         env_transform: transform,
         seed: s.seed,
+        light_interleave: s
+            .lights_per_sample
+            .map_or(1, |l| l.interleave(s.spp, lights)),
     }
 }
 
@@ -515,9 +540,10 @@ fn plot_svg(records: &[Record]) -> String {
         .map(|(job, rec, e, _)| {
             let series = match job.mode {
                 Mode::MedianCut => format!(
-                    "{} ({})",
+                    "{} ({}, {} lights per sample)",
                     job.method().map_or("", |m| m.name()),
-                    job.placement().map_or("", |p| p.name())
+                    job.placement().map_or("", |p| p.name()),
+                    job.lights_per_sample.map_or("", |l| l.name())
                 ),
                 Mode::Environment => "environment".into(),
             };

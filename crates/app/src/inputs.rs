@@ -56,6 +56,45 @@ pub fn cut(map: &EnvMap, transform: &EnvTransform, options: &CutOptions) -> Resu
     cut_lights(map, transform, options).with_context(|| map.name.clone())
 }
 
+/// How median cut spreads its lights over a pixel's samples.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum LightsPerSample {
+    /// Every sample evaluates every light: n x spp shadow rays a pixel.
+    All,
+    /// Each light once per pixel, at one of its samples (Keller & Heidrich's
+    /// interleaved sampling): n shadow rays a pixel, the same sum.
+    #[default]
+    Interleaved,
+}
+
+impl LightsPerSample {
+    pub fn name(self) -> &'static str {
+        match self {
+            LightsPerSample::All => "all",
+            LightsPerSample::Interleaved => "interleaved",
+        }
+    }
+
+    /// The renderer's interleave for a frame of `spp` samples and `lights` lights.
+    pub fn interleave(self, spp: u32, lights: u32) -> u32 {
+        match self {
+            LightsPerSample::All => 1,
+            LightsPerSample::Interleaved => mediancut_gpu::plan::interleave_for(spp, lights),
+        }
+    }
+}
+
 /// How the environment map is placed in the world.
 #[derive(Debug, Clone, Args)]
 pub struct EnvArgs {

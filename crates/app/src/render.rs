@@ -11,8 +11,8 @@ use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, check_clay, check_outputs, load_map, load_scene_as, ms,
-    parse_size, write_json,
+    CameraArgs, CutArgs, EnvArgs, LightsPerSample, check_clay, check_outputs, load_map,
+    load_scene_as, ms, parse_size, write_json,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -47,6 +47,11 @@ pub struct RenderArgs {
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
+    /// Median cut: evaluate every light at every sample (all), or each light
+    /// once per pixel at one of its samples (interleaved: spp times fewer
+    /// shadow rays, the same sum).
+    #[arg(long, value_enum, default_value = "interleaved")]
+    pub lights_per_sample: LightsPerSample,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -155,6 +160,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         height,
         env_transform: transform,
         seed: args.seed,
+        light_interleave: match mode {
+            Mode::MedianCut => args
+                .lights_per_sample
+                .interleave(args.spp, renderer.light_count()),
+            Mode::Environment => 1,
+        },
     })?;
     renderer.render(args.spp, &mut |done, total| {
         bar.set_length(total as u64);
@@ -180,6 +191,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "lights_requested": args.cut.lights,
             "placement": args.cut.place.name(),
             "method": args.cut.method.name(),
+            "lights_per_sample": match mode { Mode::MedianCut => Some(args.lights_per_sample.name()), Mode::Environment => None },
             "spp": args.spp,
             "width": width,
             "height": height,
@@ -220,7 +232,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         args.spp,
         mode.name(),
         match mode {
-            Mode::MedianCut => format!(" ({} lights)", renderer.light_count()),
+            Mode::MedianCut => format!(
+                " ({} lights, {} per sample)",
+                renderer.light_count(),
+                args.lights_per_sample.name()
+            ),
             Mode::Environment => String::new(),
         }
     );

@@ -510,6 +510,15 @@ impl ViewerApp {
             height: self.size.1,
             env_transform: self.transform(),
             seed: 0,
+            // Median cut's lights are spread over the samples it stops at,
+            // so the first frames show the image and the last one completes it.
+            light_interleave: match self.mode {
+                Mode::MedianCut => mediancut_gpu::plan::interleave_for(
+                    self.limit(MAX_SAMPLES_MEDIAN_CUT),
+                    self.renderer.light_count(),
+                ),
+                Mode::Environment => 1,
+            },
         }
     }
 
@@ -533,6 +542,13 @@ impl ViewerApp {
         }
         let other = RenderSettings {
             mode: self.other_mode(),
+            light_interleave: match self.other_mode() {
+                Mode::MedianCut => mediancut_gpu::plan::interleave_for(
+                    self.limit(MAX_SAMPLES_MEDIAN_CUT),
+                    self.renderer.light_count(),
+                ),
+                Mode::Environment => 1,
+            },
             ..self.settings()
         };
         let other_max = self.limit(max_samples(other.mode));

@@ -114,7 +114,7 @@ pub struct GpuParams {
     pub seed: u32,
     pub light_offset: u32,
     pub light_end: u32,
-    pub _pad0: u32,
+    pub light_interleave: u32,
     /// A struct member of a uniform block: 16-byte aligned.
     pub env_layout: GpuEnvLayout,
 }
@@ -235,7 +235,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
-                light_end, _pad0, env_layout),
+                light_end, light_interleave, env_layout),
         ),
         (
             "EnvLayout",

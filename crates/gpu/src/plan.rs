@@ -44,15 +44,39 @@ pub struct Dispatch {
 
 impl Dispatch {
     /// Rays per pixel sample at most: the camera ray and one shadow ray per
-    /// light of the chunk (or the one map sample).
-    pub fn rays_per_pixel_sample(&self) -> u64 {
-        1 + (self.light_end - self.light_offset).max(1) as u64
+    /// light the sample evaluates (or the one map sample).
+    pub fn rays_per_pixel_sample(&self, light_interleave: u32) -> u64 {
+        1 + lights_per_sample(self.light_end - self.light_offset, light_interleave).max(1) as u64
     }
 
     /// Rays the dispatch traces at most, for a frame `width` pixels wide.
-    pub fn rays(&self, width: u32) -> u64 {
-        self.rows as u64 * width as u64 * self.samples as u64 * self.rays_per_pixel_sample()
+    pub fn rays(&self, width: u32, light_interleave: u32) -> u64 {
+        self.rows as u64
+            * width as u64
+            * self.samples as u64
+            * self.rays_per_pixel_sample(light_interleave)
     }
+}
+
+/// The interleave for a frame of `spp` samples per pixel and `lights`
+/// lights: the largest divisor of `spp` that is at most `lights`. Then
+/// every light is evaluated `spp / interleave` times per pixel (once when
+/// `spp <= lights`), the same number of times for all, so that the pixel
+/// sums every light exactly; and as `spp` grows past `lights`, each light
+/// gets more sub-pixel positions and the result converges to evaluating
+/// all lights at every sample.
+pub fn interleave_for(spp: u32, lights: u32) -> u32 {
+    let limit = lights.max(1);
+    (1..=spp.max(1))
+        .rev()
+        .find(|d| spp % d == 0 && *d <= limit)
+        .unwrap_or(1)
+}
+
+/// Lights one pixel sample evaluates at most, out of `lights`, when every
+/// `interleave`-th is taken.
+pub fn lights_per_sample(lights: u32, interleave: u32) -> u32 {
+    lights.div_ceil(interleave.max(1))
 }
 
 /// What a plan depends on.
@@ -63,6 +87,9 @@ pub struct FrameShape {
     pub height: u32,
     /// Lights with energy uploaded (median cut).
     pub light_count: u32,
+    /// Median cut: each pixel sample evaluates every `light_interleave`-th
+    /// light (1: all of them; see median_cut.wgsl).
+    pub light_interleave: u32,
     /// Rays one dispatch aims for.
     pub dispatch_rays: u64,
 }
@@ -72,15 +99,18 @@ pub struct FrameShape {
 /// every chunk of lights of a band next to each other.
 pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch> {
     let (w, h) = (shape.width, shape.height);
+    // A chunk holds as many lights as one sample evaluates LIGHTS_PER_DISPATCH of.
+    let stride = shape.light_interleave.max(1);
+    let chunk = LIGHTS_PER_DISPATCH.saturating_mul(stride);
     let chunks: Vec<(u32, u32)> = match shape.mode {
         Mode::MedianCut if shape.light_count > 0 => (0..shape.light_count)
-            .step_by(LIGHTS_PER_DISPATCH as usize)
-            .map(|k| (k, (k + LIGHTS_PER_DISPATCH).min(shape.light_count)))
+            .step_by(chunk as usize)
+            .map(|k| (k, k.saturating_add(chunk).min(shape.light_count)))
             .collect(),
         _ => vec![(0, 0)],
     };
     let rays_per_sample = 1 + match shape.mode {
-        Mode::MedianCut => LIGHTS_PER_DISPATCH.min(shape.light_count).max(1) as u64,
+        Mode::MedianCut => lights_per_sample(chunk.min(shape.light_count), stride).max(1) as u64,
         Mode::Environment => 1,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
@@ -128,6 +158,7 @@ mod tests {
             width,
             height,
             light_count,
+            light_interleave: 1,
             dispatch_rays: RAYS_PER_DISPATCH,
         }
     }
@@ -144,7 +175,9 @@ mod tests {
         let mut seen = vec![0u8; shape.height as usize * samples as usize * lights];
         for d in &plan {
             assert!(d.rows >= 1 && d.samples >= 1);
-            assert!(d.light_end - d.light_offset <= LIGHTS_PER_DISPATCH);
+            let per_sample =
+                lights_per_sample(d.light_end - d.light_offset, shape.light_interleave);
+            assert!(per_sample <= LIGHTS_PER_DISPATCH);
             for row in d.row..d.row + d.rows {
                 for s in d.first_sample..d.first_sample + d.samples {
                     let lights_of = if chunked {
@@ -161,6 +194,39 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&c| c == 1), "{shape:?}");
+    }
+
+    #[test]
+    fn interleave_divides_the_samples_and_never_exceeds_the_lights() {
+        assert_eq!(interleave_for(16, 256), 16);
+        assert_eq!(interleave_for(16, 10), 8);
+        assert_eq!(interleave_for(12, 5), 4);
+        assert_eq!(interleave_for(7, 3), 1);
+        assert_eq!(interleave_for(1, 64), 1);
+        assert_eq!(interleave_for(64, 0), 1);
+        for spp in 1..50 {
+            for lights in 0..20 {
+                let i = interleave_for(spp, lights);
+                assert!(spp % i == 0 && i <= lights.max(1));
+            }
+        }
+    }
+
+    #[test]
+    fn interleaved_lights_need_fewer_chunks_and_rays() {
+        let all = shape(Mode::MedianCut, 320, 240, 256);
+        let interleaved = FrameShape {
+            light_interleave: 16,
+            ..all
+        };
+        // 256 lights over 16 samples: 16 a sample, one chunk, no retrace.
+        let p = plan(&interleaved, 0, 16);
+        assert!(p.iter().all(|d| (d.light_offset, d.light_end) == (0, 256)));
+        assert_eq!(p[0].rays_per_pixel_sample(16), 17);
+        let p_all = plan(&all, 0, 16);
+        assert!(p_all.iter().any(|d| d.light_offset == 128));
+        assert_eq!(p_all[0].rays_per_pixel_sample(1), 129);
+        assert_covers(&interleaved, 0, 16);
     }
 
     #[test]
@@ -182,8 +248,11 @@ mod tests {
             for d in plan(&s, 0, 16) {
                 // One band of rows is the smallest unit, so a dispatch may
                 // exceed the budget only when a single row does.
-                let one_row = Dispatch { rows: 1, ..d }.rays(s.width);
-                assert!(d.rays(s.width) <= RAYS_PER_DISPATCH.max(one_row), "{d:?}");
+                let one_row = Dispatch { rows: 1, ..d }.rays(s.width, 1);
+                assert!(
+                    d.rays(s.width, 1) <= RAYS_PER_DISPATCH.max(one_row),
+                    "{d:?}"
+                );
             }
         }
     }

@@ -17,7 +17,9 @@ use crate::kernels::RenderKernels;
 use crate::layout::*;
 use crate::pack::{PackedEnvironment, PreparedScene, pack_lights};
 pub use crate::plan::Mode;
-use crate::plan::{Dispatch, FrameShape, LIGHTS_PER_DISPATCH, RAYS_PER_DISPATCH, plan};
+use crate::plan::{
+    Dispatch, FrameShape, LIGHTS_PER_DISPATCH, RAYS_PER_DISPATCH, lights_per_sample, plan,
+};
 use crate::readback::{RayCounter, read_buffer, shadow_rays_of};
 
 /// The largest image side the renderer accepts.
@@ -51,6 +53,11 @@ pub struct RenderSettings {
     pub env_transform: EnvTransform,
     /// Changes every random number of the frame.
     pub seed: u32,
+    /// Median cut: the lights are spread over this many consecutive samples
+    /// of each pixel (interleaved sampling, Keller & Heidrich 2001), each
+    /// evaluated once in that cycle and weighted by it; a whole cycle sums
+    /// every light. 1 evaluates every light at every sample.
+    pub light_interleave: u32,
 }
 
 /// A finished (or partial) frame read back from the GPU.
@@ -342,6 +349,7 @@ impl Renderer {
             width: settings.width,
             height: settings.height,
             light_count: self.light_count,
+            light_interleave: settings.light_interleave,
             dispatch_rays: self.dispatch_rays,
         };
         plan(&shape, self.samples_done, samples)
@@ -386,8 +394,8 @@ impl Renderer {
             seed: settings.seed,
             light_offset: 0,
             light_end: 0,
+            light_interleave: settings.light_interleave.max(1),
             env_layout,
-            _pad0: 0,
         })
     }
 
@@ -478,7 +486,10 @@ impl Renderer {
                 .position(|d| d.row != first.row)
                 .map_or(p.pending.len(), |k| p.next + k);
             let band = &p.pending[p.next..band_end];
-            let rays: u64 = band.iter().map(|d| d.rays(settings.width)).sum();
+            let rays: u64 = band
+                .iter()
+                .map(|d| d.rays(settings.width, settings.light_interleave))
+                .sum();
             if !batch.is_empty() && rays > budget {
                 break;
             }
@@ -592,7 +603,9 @@ impl Renderer {
         let primary_rays =
             settings.width as u64 * settings.height as u64 * self.samples_done as u64;
         let retraces = match settings.mode {
-            Mode::MedianCut => self.light_count.div_ceil(LIGHTS_PER_DISPATCH).max(1) as u64,
+            Mode::MedianCut => lights_per_sample(self.light_count, settings.light_interleave)
+                .div_ceil(LIGHTS_PER_DISPATCH)
+                .max(1) as u64,
             Mode::Environment => 1,
         };
         Ok(RenderOutput {

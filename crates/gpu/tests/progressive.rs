@@ -69,6 +69,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             height: h,
             env_transform: EnvTransform::default(),
             seed: 3,
+            light_interleave: 1,
         };
         let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))

@@ -62,6 +62,7 @@ pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
         height: job.size.1,
         env_transform: job.transform,
         seed: 1,
+        light_interleave: 1,
     })
     .unwrap();
     r.render(job.spp, &mut |_, _| {}).unwrap();

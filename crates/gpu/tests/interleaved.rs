@@ -1,0 +1,134 @@
+//! Interleaved light evaluation in median cut mode: each light once per
+//! pixel at one of its samples. It must give the exhaustive sum exactly on
+//! an unshadowed plane, and converge to it in shadowed scenes as the
+//! samples per pixel grow past the light count.
+
+mod common;
+
+use common::{context, look_at, white_scene};
+use glam::Vec3;
+use mediancut_core::EnvMap;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::envmap::{EnvSampler, EnvTransform};
+use mediancut_core::image::Image;
+use mediancut_core::lights::LightSet;
+use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
+use mediancut_core::sky::default_sky;
+use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+
+struct Frame<'a> {
+    scene: &'a Scene,
+    map: &'a EnvMap,
+    lights: &'a LightSet,
+    camera: Camera,
+    size: (u32, u32),
+}
+
+fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (Image, u64) {
+    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
+        .unwrap();
+    r.upload_environment(frame.map, &EnvSampler::new(frame.map))
+        .unwrap();
+    r.upload_lights(frame.lights).unwrap();
+    r.begin(RenderSettings {
+        mode: Mode::MedianCut,
+        camera: frame.camera,
+        width: frame.size.0,
+        height: frame.size.1,
+        env_transform: EnvTransform::default(),
+        seed: 5,
+        light_interleave,
+    })
+    .unwrap();
+    r.render(spp, &mut |_, _| {}).unwrap();
+    let out = r.read().unwrap();
+    let errors = ctx.errors.take();
+    assert!(errors.is_empty(), "wgpu errors: {errors:?}");
+    (out.image, out.shadow_rays)
+}
+
+fn rms_difference(a: &Image, b: &Image) -> (f64, f64) {
+    let (mut se, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (p, q) in a.pixels().iter().zip(b.pixels()) {
+        for c in 0..3 {
+            se += ((p[c] - q[c]) as f64).powi(2);
+            sum += q[c] as f64;
+            n += 1;
+        }
+    }
+    ((se / n as f64).sqrt(), sum / n as f64)
+}
+
+#[test]
+fn interleaved_equals_exhaustive_on_an_unshadowed_plane() {
+    let ctx = context();
+    let scene = white_scene(shapes::ground(100.0, 0.0, 0), 0.7);
+    let map = default_sky(256);
+    let lights = common::lights(&map, 256);
+    // Straight down from 2 m with a narrow field: the plane fills the image.
+    let camera = Camera {
+        up: [0.0, 0.0, -1.0],
+        ..look_at(Vec3::new(0.0, 2.0, 0.0), Vec3::ZERO, 30.0)
+    };
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        lights: &lights,
+        camera,
+        size: (24, 16),
+    };
+    let spp = 16;
+    let (all, rays_all) = render(&ctx, &frame, spp, 1);
+    let (interleaved, rays_interleaved) = render(&ctx, &frame, spp, spp);
+    assert!(
+        all.pixels().iter().all(|p| p[3] == 1.0),
+        "the plane must fill the frame"
+    );
+    for (p, q) in interleaved.pixels().iter().zip(all.pixels()) {
+        for c in 0..3 {
+            let rel = (p[c] - q[c]).abs() / q[c].abs().max(1e-6);
+            assert!(rel < 1e-4, "interleaved {p:?} vs exhaustive {q:?}");
+        }
+    }
+    // Each light once per pixel instead of once per sample.
+    assert_eq!(rays_interleaved * spp as u64, rays_all);
+}
+
+#[test]
+fn interleaved_converges_to_exhaustive_in_a_shadowed_scene() {
+    let ctx = context();
+    let scene = default_scene();
+    let map = default_sky(256);
+    // Few lights, so that past 8 samples each light gets several sub-pixel
+    // positions and the pixel's shadows are sampled ever more finely.
+    let lights = common::lights(&map, 8);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        lights: &lights,
+        camera: scene.cameras[0],
+        size: (48, 36),
+    };
+    let mut errors = Vec::new();
+    for spp in [8, 32, 128] {
+        let (all, _) = render(&ctx, &frame, spp, 1);
+        let (interleaved, _) = render(&ctx, &frame, spp, interleave_for(spp, 8));
+        let (rms, mean) = rms_difference(&interleaved, &all);
+        let (_, mean_interleaved) = rms_difference(&all, &interleaved);
+        assert!(
+            (mean_interleaved - mean).abs() < 0.02 * mean,
+            "spp {spp}: mean {mean_interleaved} vs {mean}"
+        );
+        errors.push((spp, rms / mean));
+    }
+    println!("relative RMS difference, interleaved against all: {errors:?}");
+    for pair in errors.windows(2) {
+        assert!(pair[1].1 < pair[0].1, "does not converge: {errors:?}");
+    }
+    assert!(
+        errors[2].1 < 0.5 * errors[0].1,
+        "converges too slowly: {errors:?}"
+    );
+}
