@@ -69,7 +69,7 @@ pub fn interleave_for(spp: u32, lights: u32) -> u32 {
     let limit = lights.max(1);
     (1..=spp.max(1))
         .rev()
-        .find(|d| spp % d == 0 && *d <= limit)
+        .find(|d| spp.is_multiple_of(*d) && *d <= limit)
         .unwrap_or(1)
 }
 
@@ -207,7 +207,7 @@ mod tests {
         for spp in 1..50 {
             for lights in 0..20 {
                 let i = interleave_for(spp, lights);
-                assert!(spp % i == 0 && i <= lights.max(1));
+                assert!(spp.is_multiple_of(i) && i <= lights.max(1));
             }
         }
     }
