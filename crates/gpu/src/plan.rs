@@ -22,6 +22,14 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// The other lighting (the viewer's toggle).
+    pub fn other(self) -> Mode {
+        match self {
+            Mode::MedianCut => Mode::Environment,
+            Mode::Environment => Mode::MedianCut,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Mode::MedianCut => "median-cut",

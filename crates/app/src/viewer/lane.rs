@@ -1,0 +1,121 @@
+//! One lane of the viewer: a renderer and the texture egui shows, which the
+//! renderer's display kernel writes on the GPU. The single view is one lane;
+//! the A/B split is two, uploaded, restarted and advanced by the same code.
+
+use std::sync::Arc;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::envmap::{EnvMap, EnvSampler};
+use mediancut_core::lights::LightSet;
+use mediancut_core::scene::Scene;
+use mediancut_gpu::wgpu;
+use mediancut_gpu::{RenderError, RenderSettings, Renderer};
+
+pub type EguiRenderer = Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>;
+
+pub struct Lane {
+    pub renderer: Renderer,
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+    pub texture_id: egui::TextureId,
+}
+
+/// What every lane gets: the scene, the map and the lights.
+pub struct Upload<'a> {
+    pub scene: Option<(&'a Scene, &'a Bvh)>,
+    pub map: Option<(&'a EnvMap, &'a EnvSampler)>,
+    pub lights: Option<&'a LightSet>,
+}
+
+impl Lane {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        egui_renderer: &EguiRenderer,
+        size: (u32, u32),
+        dispatch_rays: u64,
+    ) -> Result<Self, RenderError> {
+        let mut renderer = Renderer::new(device, queue)?;
+        renderer.set_dispatch_rays(dispatch_rays);
+        let (texture, view) = make_texture(device, size);
+        let texture_id =
+            egui_renderer
+                .write()
+                .register_native_texture(device, &view, wgpu::FilterMode::Linear);
+        Ok(Lane {
+            renderer,
+            texture,
+            view,
+            texture_id,
+        })
+    }
+
+    pub fn upload(&mut self, what: &Upload) -> Result<(), RenderError> {
+        if let Some((scene, bvh)) = what.scene {
+            self.renderer.upload_scene(scene, bvh)?;
+        }
+        if let Some((map, sampler)) = what.map {
+            self.renderer.upload_environment(map, sampler)?;
+        }
+        if let Some(lights) = what.lights {
+            self.renderer.upload_lights(lights)?;
+        }
+        Ok(())
+    }
+
+    /// Add samples within `budget` rays unless `limit` samples are done.
+    pub fn step(&mut self, limit: u32, budget: u64) -> Result<(), RenderError> {
+        if self.renderer.samples_done() < limit {
+            self.renderer.step(budget)?;
+        }
+        Ok(())
+    }
+
+    pub fn begin(&mut self, settings: RenderSettings) -> Result<(), RenderError> {
+        self.renderer.begin(settings)
+    }
+
+    /// A new texture of `size` behind the same egui texture id.
+    pub fn resize(
+        &mut self,
+        device: &wgpu::Device,
+        egui_renderer: &EguiRenderer,
+        size: (u32, u32),
+    ) {
+        let (texture, view) = make_texture(device, size);
+        egui_renderer.write().update_egui_texture_from_wgpu_texture(
+            device,
+            &view,
+            wgpu::FilterMode::Linear,
+            self.texture_id,
+        );
+        (self.texture, self.view) = (texture, view);
+    }
+
+    pub fn free(self, egui_renderer: &EguiRenderer) {
+        egui_renderer.write().free_texture(&self.texture_id);
+    }
+}
+
+fn make_texture(device: &wgpu::Device, (w, h): (u32, u32)) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("viewer frame"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    (texture, view)
+}

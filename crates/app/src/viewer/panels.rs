@@ -1,0 +1,248 @@
+//! The viewer's side panels: the lighting toggle and its controls, the
+//! file dialogs, statistics and the regions figure of the map.
+
+use std::path::Path;
+
+use eframe::egui;
+use mediancut_core::color::luminance_f64;
+use mediancut_core::lights::{Placement, regions_figure};
+use mediancut_core::partition::Method;
+use mediancut_gpu::Mode;
+
+use super::{Dialog, FIGURE_HEIGHT, ViewerApp};
+
+impl ViewerApp {
+    pub(super) fn controls(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Lighting");
+        // The toggle: the centre of the app.
+        ui.horizontal(|ui| {
+            let env = ui.selectable_label(self.mode == Mode::Environment, "Environment");
+            let mc = ui.selectable_label(self.mode == Mode::MedianCut, "Median cut");
+            if (env.clicked() && self.mode != Mode::Environment)
+                || (mc.clicked() && self.mode != Mode::MedianCut)
+            {
+                self.toggle_mode();
+            }
+        });
+        ui.label("Space toggles");
+        let mut split = self.split.is_some();
+        if ui
+            .checkbox(&mut split, "A/B split (drag the divider)")
+            .changed()
+        {
+            self.set_split(split);
+        }
+        let mut difference = self.split.as_ref().is_some_and(|s| s.difference);
+        let toggled = ui
+            .add_enabled(
+                self.split.is_some(),
+                egui::Checkbox::new(&mut difference, "difference (median cut vs environment)"),
+            )
+            .changed();
+        if toggled && let Some(split) = &mut self.split {
+            split.difference = difference;
+        }
+        ui.separator();
+
+        ui.label("Median cut lights");
+        let mut exponent = (self.light_count as f32).log2().round() as u32;
+        let slider = ui.add(egui::Slider::new(&mut exponent, 0..=12).text("lights 2^k"));
+        if slider.changed() {
+            self.light_count = 1 << exponent;
+            self.recut();
+        }
+        ui.horizontal(|ui| {
+            let mut n = self.light_count;
+            let drag = ui.add(egui::DragValue::new(&mut n).range(1..=4096).prefix("n = "));
+            if drag.changed() && n != self.light_count {
+                self.light_count = n;
+                self.recut();
+            }
+            if ui.button("/2").clicked() && self.light_count > 1 {
+                self.light_count /= 2;
+                self.recut();
+            }
+            if ui.button("x2").clicked() && self.light_count < 4096 {
+                self.light_count *= 2;
+                self.recut();
+            }
+        });
+        let before = self.placement;
+        egui::ComboBox::from_label("placement")
+            .selected_text(self.placement.name())
+            .show_ui(ui, |ui| {
+                for p in [Placement::Centroid, Placement::Center, Placement::Lum2] {
+                    ui.selectable_value(&mut self.placement, p, p.name());
+                }
+            });
+        let method_before = self.method;
+        egui::ComboBox::from_label("method")
+            .selected_text(self.method.name())
+            .show_ui(ui, |ui| {
+                for m in [Method::MedianCut, Method::Variance] {
+                    ui.selectable_value(&mut self.method, m, m.name());
+                }
+            });
+        if self.placement != before || self.method != method_before {
+            self.recut();
+        }
+        ui.separator();
+
+        ui.heading("Image");
+        ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure (stops)"));
+        ui.horizontal(|ui| {
+            let mut stop = self.stop_at.is_some();
+            ui.checkbox(&mut stop, "stop at");
+            let mut n = self.stop_at.unwrap_or(256);
+            ui.add_enabled(
+                stop,
+                egui::DragValue::new(&mut n).range(1..=65536).suffix(" spp"),
+            );
+            self.stop_at = stop.then_some(n);
+        });
+        let rotate = ui.add(
+            egui::Slider::new(&mut self.env_rotate, -180.0..=180.0).text("env rotation (deg)"),
+        );
+        let scale = ui.add(
+            egui::Slider::new(&mut self.env_scale, 0.0..=10.0)
+                .logarithmic(true)
+                .text("env scale"),
+        );
+        if rotate.changed() || scale.changed() {
+            self.recut();
+        }
+        ui.horizontal(|ui| {
+            let c = ui.checkbox(&mut self.clay, "clay");
+            let a = ui.add_enabled(
+                self.clay,
+                egui::Slider::new(&mut self.clay_albedo, 0.0..=1.0).text("albedo"),
+            );
+            if c.changed() || a.changed() {
+                self.scene_dirty = true;
+            }
+        });
+        let mut size = self.size;
+        egui::ComboBox::from_label("resolution")
+            .selected_text(format!("{}x{}", size.0, size.1))
+            .show_ui(ui, |ui| {
+                for s in [(320, 240), (640, 480), (800, 600), (1280, 720)] {
+                    ui.selectable_value(&mut size, s, format!("{}x{}", s.0, s.1));
+                }
+            });
+        self.resize(size);
+        if ui.button("Reset camera").clicked() {
+            self.orbit = self.home;
+            self.restart = true;
+        }
+        ui.separator();
+
+        ui.heading("Files");
+        ui.horizontal(|ui| {
+            if ui.button("Open scene...").clicked() {
+                self.open_dialog(Dialog::OpenScene);
+            }
+            if ui.button("Open map...").clicked() {
+                self.open_dialog(Dialog::OpenMap);
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Save image...").clicked() {
+                self.open_dialog(Dialog::SaveImage);
+            }
+            if ui.button("Save lights...").clicked() {
+                self.open_dialog(Dialog::SaveLights);
+            }
+        });
+        ui.label("Or drop a .gltf/.glb or .exr/.hdr on the window.");
+        ui.separator();
+
+        ui.heading("Statistics");
+        ui.label(format!("adapter: {}", self.adapter));
+        ui.label(format!(
+            "scene: {} ({} triangles)",
+            self.scene.name,
+            self.scene.triangles.len()
+        ));
+        ui.label(format!(
+            "map: {} ({}x{})",
+            self.map.name,
+            self.map.width(),
+            self.map.height()
+        ));
+        ui.label(format!("samples: {}", self.samples()));
+        ui.label(format!("lights: {}", self.lights.lights.len()));
+        ui.checkbox(&mut self.show_timings, "timings");
+        if self.show_timings {
+            ui.label(format!("median cut: {:.1} ms", self.median_cut_ms));
+            ui.label(format!("frame: {:.0} ms", self.frame_ms));
+            ui.label(format!("rays/s: {:.2} M", self.rays_per_second / 1e6));
+        }
+    }
+
+    pub(super) fn open_dialog(&mut self, kind: Dialog) {
+        let mut dialog = match kind {
+            Dialog::OpenScene | Dialog::OpenMap => egui_file::FileDialog::open_file(),
+            Dialog::SaveImage => egui_file::FileDialog::save_file().default_filename("render.png"),
+            Dialog::SaveLights => {
+                egui_file::FileDialog::save_file().default_filename("lights.json")
+            }
+        };
+        dialog.open();
+        self.dialog = Some((kind, dialog));
+    }
+
+    pub(super) fn show_dialog(&mut self, ctx: &egui::Context) {
+        let Some((_, dialog)) = &mut self.dialog else {
+            return;
+        };
+        let selected = dialog
+            .show(ctx)
+            .selected()
+            .then(|| dialog.path().map(Path::to_path_buf))
+            .flatten();
+        let visible = dialog.visible();
+        if let Some(path) = selected {
+            let (kind, _) = self.dialog.take().expect("dialog is open");
+            match kind {
+                Dialog::OpenScene | Dialog::OpenMap => self.open(&path),
+                Dialog::SaveImage => self.save_image(&path),
+                Dialog::SaveLights => self.save_lights(&path),
+            }
+        } else if !visible {
+            self.dialog = None;
+        }
+    }
+
+    pub(super) fn map_panel(&mut self, ui: &mut egui::Ui) {
+        let figure = self.figure.get_or_insert_with(|| {
+            // A figure at most 1024 wide is plenty for a panel.
+            let image = regions_figure(&self.map, &self.lights, None).shrunk(1024);
+            let bytes = image.to_srgb8(0.0);
+            let color = egui::ColorImage::from_rgba_unmultiplied(
+                [image.width() as usize, image.height() as usize],
+                &bytes,
+            );
+            ui.ctx()
+                .load_texture("regions", color, egui::TextureOptions::LINEAR)
+        });
+        let width = ui.available_width().min(2.0 * FIGURE_HEIGHT);
+        ui.add(egui::Image::new((
+            figure.id(),
+            egui::vec2(width, width / 2.0),
+        )));
+        let total = luminance_f64(self.lights.map.integral);
+        let brightest = self
+            .lights
+            .lights
+            .iter()
+            .map(|l| luminance_f64(l.irradiance))
+            .fold(0.0, f64::max);
+        if total > 0.0 {
+            ui.label(format!(
+                "{} regions; brightest light {:.1} % of the energy",
+                self.lights.lights.len(),
+                100.0 * brightest / total
+            ));
+        }
+    }
+}

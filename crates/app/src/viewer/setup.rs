@@ -1,0 +1,71 @@
+//! How the viewer starts: its options, the wgpu setup it asks eframe for
+//! (the adapter chosen by `mediancut_gpu::context`), and the window.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+use mediancut_gpu::wgpu;
+
+use super::ViewerApp;
+use crate::inputs::MAX_TEXTURE_SIDE;
+
+/// How the viewer starts.
+#[derive(Debug, Clone, Default)]
+pub struct ViewerOptions {
+    pub scene: Option<PathBuf>,
+    pub env: Option<PathBuf>,
+    pub adapter: Option<String>,
+    /// Prefer a CPU adapter (tests).
+    pub prefer_cpu: bool,
+    /// Render resolution.
+    pub size: Option<(u32, u32)>,
+}
+
+/// The wgpu setup the app asks eframe for: Vulkan (or `WGPU_BACKEND`), the
+/// adapter named by `--adapter` or else the best kind, with the renderer's limits.
+pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.instance_descriptor.backends = mediancut_gpu::context::backends();
+    let wanted = mediancut_gpu::context::wanted_adapter(adapter.as_deref());
+    setup.native_adapter_selector = Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| {
+        mediancut_gpu::context::choose_adapter(adapters, wanted.as_deref(), prefer_cpu)
+            .map_err(|e| e.to_string())
+    }));
+    setup.device_descriptor = Arc::new(|adapter| wgpu::DeviceDescriptor {
+        label: Some("mediancut viewer"),
+        required_limits: wgpu::Limits {
+            max_texture_dimension_2d: MAX_TEXTURE_SIDE,
+            ..mediancut_gpu::context::required_limits(adapter)
+        },
+        ..Default::default()
+    });
+    egui_wgpu::WgpuSetup::CreateNew(setup)
+}
+
+/// Run the app until its window closes.
+pub fn run(options: ViewerOptions) -> anyhow::Result<()> {
+    let native_options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("mediancut")
+            .with_inner_size([1200.0, 760.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: wgpu_setup(options.adapter.clone(), options.prefer_cpu),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    eframe::run_native(
+        "mediancut",
+        native_options,
+        Box::new(move |cc| {
+            ViewerApp::new(cc, &options)
+                .map(|app| Box::new(app) as Box<dyn eframe::App>)
+                .map_err(|e| e.into())
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
+}
