@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::inputs::{
-    CameraArgs, EnvArgs, LightsPerSample, cut, load_map, load_scene_as, ms, parse_size, write_json,
+    CameraArgs, EnvArgs, LightsPerSample, LookArgs, cut, load_map, load_scene_as, ms, parse_size,
+    write_json,
 };
 
 /// The epsilon of relative MSE.
@@ -70,12 +71,8 @@ pub struct CompareArgs {
     pub size: (u32, u32),
     #[command(flatten)]
     pub view: CameraArgs,
-    /// Replace every material with a grey Lambertian (0.8, or the value given).
-    #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
-    pub clay: Option<f32>,
-    /// Exposure of the report's images, in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    #[command(flatten)]
+    pub look: LookArgs,
     #[command(flatten)]
     pub env_args: EnvArgs,
     /// The report folder (created; finished renders in it are reused).
@@ -247,7 +244,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&runs_dir)
         .with_context(|| format!("{}: cannot create the report folder", args.output.display()))?;
 
-    let scene = load_scene_as(args.scene.as_deref(), args.clay)?;
+    let scene = load_scene_as(args.scene.as_deref(), args.look.clay)?;
     let bvh = Bvh::build(&scene.triangles);
     let map = load_map(args.env.as_deref())?;
     let camera = args.view.choose(&scene, args.size)?;
@@ -263,7 +260,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         camera,
         env_rotate_deg: transform.rotate_deg,
         env_scale: transform.scale,
-        clay: args.clay,
+        clay: args.look.clay,
         mode: String::new(),
         method: None,
         placement: None,
@@ -361,7 +358,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             let out = renderer.read()?;
             out.image.write_exr(&ref_exr)?;
             out.image
-                .write_png(&args.output.join("ref.png"), args.exposure)?;
+                .write_png(&args.output.join("ref.png"), args.look.exposure)?;
             write_json(&ref_json, &serde_json::to_value(&reference_settings)?)?;
             Image::read_exr(&ref_exr)?
         }
@@ -423,10 +420,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 (record, Image::read_exr(&exr)?, false)
             }
         };
-        image.write_png(&runs_dir.join(format!("{}.png", job.id)), args.exposure)?;
+        image.write_png(
+            &runs_dir.join(format!("{}.png", job.id)),
+            args.look.exposure,
+        )?;
         heat_map(&image, &reference)
             .write_png(&runs_dir.join(format!("{}-error.png", job.id)), 0.0)?;
-        let e = errors(&image, &reference, args.exposure);
+        let e = errors(&image, &reference, args.look.exposure);
         records.push((job.clone(), record, e, reused));
         bar.inc(1);
     }

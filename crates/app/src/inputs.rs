@@ -134,6 +134,31 @@ impl EnvArgs {
     }
 }
 
+/// The scene's look (`render` and `compare`): clay and exposure.
+#[derive(Debug, Clone, Args)]
+pub struct LookArgs {
+    /// Replace every material with a grey Lambertian of this albedo (0.8 when given alone).
+    #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
+    pub clay: Option<f32>,
+    /// Exposure of the images written, in stops.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+}
+
+/// Time a step: its result and how long it took, in milliseconds.
+pub fn timed<T>(step: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let value = step();
+    (value, ms(t))
+}
+
+/// Whether `path` ends in `.ext` (any case).
+pub fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
+
 /// Which camera renders the scene (`render` and `compare`).
 #[derive(Debug, Clone, Args)]
 pub struct CameraArgs {

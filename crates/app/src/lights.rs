@@ -9,7 +9,7 @@ use clap::Args;
 use mediancut_core::color::luminance_f64;
 use mediancut_core::lights::regions_figure;
 
-use crate::inputs::{CutArgs, EnvArgs, check_outputs, load_map, ms, write_json};
+use crate::inputs::{CutArgs, EnvArgs, check_outputs, load_map, ms, timed, write_json};
 
 #[derive(Debug, Args)]
 pub struct LightsArgs {
@@ -53,13 +53,10 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     outputs.extend(args.stats.as_deref());
     check_outputs(&outputs, &inputs)?;
 
-    let t = Instant::now();
-    let map = load_map(args.map.as_deref())?;
-    let load_ms = ms(t);
-
-    let t = Instant::now();
-    let set = args.cut.cut(&map, &transform)?;
-    let cut_ms = ms(t);
+    let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
+    let map = map?;
+    let (set, cut_ms) = timed(|| args.cut.cut(&map, &transform));
+    let set = set?;
 
     set.write_json(&args.output)?;
     if let Some(g) = &args.gltf {

@@ -11,8 +11,8 @@ use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, LightsPerSample, check_clay, check_outputs, load_map,
-    load_scene_as, ms, parse_size, write_json,
+    CameraArgs, CutArgs, EnvArgs, LightsPerSample, LookArgs, check_clay, check_outputs, load_map,
+    load_scene_as, ms, parse_size, timed, write_json,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -57,12 +57,8 @@ pub struct RenderArgs {
     pub size: (u32, u32),
     #[command(flatten)]
     pub view: CameraArgs,
-    /// Replace every material with a grey Lambertian of this albedo (0.8 when given alone).
-    #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
-    pub clay: Option<f32>,
-    /// Exposure of the PNG in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    #[command(flatten)]
+    pub look: LookArgs,
     #[command(flatten)]
     pub env_args: EnvArgs,
     /// The tone-mapped sRGB image.
@@ -98,7 +94,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if args.spp == 0 {
         bail!("--spp must be at least 1");
     }
-    check_clay(args.clay)?;
+    check_clay(args.look.clay)?;
     let camera_request = args.view.request();
     if !(camera_request.yfov_deg > 0.0 && camera_request.yfov_deg < 180.0) {
         bail!(mediancut_core::scene::CameraError::BadFieldOfView(
@@ -107,23 +103,14 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     }
     let mode: Mode = args.mode.into();
 
-    let t = Instant::now();
-    let scene = load_scene_as(args.scene.as_deref(), args.clay)?;
-    let load_scene_ms = ms(t);
-    let t = Instant::now();
-    let bvh = Bvh::build(&scene.triangles);
-    let bvh_ms = ms(t);
-
-    let t = Instant::now();
-    let map = load_map(args.env.as_deref())?;
-    let load_map_ms = ms(t);
-
-    let t = Instant::now();
-    let lights = args.cut.cut(&map, &transform)?;
-    let median_cut_ms = ms(t);
-    let t = Instant::now();
-    let sampler = EnvSampler::new(&map);
-    let env_table_ms = ms(t);
+    let (scene, load_scene_ms) = timed(|| load_scene_as(args.scene.as_deref(), args.look.clay));
+    let scene = scene?;
+    let (bvh, bvh_ms) = timed(|| Bvh::build(&scene.triangles));
+    let (map, load_map_ms) = timed(|| load_map(args.env.as_deref()));
+    let map = map?;
+    let (lights, median_cut_ms) = timed(|| args.cut.cut(&map, &transform));
+    let lights = lights?;
+    let (sampler, env_table_ms) = timed(|| EnvSampler::new(&map));
 
     let camera = args.view.choose(&scene, args.size)?;
     let (width, height) = args.size;
@@ -175,7 +162,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let render_ms = ms(t);
     bar.finish_and_clear();
 
-    output.image.write_png(&args.output, args.exposure)?;
+    output.image.write_png(&args.output, args.look.exposure)?;
     if let Some(e) = &args.exr {
         output.image.write_exr(e)?;
     }
@@ -200,7 +187,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "map": map.name,
             "env_rotate_deg": transform.rotate_deg,
             "env_scale": transform.scale,
-            "clay": args.clay,
+            "clay": args.look.clay,
             "camera": camera,
             "bvh": bvh.stats,
             "ms": {

@@ -524,20 +524,7 @@ impl Renderer {
     /// `target`: an `Rgba8Unorm` texture of the frame's size with
     /// `STORAGE_BINDING` usage (egui draws such a texture as it is).
     pub fn display(&self, target: &wgpu::TextureView, exposure: f32) -> Result<(), RenderError> {
-        let settings = self.frame()?;
-        validated(&self.device, || {
-            self.display.run(
-                &self.device,
-                &self.queue,
-                DisplayKind::Tonemap,
-                (settings.width, settings.height),
-                self.frame_view(),
-                None,
-                target,
-                2f32.powf(exposure),
-            );
-            Ok(())
-        })
+        self.run_display(DisplayKind::Tonemap, None, target, 2f32.powf(exposure))
     }
 
     /// Write a heat map of this frame's difference from `other`'s (same
@@ -548,21 +535,33 @@ impl Renderer {
         other: &Renderer,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
+        self.run_display(DisplayKind::Difference, Some(other), target, 1.0)
+    }
+
+    fn run_display(
+        &self,
+        kind: DisplayKind,
+        other: Option<&Renderer>,
+        target: &wgpu::TextureView,
+        scale: f32,
+    ) -> Result<(), RenderError> {
         let settings = self.frame()?;
-        let theirs = other.frame()?;
-        if (settings.width, settings.height) != (theirs.width, theirs.height) {
-            return Err(RenderError::NotReady("the two frames differ in size"));
+        if let Some(o) = other {
+            let theirs = o.frame()?;
+            if (settings.width, settings.height) != (theirs.width, theirs.height) {
+                return Err(RenderError::NotReady("the two frames differ in size"));
+            }
         }
         validated(&self.device, || {
             self.display.run(
                 &self.device,
                 &self.queue,
-                DisplayKind::Difference,
+                kind,
                 (settings.width, settings.height),
                 self.frame_view(),
-                Some(other.frame_view()),
+                other.map(Renderer::frame_view),
                 target,
-                1.0,
+                scale,
             );
             Ok(())
         })

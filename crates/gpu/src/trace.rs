@@ -71,12 +71,6 @@ pub fn trace_rays(
         usage: storage | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("hits read back"),
-        size: hits_size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
     let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("trace"),
         layout: &pipeline.get_bind_group_layout(0),
@@ -110,25 +104,10 @@ pub fn trace_rays(
         pass.set_bind_group(0, &bind_group, &[]);
         pass.dispatch_workgroups((rays.len() as u32).div_ceil(64).max(1), 1, 1);
     }
-    encoder.copy_buffer_to_buffer(&hits_buffer, 0, &staging, 0, hits_size);
     queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| RenderError::Gpu(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| RenderError::Gpu(e.to_string()))?
-        .map_err(|e| RenderError::Gpu(e.to_string()))?;
-    let hits = {
-        let view = staging
-            .get_mapped_range(..)
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
-        bytemuck::cast_slice::<u8, GpuHit>(&view)[..rays.len()].to_vec()
-    };
-    staging.unmap();
+    let bytes = crate::readback::read_buffer(device, queue, &hits_buffer, hits_size)
+        .map_err(RenderError::Gpu)?;
+    let hits = bytemuck::cast_slice::<u8, GpuHit>(&bytes)[..rays.len()].to_vec();
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(RenderError::Gpu(e.to_string()));
     }

@@ -34,7 +34,7 @@ use mediancut_gpu::plan::interleave_for;
 use mediancut_gpu::wgpu;
 use mediancut_gpu::{Mode, RenderSettings};
 
-use crate::inputs::{MAX_TEXTURE_SIDE, read_map, read_scene};
+use crate::inputs::{MAX_TEXTURE_SIDE, has_extension, read_map, read_scene};
 use lane::{EguiRenderer, Lane, Upload};
 
 /// Samples at which accumulation stops (per lighting).
@@ -575,11 +575,7 @@ impl ViewerApp {
         let result = self.read_frame();
         match result {
             Ok(out) => {
-                let is_exr = path
-                    .extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
-                let written = if is_exr {
+                let written = if has_extension(path, "exr") {
                     out.image.write_exr(path)
                 } else {
                     out.image.write_png(path, self.exposure)
@@ -597,11 +593,7 @@ impl ViewerApp {
     }
 
     fn save_lights(&mut self, path: &Path) {
-        let is_gltf = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
-        let result = if is_gltf {
+        let result = if has_extension(path, "gltf") {
             self.lights.write_gltf(path)
         } else {
             self.lights.write_json(path)

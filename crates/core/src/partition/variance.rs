@@ -110,21 +110,22 @@ impl Splitter for MomentTables {
                 best = Some((cost, off_centre, a, b));
             }
         };
-        let mid_x = 0.5 * (r.x0 + r.x1) as f64;
-        for c in r.x0 + 1..r.x1 {
-            consider(
-                Region { x1: c, ..*r },
-                Region { x0: c, ..*r },
-                (c as f64 - mid_x).abs() / r.width() as f64,
-            );
-        }
-        let mid_y = 0.5 * (r.y0 + r.y1) as f64;
-        for c in r.y0 + 1..r.y1 {
-            consider(
-                Region { y1: c, ..*r },
-                Region { y0: c, ..*r },
-                (c as f64 - mid_y).abs() / r.height() as f64,
-            );
+        // Every cut across x, then across y: the halves either side of `c`.
+        type Halves<'a> = &'a dyn Fn(u32) -> (Region, Region);
+        let axes: [(u32, u32, Halves); 2] = [
+            (r.x0, r.x1, &|c| {
+                (Region { x1: c, ..*r }, Region { x0: c, ..*r })
+            }),
+            (r.y0, r.y1, &|c| {
+                (Region { y1: c, ..*r }, Region { y0: c, ..*r })
+            }),
+        ];
+        for (lo, hi, halves) in axes {
+            let mid = 0.5 * (lo + hi) as f64;
+            for c in lo + 1..hi {
+                let (a, b) = halves(c);
+                consider(a, b, (c as f64 - mid).abs() / (hi - lo) as f64);
+            }
         }
         best.map(|(_, _, a, b)| (a, b))
     }
