@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
+use crate::error::Result;
 use crate::inputs::{MAX_TEXTURE_SIDE, parse_size};
 
 #[derive(Debug, Parser)]

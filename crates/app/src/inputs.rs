@@ -6,7 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
 use clap::Args;
 use glam::Vec3;
 use mediancut_core::envmap::{EnvMap, EnvMapError, EnvTransform};
@@ -15,6 +14,8 @@ use mediancut_core::partition::Method;
 use mediancut_core::scene::{Camera, CameraRequest, Scene, SceneError, default_scene};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::renderer::MAX_IMAGE_SIDE;
+
+use crate::error::{AppError, Result, io, usage};
 
 /// Width of the built-in sky when no map is given.
 pub const DEFAULT_SKY_WIDTH: u32 = 1024;
@@ -53,7 +54,10 @@ impl CutArgs {
 
 /// Cut `map` into lights; errors name the map.
 pub fn cut(map: &EnvMap, transform: &EnvTransform, options: &CutOptions) -> Result<LightSet> {
-    cut_lights(map, transform, options).with_context(|| map.name.clone())
+    cut_lights(map, transform, options).map_err(|error| AppError::Cut {
+        map: map.name.clone(),
+        error,
+    })
 }
 
 /// How median cut spreads its lights over a pixel's samples.
@@ -119,13 +123,13 @@ pub struct EnvArgs {
 impl EnvArgs {
     pub fn transform(&self) -> Result<EnvTransform> {
         if !self.env_rotate.is_finite() {
-            bail!("--env-rotate must be a finite number of degrees");
+            return Err(usage("--env-rotate must be a finite number of degrees"));
         }
         if !(self.env_scale.is_finite() && self.env_scale >= 0.0) {
-            bail!(
+            return Err(usage(format!(
                 "--env-scale must be a finite number >= 0, got {}",
                 self.env_scale
-            );
+            )));
         }
         Ok(EnvTransform {
             rotate_deg: self.env_rotate,
@@ -282,18 +286,18 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
             continue;
         };
         if inputs.contains(&out) {
-            bail!(
+            return Err(usage(format!(
                 "{}: refusing to overwrite an input file with an output; choose another output path",
                 output.display()
-            );
+            )));
         }
         if let Some((_, other)) = seen.iter().find(|(p, _)| *p == out) {
-            bail!(
+            return Err(usage(format!(
                 "{}: given for two outputs ({} and {}); choose different paths",
                 output.display(),
                 other.display(),
                 output.display()
-            );
+            )));
         }
         seen.push((out, output));
     }
@@ -313,7 +317,9 @@ pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>) -> Result<Scene> {
 /// `--clay ALBEDO` must be an albedo.
 pub fn check_clay(clay: Option<f32>) -> Result<()> {
     match clay {
-        Some(a) if !(0.0..=1.0).contains(&a) => bail!("--clay albedo must be in [0, 1], got {a}"),
+        Some(a) if !(0.0..=1.0).contains(&a) => {
+            Err(usage(format!("--clay albedo must be in [0, 1], got {a}")))
+        }
         _ => Ok(()),
     }
 }
@@ -323,6 +329,6 @@ pub fn ms(since: Instant) -> f64 {
 }
 
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
-    let text = serde_json::to_string_pretty(value)? + "\n";
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+    let text = serde_json::to_string_pretty(value).expect("a JSON value always serialises") + "\n";
+    std::fs::write(path, text).map_err(io(path, "cannot write"))
 }

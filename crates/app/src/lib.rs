@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod error;
 pub mod inputs;
 pub mod lights;
 pub mod render;

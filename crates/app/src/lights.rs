@@ -4,11 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Result;
 use clap::Args;
 use mediancut_core::color::luminance_f64;
 use mediancut_core::lights::regions_figure;
 
+use crate::error::Result;
 use crate::inputs::{CutArgs, EnvArgs, check_outputs, load_map, ms, timed, write_json};
 
 #[derive(Debug, Args)]

@@ -3,13 +3,13 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvSampler;
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
+use crate::error::{Result, usage};
 use crate::inputs::{
     CameraArgs, CutArgs, EnvArgs, LightsPerSample, LookArgs, check_clay, check_outputs, load_map,
     load_scene_as, ms, parse_size, timed, write_json,
@@ -92,14 +92,14 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     outputs.extend(args.stats.as_deref());
     check_outputs(&outputs, &inputs)?;
     if args.spp == 0 {
-        bail!("--spp must be at least 1");
+        return Err(usage("--spp must be at least 1"));
     }
     check_clay(args.look.clay)?;
     let camera_request = args.view.request();
     if !(camera_request.yfov_deg > 0.0 && camera_request.yfov_deg < 180.0) {
-        bail!(mediancut_core::scene::CameraError::BadFieldOfView(
-            camera_request.yfov_deg
-        ));
+        return Err(
+            mediancut_core::scene::CameraError::BadFieldOfView(camera_request.yfov_deg).into(),
+        );
     }
     let mode: Mode = args.mode.into();
 

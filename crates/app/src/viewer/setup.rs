@@ -45,7 +45,7 @@ pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuS
 }
 
 /// Run the app until its window closes.
-pub fn run(options: ViewerOptions) -> anyhow::Result<()> {
+pub fn run(options: ViewerOptions) -> crate::error::Result<()> {
     let native_options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("mediancut")
@@ -67,5 +67,5 @@ pub fn run(options: ViewerOptions) -> anyhow::Result<()> {
                 .map_err(|e| e.into())
         }),
     )
-    .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
+    .map_err(|e| crate::error::AppError::Viewer(e.to_string()))
 }

@@ -1,0 +1,176 @@
+//! The study's jobs: which configurations to render, everything that
+//! determines an image (so that a finished render is reused exactly when
+//! its settings match), and the record kept beside each saved EXR.
+
+use std::path::Path;
+
+use mediancut_core::envmap::EnvTransform;
+use mediancut_core::image::Image;
+use mediancut_core::lights::{CutOptions, Placement};
+use mediancut_core::partition::Method;
+use mediancut_core::scene::Camera;
+use mediancut_gpu::{Mode, RenderSettings};
+use serde::{Deserialize, Serialize};
+
+use super::CompareArgs;
+use super::metrics::Errors;
+use crate::inputs::LightsPerSample;
+
+/// Everything that determines an image: equal settings, equal image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ImageSettings {
+    pub scene: String,
+    pub map: String,
+    pub width: u32,
+    pub height: u32,
+    pub camera: Camera,
+    pub env_rotate_deg: f32,
+    pub env_scale: f32,
+    pub clay: Option<f32>,
+    pub mode: String,
+    pub method: Option<String>,
+    pub placement: Option<String>,
+    pub lights: Option<usize>,
+    pub lights_per_sample: Option<LightsPerSample>,
+    pub spp: u32,
+    pub seed: u32,
+    pub version: String,
+}
+
+/// A finished render as stored beside its EXR.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub settings: ImageSettings,
+    pub preprocess_ms: f64,
+    pub render_ms: f64,
+    pub primary_rays: u64,
+    pub shadow_rays: u64,
+    pub lights_used: u32,
+}
+
+/// What a job renders.
+#[derive(Debug, Clone, Copy)]
+pub enum JobKind {
+    /// Median cut lights, cut and spread over the samples as given.
+    MedianCut {
+        cut: CutOptions,
+        per_sample: LightsPerSample,
+    },
+    /// The map, importance-sampled.
+    Environment,
+}
+
+/// One configuration to render.
+#[derive(Debug, Clone)]
+pub struct Job {
+    pub id: String,
+    pub kind: JobKind,
+    pub spp: u32,
+}
+
+impl Job {
+    pub fn mode(&self) -> Mode {
+        match self.kind {
+            JobKind::MedianCut { .. } => Mode::MedianCut,
+            JobKind::Environment => Mode::Environment,
+        }
+    }
+    /// How the job cuts the map (median cut jobs).
+    pub fn cut(&self) -> Option<CutOptions> {
+        match self.kind {
+            JobKind::MedianCut { cut, .. } => Some(cut),
+            JobKind::Environment => None,
+        }
+    }
+    pub fn lights_per_sample(&self) -> Option<LightsPerSample> {
+        match self.kind {
+            JobKind::MedianCut { per_sample, .. } => Some(per_sample),
+            JobKind::Environment => None,
+        }
+    }
+    pub fn method(&self) -> Option<Method> {
+        self.cut().map(|c| c.method)
+    }
+    pub fn placement(&self) -> Option<Placement> {
+        self.cut().map(|c| c.placement)
+    }
+    pub fn lights(&self) -> Option<usize> {
+        self.cut().map(|c| c.lights)
+    }
+}
+
+/// Every configuration the arguments ask for: median cut for each method,
+/// placement, light count and lights-per-sample choice, then the
+/// environment at each spp.
+pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
+    let (w, h) = args.size;
+    let mut jobs = Vec::new();
+    for &method in &args.methods {
+        for &placement in &args.place {
+            for &n in &args.lights {
+                for &per_sample in &args.lights_per_sample {
+                    let suffix = match per_sample {
+                        LightsPerSample::Interleaved => "",
+                        LightsPerSample::All => "-all",
+                    };
+                    jobs.push(Job {
+                        id: format!(
+                            "mc-{}-{}-{n}{suffix}-{w}x{h}",
+                            method.name(),
+                            placement.name()
+                        ),
+                        kind: JobKind::MedianCut {
+                            cut: CutOptions {
+                                lights: n,
+                                placement,
+                                method,
+                            },
+                            per_sample,
+                        },
+                        spp: args.mc_spp,
+                    });
+                }
+            }
+        }
+    }
+    for &spp in &args.spp {
+        jobs.push(Job {
+            id: format!("env-{spp}spp-{w}x{h}"),
+            kind: JobKind::Environment,
+            spp,
+        });
+    }
+    jobs
+}
+
+/// A saved EXR, if it is there, readable and of the expected size.
+pub fn read_sized_exr(path: &Path, width: u32, height: u32) -> Option<Image> {
+    Image::read_exr(path)
+        .ok()
+        .filter(|i| (i.width(), i.height()) == (width, height))
+}
+
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
+    serde_json::from_slice(&std::fs::read(path).ok()?).ok()
+}
+
+pub fn settings_for(
+    s: &ImageSettings,
+    mode: Mode,
+    transform: EnvTransform,
+    lights: u32,
+) -> RenderSettings {
+    RenderSettings {
+        mode,
+        camera: s.camera,
+        width: s.width,
+        height: s.height,
+        env_transform: transform,
+        seed: s.seed,
+        light_interleave: s
+            .lights_per_sample
+            .map_or(1, |l| l.interleave(s.spp, lights)),
+    }
+}
+
+pub type Record = (Job, RunRecord, Errors, bool);

@@ -1,0 +1,353 @@
+//! `mediancut compare`: the median cut study as one command. It renders a
+//! converged environment-lit reference (or reuses one whose settings
+//! match), then every configuration of lights and samples, and writes a
+//! report: `index.html` (tables, image grid, error heat maps, an error
+//! against time plot, the map's regions per method) and `summary.json`.
+//!
+//! Every finished render is kept with its settings (`runs/ID.json` beside
+//! `runs/ID.exr`), so an interrupted study resumes where it stopped.
+//!
+//! [`jobs`] lays out and records the configurations, [`metrics`] measures
+//! them, [`report`] writes the page.
+//!
+//! Errors are against the reference, on linear radiance: RMSE over all
+//! pixels and RGB channels; relative MSE, the mean of `(x - r)^2 / (r^2 +
+//! 0.01)`; and the mean absolute difference of the tone-mapped 8-bit images
+//! (divided by 255).
+
+mod jobs;
+mod metrics;
+mod report;
+
+pub use metrics::{Errors, REL_MSE_EPSILON, errors, heat_map};
+
+use jobs::{ImageSettings, JobKind, RunRecord, plan_jobs, read_json, read_sized_exr, settings_for};
+use report::{plot_svg, report_html};
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::envmap::EnvSampler;
+use mediancut_core::image::Image;
+use mediancut_core::lights::{CutOptions, Placement, regions_figure};
+use mediancut_core::partition::Method;
+use mediancut_gpu::{GpuContext, Mode, Renderer};
+use serde_json::json;
+
+use crate::error::{Result, io, usage};
+use crate::inputs::{
+    CameraArgs, EnvArgs, LightsPerSample, LookArgs, cut, load_map, load_scene_as, ms, parse_size,
+    write_json,
+};
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The scene (.gltf or .glb); the built-in scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// The environment map; the built-in sky when omitted.
+    #[arg(long)]
+    pub env: Option<PathBuf>,
+    /// Light counts for the median cut renders.
+    #[arg(long, value_delimiter = ',', default_value = "4,16,64,256")]
+    pub lights: Vec<usize>,
+    /// Partition methods: median-cut, variance.
+    #[arg(long, value_delimiter = ',', default_value = "median-cut,variance")]
+    pub methods: Vec<Method>,
+    /// Light placements: centroid, center, lum2.
+    #[arg(long, value_delimiter = ',', default_value = "centroid")]
+    pub place: Vec<Placement>,
+    /// Samples per pixel of the environment renders.
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16,64")]
+    pub spp: Vec<u32>,
+    /// Samples per pixel of the median cut renders (antialiasing only).
+    #[arg(long, default_value_t = 4)]
+    pub mc_spp: u32,
+    /// How median cut renders spread their lights over a pixel's samples:
+    /// all (every light at every sample, the default here: the study's
+    /// errors at a given spp), interleaved (each light once per pixel, far
+    /// fewer shadow rays), or "all,interleaved" to compare them at equal time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub lights_per_sample: Vec<LightsPerSample>,
+    /// Samples per pixel of the environment-lit reference.
+    #[arg(long, default_value_t = 1024)]
+    pub reference_spp: u32,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x240", value_parser = parse_size)]
+    pub size: (u32, u32),
+    #[command(flatten)]
+    pub view: CameraArgs,
+    #[command(flatten)]
+    pub look: LookArgs,
+    #[command(flatten)]
+    pub env_args: EnvArgs,
+    /// The report folder (created; finished renders in it are reused).
+    #[arg(short = 'o', long, default_value = "report")]
+    pub output: PathBuf,
+    /// Use the first adapter whose name contains NAME.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Seed of the random numbers (the reference uses another, independent one).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+}
+
+/// Run `mediancut compare`.
+pub fn compare(args: &CompareArgs) -> Result<()> {
+    let start = Instant::now();
+    let transform = args.env_args.transform()?;
+    if args.lights.is_empty() && args.spp.is_empty() {
+        return Err(usage("nothing to compare: give --lights or --spp"));
+    }
+    if args.lights.contains(&0)
+        || args.spp.contains(&0)
+        || args.mc_spp == 0
+        || args.reference_spp == 0
+    {
+        return Err(usage(
+            "--lights, --spp, --mc-spp and --reference-spp must all be at least 1",
+        ));
+    }
+    for input in [args.scene.as_deref(), args.env.as_deref()]
+        .into_iter()
+        .flatten()
+    {
+        if let (Ok(a), Ok(b)) = (
+            std::fs::canonicalize(input),
+            std::fs::canonicalize(&args.output),
+        ) && a.starts_with(&b)
+        {
+            return Err(usage(format!(
+                "{}: the report folder must not contain the inputs",
+                args.output.display()
+            )));
+        }
+    }
+    let runs_dir = args.output.join("runs");
+    std::fs::create_dir_all(&runs_dir)
+        .map_err(io(&args.output, "cannot create the report folder"))?;
+
+    let scene = load_scene_as(args.scene.as_deref(), args.look.clay)?;
+    let bvh = Bvh::build(&scene.triangles);
+    let map = load_map(args.env.as_deref())?;
+    let camera = args.view.choose(&scene, args.size)?;
+    let (width, height) = args.size;
+    let base_settings = ImageSettings {
+        scene: args
+            .scene
+            .as_ref()
+            .map_or("built-in scene".into(), |p| p.display().to_string()),
+        map: map.name.clone(),
+        width,
+        height,
+        camera,
+        env_rotate_deg: transform.rotate_deg,
+        env_scale: transform.scale,
+        clay: args.look.clay,
+        mode: String::new(),
+        method: None,
+        placement: None,
+        lights: None,
+        lights_per_sample: None,
+        spp: 0,
+        seed: args.seed,
+        version: env!("CARGO_PKG_VERSION").into(),
+    };
+
+    let context = GpuContext::new(args.adapter.as_deref())?;
+    let adapter = context.adapter_name();
+    let mut renderer = Renderer::new(&context.device, &context.queue)?;
+    renderer.upload_scene(&scene, &bvh)?;
+    let t = Instant::now();
+    let sampler = EnvSampler::new(&map);
+    let env_table_ms = ms(t);
+    renderer.upload_environment(&map, &sampler)?;
+
+    let jobs = plan_jobs(args);
+
+    let bar = indicatif::ProgressBar::new(jobs.len() as u64 + 1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:40} [{bar:30}] {pos}/{len} {elapsed} (eta {eta})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+
+    // The reference: environment lighting with many samples, an independent seed.
+    let reference_settings = ImageSettings {
+        mode: "environment".into(),
+        spp: args.reference_spp,
+        seed: args.seed ^ 0x9e37_79b9,
+        ..base_settings.clone()
+    };
+    let ref_exr = args.output.join("ref.exr");
+    let ref_json = args.output.join("ref.json");
+    let previous_reference = (read_json::<ImageSettings>(&ref_json).as_ref()
+        == Some(&reference_settings))
+    .then(|| read_sized_exr(&ref_exr, width, height))
+    .flatten();
+    let reused_reference = previous_reference.is_some();
+    let reference = match previous_reference {
+        Some(image) => image,
+        None => {
+            bar.set_message(format!("reference, {} spp", args.reference_spp));
+            let _ = std::fs::remove_file(&ref_json);
+            renderer.begin(settings_for(
+                &reference_settings,
+                Mode::Environment,
+                transform,
+                0,
+            ))?;
+            renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
+            let out = renderer.read()?;
+            out.image.write_exr(&ref_exr)?;
+            out.image
+                .write_png(&args.output.join("ref.png"), args.look.exposure)?;
+            write_json(&ref_json, &json!(reference_settings))?;
+            Image::read_exr(&ref_exr)?
+        }
+    };
+    bar.inc(1);
+
+    let mut records = Vec::new();
+    for job in &jobs {
+        bar.set_message(job.id.clone());
+        let settings = ImageSettings {
+            mode: job.mode().name().into(),
+            method: job.method().map(|m| m.name().into()),
+            placement: job.placement().map(|p| p.name().into()),
+            lights: job.lights(),
+            lights_per_sample: job.lights_per_sample(),
+            spp: job.spp,
+            ..base_settings.clone()
+        };
+        let exr = runs_dir.join(format!("{}.exr", job.id));
+        let record_path = runs_dir.join(format!("{}.json", job.id));
+        let previous = read_json::<RunRecord>(&record_path)
+            .filter(|r| r.settings == settings)
+            .and_then(|r| Some((r, read_sized_exr(&exr, width, height)?)));
+        // Metrics and pictures always come from the saved EXR.
+        let (record, image, reused) = match previous {
+            Some((r, image)) => (r, image, true),
+            None => {
+                // The record is written last: a render interrupted before it is redone.
+                let _ = std::fs::remove_file(&record_path);
+                let t = Instant::now();
+                let (lights_used, preprocess_ms) = match job.kind {
+                    JobKind::MedianCut { cut: options, .. } => {
+                        let set = cut(&map, &transform, &options)?;
+                        renderer.upload_lights(&set)?;
+                        (renderer.light_count(), ms(t))
+                    }
+                    JobKind::Environment => (0, env_table_ms),
+                };
+                let t = Instant::now();
+                renderer.begin(settings_for(&settings, job.mode(), transform, lights_used))?;
+                renderer.render(job.spp, &mut |_, _| bar.tick())?;
+                let out = renderer.read()?;
+                let render_ms = ms(t);
+                out.image.write_exr(&exr)?;
+                let record = RunRecord {
+                    settings: settings.clone(),
+                    preprocess_ms,
+                    render_ms,
+                    primary_rays: out.primary_rays,
+                    shadow_rays: out.shadow_rays,
+                    lights_used,
+                };
+                write_json(&record_path, &json!(record))?;
+                (record, Image::read_exr(&exr)?, false)
+            }
+        };
+        image.write_png(
+            &runs_dir.join(format!("{}.png", job.id)),
+            args.look.exposure,
+        )?;
+        heat_map(&image, &reference)
+            .write_png(&runs_dir.join(format!("{}-error.png", job.id)), 0.0)?;
+        let e = errors(&image, &reference, args.look.exposure);
+        records.push((job.clone(), record, e, reused));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    // Figures of the map: each method's regions at each light count.
+    let mut figures = Vec::new();
+    let placement = args.place.first().copied().unwrap_or_default();
+    let figures_dir = args.output.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(io(&figures_dir, "cannot create"))?;
+    for &method in &args.methods {
+        for &n in &args.lights {
+            let set = cut(
+                &map,
+                &transform,
+                &CutOptions {
+                    lights: n,
+                    placement,
+                    method,
+                },
+            )?;
+            let name = format!("figures/{}-{n}.png", method.name());
+            regions_figure(&map, &set, None).write_png(&args.output.join(&name), 0.0)?;
+            figures.push((method, n, name));
+        }
+    }
+
+    let runs: Vec<serde_json::Value> = records
+        .iter()
+        .map(|(job, r, e, reused)| {
+            json!({
+                "id": job.id,
+                "mode": job.mode().name(),
+                "method": job.method().map(|m| m.name()),
+                "placement": job.placement().map(|p| p.name()),
+                "lights": job.lights(),
+                "lights_per_sample": job.lights_per_sample().map(|l| l.name()),
+                "lights_used": r.lights_used,
+                "spp": job.spp,
+                "ms": { "preprocess": r.preprocess_ms, "render": r.render_ms, "total": r.preprocess_ms + r.render_ms },
+                "rays": { "primary": r.primary_rays, "shadow": r.shadow_rays },
+                "rmse": e.rmse,
+                "rel_mse": e.rel_mse,
+                "mae_tonemapped": e.mae_tonemapped,
+                "exr": format!("runs/{}.exr", job.id),
+                "png": format!("runs/{}.png", job.id),
+                "error_png": format!("runs/{}-error.png", job.id),
+                "reused": reused,
+            })
+        })
+        .collect();
+    let summary = json!({
+        "adapter": adapter,
+        "scene": base_settings.scene,
+        "map": map.name,
+        "width": width,
+        "height": height,
+        "camera": camera,
+        "rel_mse_epsilon": REL_MSE_EPSILON,
+        "reference": { "spp": args.reference_spp, "exr": "ref.exr", "reused": reused_reference },
+        "runs": runs,
+        "ms": { "total": ms(start) },
+    });
+    write_json(&args.output.join("summary.json"), &summary)?;
+    let plot = args.output.join("error-vs-time.svg");
+    std::fs::write(&plot, plot_svg(&records)).map_err(io(&plot, "cannot write"))?;
+    let page = args.output.join("index.html");
+    std::fs::write(&page, report_html(&summary, &records, &figures))
+        .map_err(io(&page, "cannot write"))?;
+    println!(
+        "{} configurations ({} reused), reference {} spp ({}); report in {}",
+        records.len(),
+        records.iter().filter(|r| r.3).count(),
+        args.reference_spp,
+        if reused_reference {
+            "reused"
+        } else {
+            "rendered"
+        },
+        args.output.join("index.html").display()
+    );
+    Ok(())
+}
