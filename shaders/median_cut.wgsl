@@ -21,31 +21,24 @@ fn median_cut(@builtin(global_invocation_id) gid: vec3u) {
     if (pixel == NO_HIT) {
         return;
     }
-    let x = gid.x;
-    let y = gid.y + params.row_offset;
     // Only the first chunk of lights adds the background and the coverage.
     let first_chunk = params.light_offset == 0u;
     let stride = max(params.light_interleave, 1u);
-    let rotation = pcg_hash(pixel ^ pcg_hash(params.seed)) % stride;
+    let rotation = interleave_rotation(pixel, stride);
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
         let sample = params.first_sample + s;
-        var rng = rng_seed(pixel, sample, params.seed);
-        let ray = camera_ray(x, y, &rng);
-        let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
-        if (hit.triangle == NO_HIT) {
+        let camera = trace_camera(pixel, gid, sample);
+        if (camera.hit.triangle == NO_HIT) {
             if (first_chunk) {
-                sum += vec4f(background(ray.direction), 0.0);
+                sum += vec4f(background(camera.direction), 0.0);
             }
             continue;
         }
-        let surface = surface_at(hit, ray.direction);
-        // The first light of the chunk in this sample's residue class.
-        let phase = (sample % stride + rotation) % stride;
-        let first = params.light_offset + (phase + stride - params.light_offset % stride) % stride;
+        let surface = surface_at(camera.hit, camera.direction);
         var irradiance = vec3f(0.0);
-        for (var k = first; k < params.light_end; k += stride) {
+        for (var k = first_light(sample, rotation, stride); k < params.light_end; k += stride) {
             let light = lights[k];
             let cos_theta = dot(surface.normal, light.direction);
             if (cos_theta <= 0.0) {

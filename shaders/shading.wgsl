@@ -40,6 +40,11 @@ struct Params {
     light_interleave: u32,
     // A struct member of a uniform block: 16-byte aligned.
     env_layout: EnvLayout,
+    // Environment mode: 1 adds cosine sampling, combined with the map's by MIS.
+    mis: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
@@ -78,9 +83,15 @@ struct Material {
 struct Light {
     // Unit vector toward the light, world space.
     direction: vec3f,
-    _pad0: u32,
+    // Stratified mode: where the region's row CDF starts in `strata`.
+    rows_cdf: u32,
     irradiance: vec3f,
-    _pad1: u32,
+    // Stratified mode: the region's share of the map's sampling weight
+    // (luminance x sin theta), the probability that sample_environment
+    // lands in it.
+    mass: f32,
+    // The region: x0, y0, x1, y1 in map pixels.
+    region: vec4u,
 }
 
 // rays: [0] and [1] are the low and high words of the shadow ray count.
@@ -100,6 +111,9 @@ struct Accumulator {
 @group(0) @binding(6) var<storage, read> env: array<f32>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
+// Stratified mode: for each region, the CDF over its rows of the sampling
+// weight inside it (rows + 1 entries from lights[k].rows_cdf).
+@group(0) @binding(9) var<storage, read> strata: array<f32>;
 
 struct CameraRay {
     origin: vec3f,
@@ -132,20 +146,43 @@ fn env_texel(x: u32, y: u32) -> vec3f {
 // The radiance a ray leaving the scene sees (nearest texel: the piecewise
 // constant map that both lightings integrate).
 fn background(direction_world: vec3f) -> vec3f {
+    let t = map_texel(direction_world);
+    return env_texel(t.x, t.y);
+}
+
+// The map texel a world direction falls in, and its v coordinate.
+struct MapTexel {
+    x: u32,
+    y: u32,
+    v: f32,
+}
+
+fn map_texel(direction_world: vec3f) -> MapTexel {
     let uv = direction_to_uv(map_from_world(direction_world));
     let x = u32(clamp(i32(uv.x * f32(params.env_width)), 0, i32(params.env_width) - 1));
     let y = u32(clamp(i32(uv.y * f32(params.env_height)), 0, i32(params.env_height) - 1));
-    return env_texel(x, y);
+    return MapTexel(x, y, uv.y);
+}
+
+// The two arrays that hold piecewise-constant tables.
+const TABLES_ENV: u32 = 0u;
+const TABLES_STRATA: u32 = 1u;
+
+fn table(which: u32, i: u32) -> f32 {
+    if (which == TABLES_STRATA) {
+        return strata[i];
+    }
+    return env[i];
 }
 
 // The last index i in [0, n) with cdf[base + i] <= u (cdf[base] = 0).
-fn find_interval(base: u32, n: u32, u: f32) -> u32 {
+fn find_interval(which: u32, base: u32, n: u32, u: f32) -> u32 {
     var first = 0u;
     var len = n + 1u;
     while (len > 0u) {
         let half = len >> 1u;
         let middle = first + half;
-        if (env[base + middle] <= u) {
+        if (table(which, base + middle) <= u) {
             first = middle + 1u;
             len -= half + 1u;
         } else {
@@ -156,11 +193,12 @@ fn find_interval(base: u32, n: u32, u: f32) -> u32 {
 }
 
 // Sample one piecewise-constant 1D distribution whose n + 1 CDF entries
-// start at cdf: (piece, x in [0, 1)), as PiecewiseConstant1D::sample.
-fn sample_piece(cdf: u32, n: u32, u: f32) -> vec2f {
-    let piece = find_interval(cdf, n, u);
-    let c0 = env[cdf + piece];
-    let c1 = env[cdf + piece + 1u];
+// start at cdf in `which` table: (piece, x in [0, 1)), as
+// PiecewiseConstant1D::sample.
+fn sample_piece(which: u32, cdf: u32, n: u32, u: f32) -> vec2f {
+    let piece = find_interval(which, cdf, n, u);
+    let c0 = table(which, cdf + piece);
+    let c1 = table(which, cdf + piece + 1u);
     var d = u - c0;
     if (c1 - c0 > 0.0) {
         d /= c1 - c0;
@@ -183,18 +221,38 @@ fn sample_environment(u: vec2f) -> EnvSample {
     let h = params.env_height;
     let tables = params.env_layout;
 
-    let row_sample = sample_piece(tables.marginal_cdf, h, u.y);
+    let row_sample = sample_piece(TABLES_ENV, tables.marginal_cdf, h, u.y);
     let row = u32(row_sample.x);
     let v = row_sample.y;
-    let col_sample = sample_piece(tables.conditional_cdf + row * (w + 1u), w, u.x);
+    let col_sample = sample_piece(TABLES_ENV, tables.conditional_cdf + row * (w + 1u), w, u.x);
     let col = u32(col_sample.x);
     let uu = col_sample.y;
 
-    var pdf_uv = 1.0;
-    if (params.env_integral > 0.0) {
-        pdf_uv = env[tables.conditional_func + row * w + col] / params.env_integral;
+    return env_sample(row, col, uu, v, map_pdf_uv(row, col));
+}
+
+// The solid-angle density with which sample_environment draws the world
+// direction d (0 at the poles, where the mapping is singular).
+fn environment_pdf(direction_world: vec3f) -> f32 {
+    let t = map_texel(direction_world);
+    let sin_theta = sin(PI * t.v);
+    if (sin_theta <= 0.0) {
+        return 0.0;
     }
-    // The one change of coordinates: dOmega = 2 pi^2 sin(theta) du dv.
+    return map_pdf_uv(t.y, t.x) / (2.0 * PI * PI * sin_theta);
+}
+
+// The (u, v) density of sample_environment at texel (row, col).
+fn map_pdf_uv(row: u32, col: u32) -> f32 {
+    if (params.env_integral > 0.0) {
+        return env[params.env_layout.conditional_func + row * params.env_width + col] / params.env_integral;
+    }
+    return 1.0;
+}
+
+// A sample at map coordinates (uu, v) in texel (row, col) with (u, v)
+// density pdf_uv: the one change of coordinates, dOmega = 2 pi^2 sin(theta) du dv.
+fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
     let sin_theta = sin(PI * v);
     var pdf = 0.0;
     if (sin_theta > 0.0) {
@@ -202,6 +260,29 @@ fn sample_environment(u: vec2f) -> EnvSample {
     }
     let direction = world_from_map(uv_to_direction(vec2f(uu, v)));
     return EnvSample(direction, pdf, env_texel(col, row));
+}
+
+// Draw a direction inside a light's region from the map's distribution
+// restricted to it (stratified mode): the row from the region's own CDF
+// over its rows, the column from the row's global conditional CDF
+// restricted to the region's columns. The texel's probability is then
+// weight / region weight, so pdf_uv = map_pdf_uv / light.mass.
+fn sample_region(light: Light, u: vec2f) -> EnvSample {
+    let w = params.env_width;
+    let h = params.env_height;
+    let r = light.region;
+    let rows = r.w - r.y;
+    let row_sample = sample_piece(TABLES_STRATA, light.rows_cdf, rows, u.y);
+    let row = r.y + u32(row_sample.x);
+    let v = (f32(r.y) + row_sample.y * f32(rows)) / f32(h);
+    let base = params.env_layout.conditional_cdf + row * (w + 1u);
+    let c0 = env[base + r.x];
+    let c1 = env[base + r.z];
+    let col_sample = sample_piece(TABLES_ENV, base, w, c0 + u.x * (c1 - c0));
+    // Rounding may step one texel out of the region: keep it inside.
+    let col = clamp(u32(col_sample.x), r.x, r.z - 1u);
+    let uu = clamp(col_sample.y, f32(col) / f32(w), (f32(col) + 0.99999) / f32(w));
+    return env_sample(row, col, uu, v, map_pdf_uv(row, col) / light.mass);
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
@@ -302,6 +383,37 @@ fn count_shadow_rays(n: u32) {
     if (old > 0xffffffffu - n) {
         atomicAdd(&accumulator.rays[1], 1u);
     }
+}
+
+// What a camera sample leaves for the lighting: the ray's direction, what
+// it hit, and the sample's random numbers after the pixel jitter.
+struct CameraSample {
+    direction: vec3f,
+    hit: Hit,
+    rng: u32,
+}
+
+// Trace camera sample `sample` of this invocation's pixel (jittered within
+// it: a box filter). Its random numbers depend only on pixel and sample,
+// so a dispatch over another chunk of lights retraces the same ray.
+fn trace_camera(pixel: u32, gid: vec3u, sample: u32) -> CameraSample {
+    var rng = rng_seed(pixel, sample, params.seed);
+    let ray = camera_ray(gid.x, gid.y + params.row_offset, &rng);
+    let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+    return CameraSample(ray.direction, hit, rng);
+}
+
+// Interleaved sampling (median_cut.wgsl): the pixel's rotation of the
+// light cycle of length `stride`.
+fn interleave_rotation(pixel: u32, stride: u32) -> u32 {
+    return pcg_hash(pixel ^ pcg_hash(params.seed)) % stride;
+}
+
+// The first light of this dispatch's chunk that sample `sample` evaluates:
+// the lights k with k = (sample + rotation) mod stride, every stride-th.
+fn first_light(sample: u32, rotation: u32, stride: u32) -> u32 {
+    let phase = (sample % stride + rotation) % stride;
+    return params.light_offset + (phase + stride - params.light_offset % stride) % stride;
 }
 
 // This invocation's pixel, or NO_HIT outside the dispatch's rows.

@@ -46,6 +46,7 @@ fn golden(mode: Mode, spp: u32, name: &str) {
         env_transform: transform,
         seed: 0,
         light_interleave: 1,
+        mis: false,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

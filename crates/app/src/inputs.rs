@@ -138,6 +138,17 @@ impl EnvArgs {
     }
 }
 
+/// The adapter and the random numbers (`render` and `compare`).
+#[derive(Debug, Clone, Args)]
+pub struct GpuArgs {
+    /// Use the first adapter whose name contains NAME (e.g. llvmpipe).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Seed of the random numbers (compare's reference uses another, independent one).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+}
+
 /// The scene's look (`render` and `compare`): clay and exposure.
 #[derive(Debug, Clone, Args)]
 pub struct LookArgs {

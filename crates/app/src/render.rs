@@ -11,8 +11,8 @@ use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
 use crate::error::{Result, usage};
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, LightsPerSample, LookArgs, check_clay, check_outputs, load_map,
-    load_scene_as, ms, parse_size, timed, write_json,
+    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, check_clay, check_outputs,
+    load_map, load_scene_as, ms, parse_size, timed, write_json,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -21,6 +21,9 @@ pub enum ModeArg {
     MedianCut,
     /// The full map, importance-sampled: the ground truth, noisy at low spp.
     Environment,
+    /// The median cut regions as strata of the map, one sample in each:
+    /// unbiased like environment, with far less noise.
+    Stratified,
 }
 
 impl From<ModeArg> for Mode {
@@ -28,6 +31,7 @@ impl From<ModeArg> for Mode {
         match m {
             ModeArg::MedianCut => Mode::MedianCut,
             ModeArg::Environment => Mode::Environment,
+            ModeArg::Stratified => Mode::Stratified,
         }
     }
 }
@@ -47,9 +51,13 @@ pub struct RenderArgs {
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
-    /// Median cut: evaluate every light at every sample (all), or each light
-    /// once per pixel at one of its samples (interleaved: spp times fewer
-    /// shadow rays, the same sum).
+    /// Environment mode: add a cosine-weighted sample to each map sample,
+    /// combined by multiple importance sampling (two shadow rays a sample).
+    #[arg(long)]
+    pub mis: bool,
+    /// Median cut and stratified: evaluate every light (region) at every
+    /// sample (all), or each once per pixel at one of its samples
+    /// (interleaved: spp times fewer shadow rays, the same sum).
     #[arg(long, value_enum, default_value = "interleaved")]
     pub lights_per_sample: LightsPerSample,
     /// Image size, WIDTHxHEIGHT.
@@ -70,12 +78,8 @@ pub struct RenderArgs {
     /// Write timings and counts as JSON.
     #[arg(long, value_name = "FILE")]
     pub stats: Option<PathBuf>,
-    /// Use the first adapter whose name contains NAME (e.g. llvmpipe).
-    #[arg(long, value_name = "NAME")]
-    pub adapter: Option<String>,
-    /// Seed of the random numbers.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u32,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 pub fn render(args: &RenderArgs) -> Result<()> {
@@ -115,7 +119,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let camera = args.view.choose(&scene, args.size)?;
     let (width, height) = args.size;
 
-    let context = GpuContext::new(args.adapter.as_deref())?;
+    let context = GpuContext::new(args.gpu.adapter.as_deref())?;
     let adapter = context.adapter_name();
     let t = Instant::now();
     let mut renderer = Renderer::new(&context.device, &context.queue)?;
@@ -123,7 +127,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
     renderer.upload_environment(&map, &sampler)?;
-    renderer.upload_lights(&lights)?;
+    renderer.upload_strata(&lights, &map, &sampler)?;
     let upload_ms = ms(t);
 
     let bar = indicatif::ProgressBar::new(1);
@@ -146,13 +150,14 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         width,
         height,
         env_transform: transform,
-        seed: args.seed,
+        seed: args.gpu.seed,
         light_interleave: match mode {
-            Mode::MedianCut => args
+            Mode::MedianCut | Mode::Stratified => args
                 .lights_per_sample
                 .interleave(args.spp, renderer.light_count()),
             Mode::Environment => 1,
         },
+        mis: args.mis && mode == Mode::Environment,
     })?;
     renderer.render(args.spp, &mut |done, total| {
         bar.set_length(total as u64);
@@ -174,11 +179,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         let stats = serde_json::json!({
             "adapter": adapter,
             "mode": mode.name(),
-            "lights": match mode { Mode::MedianCut => renderer.light_count() as usize, Mode::Environment => 0 },
+            "lights": if mode.uses_lights() { renderer.light_count() as usize } else { 0 },
             "lights_requested": args.cut.lights,
             "placement": args.cut.place.name(),
             "method": args.cut.method.name(),
-            "lights_per_sample": match mode { Mode::MedianCut => Some(args.lights_per_sample.name()), Mode::Environment => None },
+            "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
+            "mis": mode == Mode::Environment && args.mis,
             "spp": args.spp,
             "width": width,
             "height": height,
@@ -219,11 +225,17 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         args.spp,
         mode.name(),
         match mode {
-            Mode::MedianCut => format!(
-                " ({} lights, {} per sample)",
+            Mode::MedianCut | Mode::Stratified => format!(
+                " ({} {}, {} per sample)",
                 renderer.light_count(),
+                if mode == Mode::MedianCut {
+                    "lights"
+                } else {
+                    "strata"
+                },
                 args.lights_per_sample.name()
             ),
+            Mode::Environment if args.mis => " (map and cosine sampling, MIS)".into(),
             Mode::Environment => String::new(),
         }
     );

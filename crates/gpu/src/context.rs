@@ -161,13 +161,19 @@ fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
 }
 
 /// The limits the renderer asks for: WebGPU's defaults, with the adapter's
-/// own buffer size limits so that large scenes fit where the hardware allows.
+/// own buffer size limits so that large scenes fit where the hardware
+/// allows, and the storage buffers the kernels bind (one more than
+/// WebGPU's default of 8; every desktop adapter has far more).
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let available = adapter.limits();
+    let defaults = wgpu::Limits::default();
     wgpu::Limits {
         max_storage_buffer_binding_size: available.max_storage_buffer_binding_size,
         max_buffer_size: available.max_buffer_size,
-        ..wgpu::Limits::default()
+        max_storage_buffers_per_shader_stage: crate::kernels::STORAGE_BINDINGS
+            .min(available.max_storage_buffers_per_shader_stage)
+            .max(defaults.max_storage_buffers_per_shader_stage),
+        ..defaults
     }
 }
 

@@ -3,17 +3,21 @@
 
 use crate::layout::GpuParams;
 use crate::plan::Mode;
-use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL};
+use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, STRATIFIED_KERNEL};
 
 /// Bindings of the lighting kernels, in the order of common.wgsl and
 /// shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1-7 the
-/// scene, map and lights (read-only storage), 8 the accumulator.
-pub const STORAGE_BINDINGS: u32 = 8;
+/// scene, map and lights (read-only storage), 8 the accumulator, 9 the
+/// strata of stratified mode.
+pub const STORAGE_BINDINGS: u32 = 9;
+/// The one storage binding the kernels write.
+const ACCUMULATOR_BINDING: u32 = 8;
 
 pub struct RenderKernels {
     pub layout: wgpu::BindGroupLayout,
     median_cut: wgpu::ComputePipeline,
     environment: wgpu::ComputePipeline,
+    stratified: wgpu::ComputePipeline,
 }
 
 impl RenderKernels {
@@ -23,7 +27,7 @@ impl RenderKernels {
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Storage {
-                    read_only: binding < STORAGE_BINDINGS,
+                    read_only: binding != ACCUMULATOR_BINDING,
                 },
                 has_dynamic_offset: false,
                 min_binding_size: None,
@@ -67,6 +71,7 @@ impl RenderKernels {
         RenderKernels {
             median_cut: pipeline(&MEDIAN_CUT_KERNEL),
             environment: pipeline(&ENVIRONMENT_KERNEL),
+            stratified: pipeline(&STRATIFIED_KERNEL),
             layout,
         }
     }
@@ -75,6 +80,7 @@ impl RenderKernels {
         match mode {
             Mode::MedianCut => &self.median_cut,
             Mode::Environment => &self.environment,
+            Mode::Stratified => &self.stratified,
         }
     }
 }

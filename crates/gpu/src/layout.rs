@@ -83,9 +83,13 @@ pub struct GpuMaterial {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct GpuLight {
     pub direction: [f32; 3],
-    pub _pad0: u32,
+    /// Stratified mode: where the region's row CDF starts in `strata`.
+    pub rows_cdf: u32,
     pub irradiance: [f32; 3],
-    pub _pad1: u32,
+    /// Stratified mode: the region's share of the map's sampling weight.
+    pub mass: f32,
+    /// The region, `[x0, y0, x1, y1]` in map pixels.
+    pub region: [u32; 4],
 }
 
 /// `Params` in shading.wgsl: one per dispatch.
@@ -117,6 +121,9 @@ pub struct GpuParams {
     pub light_interleave: u32,
     /// A struct member of a uniform block: 16-byte aligned.
     pub env_layout: GpuEnvLayout,
+    /// Environment mode: 1 adds cosine sampling, combined by MIS.
+    pub mis: u32,
+    pub _pad: [u32; 3],
 }
 
 /// `EnvLayout` in shading.wgsl: where the sampling tables start in the
@@ -185,8 +192,8 @@ const _: () = {
     assert!(size_of::<GpuTriangle>() == 48);
     assert!(size_of::<GpuShading>() == 80);
     assert!(size_of::<GpuMaterial>() == 32);
-    assert!(size_of::<GpuLight>() == 32);
-    assert!(size_of::<GpuParams>() == 176);
+    assert!(size_of::<GpuLight>() == 48);
+    assert!(size_of::<GpuParams>() == 192);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
@@ -227,7 +234,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Light",
             size_of::<GpuLight>(),
-            fields!(GpuLight; direction, _pad0, irradiance, _pad1),
+            fields!(GpuLight; direction, rows_cdf, irradiance, mass, region),
         ),
         (
             "Params",
@@ -235,7 +242,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
-                light_end, light_interleave, env_layout),
+                light_end, light_interleave, env_layout, mis),
         ),
         (
             "EnvLayout",

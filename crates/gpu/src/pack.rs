@@ -5,7 +5,7 @@
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
-use mediancut_core::lights::LightSet;
+use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::scene::Scene;
 
 use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
@@ -124,18 +124,81 @@ impl PackedEnvironment {
     }
 }
 
-/// The lights that carry energy, in GPU layout.
+/// The lights that carry energy, in GPU layout (without strata: median cut only).
 pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
     set.lights
         .iter()
-        .filter(|l| l.irradiance.iter().any(|&c| c > 0.0))
+        .filter(|l| carries_energy(l))
         .map(|l| GpuLight {
             direction: l.direction.map(|c| c as f32),
-            _pad0: 0,
+            rows_cdf: 0,
             irradiance: l.irradiance.map(|c| c as f32),
-            _pad1: 0,
+            mass: 0.0,
+            region: [l.region.x0, l.region.y0, l.region.x1, l.region.y1],
         })
         .collect()
+}
+
+fn carries_energy(l: &DirectionalLight) -> bool {
+    l.irradiance.iter().any(|&c| c > 0.0)
+}
+
+/// The lights with their regions as strata of the map's sampling
+/// distribution (stratified mode), and each region's CDF over its rows.
+pub struct PackedStrata {
+    pub lights: Vec<GpuLight>,
+    /// Per light, `rows + 1` CDF entries from `rows_cdf`.
+    pub rows_cdf: Vec<f32>,
+}
+
+impl PackedStrata {
+    /// The regions of `set` over the distribution `sampler` draws from:
+    /// a region's row is drawn in proportion to the sampling weight of its
+    /// own columns in that row (not the whole row's), then the column from
+    /// the row's global conditional restricted to the region's columns.
+    pub fn new(set: &LightSet, map: &EnvMap, sampler: &EnvSampler) -> Self {
+        let dist = sampler.distribution();
+        let total: f64 = dist
+            .conditionals()
+            .iter()
+            .flat_map(|c| c.func())
+            .map(|&f| f as f64)
+            .sum();
+        let mut lights = pack_lights(set);
+        let mut rows_cdf = Vec::new();
+        let regions = set.lights.iter().filter(|l| carries_energy(l));
+        for (light, l) in lights.iter_mut().zip(regions) {
+            let r = l.region;
+            debug_assert!(r.x1 <= map.width() && r.y1 <= map.height());
+            let row_weights: Vec<f64> = (r.y0..r.y1)
+                .map(|y| {
+                    dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize]
+                        .iter()
+                        .map(|&f| f as f64)
+                        .sum()
+                })
+                .collect();
+            let mass: f64 = row_weights.iter().sum();
+            light.rows_cdf = rows_cdf.len() as u32;
+            light.mass = if total > 0.0 {
+                (mass / total) as f32
+            } else {
+                0.0
+            };
+            let mut running = 0.0f64;
+            rows_cdf.push(0.0);
+            for w in &row_weights {
+                running += w;
+                rows_cdf.push(if mass > 0.0 {
+                    (running / mass) as f32
+                } else {
+                    0.0
+                });
+            }
+            *rows_cdf.last_mut().expect("a region has a row") = 1.0;
+        }
+        PackedStrata { lights, rows_cdf }
+    }
 }
 
 #[cfg(test)]

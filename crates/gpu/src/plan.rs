@@ -19,21 +19,22 @@ pub enum Mode {
     MedianCut,
     /// The full map, importance-sampled (the ground truth).
     Environment,
+    /// The median cut regions as strata of the map: one importance sample
+    /// inside each region, unbiased like `Environment`, with far less noise.
+    Stratified,
 }
 
 impl Mode {
-    /// The other lighting (the viewer's toggle).
-    pub fn other(self) -> Mode {
-        match self {
-            Mode::MedianCut => Mode::Environment,
-            Mode::Environment => Mode::MedianCut,
-        }
+    /// Whether the frame goes through the lights (median cut and stratified).
+    pub fn uses_lights(self) -> bool {
+        matches!(self, Mode::MedianCut | Mode::Stratified)
     }
 
     pub fn name(self) -> &'static str {
         match self {
             Mode::MedianCut => "median-cut",
             Mode::Environment => "environment",
+            Mode::Stratified => "stratified",
         }
     }
 }
@@ -111,20 +112,24 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     let stride = shape.light_interleave.max(1);
     let chunk = LIGHTS_PER_DISPATCH.saturating_mul(stride);
     let chunks: Vec<(u32, u32)> = match shape.mode {
-        Mode::MedianCut if shape.light_count > 0 => (0..shape.light_count)
+        m if m.uses_lights() && shape.light_count > 0 => (0..shape.light_count)
             .step_by(chunk as usize)
             .map(|k| (k, k.saturating_add(chunk).min(shape.light_count)))
             .collect(),
         _ => vec![(0, 0)],
     };
     let rays_per_sample = 1 + match shape.mode {
-        Mode::MedianCut => lights_per_sample(chunk.min(shape.light_count), stride).max(1) as u64,
+        Mode::MedianCut | Mode::Stratified => {
+            lights_per_sample(chunk.min(shape.light_count), stride).max(1) as u64
+        }
         Mode::Environment => 1,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
     let rows = ((pixel_samples / w as u64) as u32).clamp(1, h);
     let max_per_dispatch = match shape.mode {
-        Mode::MedianCut => (SAMPLES_PER_DISPATCH as u64 / rays_per_sample).max(1) as u32,
+        Mode::MedianCut | Mode::Stratified => {
+            (SAMPLES_PER_DISPATCH as u64 / rays_per_sample).max(1) as u32
+        }
         Mode::Environment => SAMPLES_PER_DISPATCH,
     };
     let per_dispatch = if rows >= h {
@@ -174,7 +179,7 @@ mod tests {
     /// Every (pixel row, sample, light) is covered exactly once.
     fn assert_covers(shape: &FrameShape, first: u32, samples: u32) {
         let plan = plan(shape, first, samples);
-        let chunked = shape.mode == Mode::MedianCut && shape.light_count > 0;
+        let chunked = shape.mode.uses_lights() && shape.light_count > 0;
         let lights = if chunked {
             shape.light_count as usize
         } else {
@@ -239,7 +244,7 @@ mod tests {
 
     #[test]
     fn plans_cover_every_row_sample_and_light_once() {
-        for mode in [Mode::MedianCut, Mode::Environment] {
+        for mode in [Mode::MedianCut, Mode::Environment, Mode::Stratified] {
             for (w, h) in [(1, 1), (7, 3), (800, 600), (4096, 17)] {
                 for lights in [0, 1, 64, 128, 129, 300] {
                     assert_covers(&shape(mode, w, h, lights), 0, 3);

@@ -13,9 +13,9 @@ use mediancut_core::scene::{Camera, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::display::{DisplayKernels, DisplayKind, FrameView};
-use crate::kernels::RenderKernels;
+use crate::kernels::{RenderKernels, STORAGE_BINDINGS};
 use crate::layout::*;
-use crate::pack::{PackedEnvironment, PreparedScene, pack_lights};
+use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, pack_lights};
 pub use crate::plan::Mode;
 use crate::plan::{
     Dispatch, FrameShape, LIGHTS_PER_DISPATCH, RAYS_PER_DISPATCH, lights_per_sample, plan,
@@ -37,6 +37,10 @@ pub enum RenderError {
     },
     #[error("the GPU reported an error: {0}")]
     Gpu(String),
+    #[error(
+        "this device allows {available} storage buffers per shader stage; the renderer binds {needed} (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
+    )]
+    TooFewBindings { available: u32, needed: u32 },
     #[error("nothing to render: {0}")]
     NotReady(&'static str),
     #[error("the image size {width}x{height} is not usable (each side from 1 to {MAX_IMAGE_SIDE})")]
@@ -58,6 +62,9 @@ pub struct RenderSettings {
     /// evaluated once in that cycle and weighted by it; a whole cycle sums
     /// every light. 1 evaluates every light at every sample.
     pub light_interleave: u32,
+    /// Environment mode: add a cosine-weighted sample (and shadow ray) to
+    /// each map sample, combined by multiple importance sampling.
+    pub mis: bool,
 }
 
 /// A finished (or partial) frame read back from the GPU.
@@ -91,6 +98,7 @@ struct SceneBuffers {
     env: wgpu::Buffer,
     lights: wgpu::Buffer,
     accumulator: wgpu::Buffer,
+    strata: wgpu::Buffer,
 }
 
 /// The progressive sample in flight: its dispatches, how many are
@@ -114,6 +122,8 @@ pub struct Renderer {
     ray_epsilon: f32,
     env: Option<(u32, u32, f32, GpuEnvLayout)>,
     light_count: u32,
+    /// Whether the lights uploaded carry their strata (stratified mode).
+    has_strata: bool,
     settings: Option<RenderSettings>,
     samples_done: u32,
     dispatch_rays: u64,
@@ -125,6 +135,13 @@ impl Renderer {
     /// Compile both kernels and run each once on empty work, so that the
     /// driver's pipeline compilation is not counted in render times.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
+        let available = device.limits().max_storage_buffers_per_shader_stage;
+        if available < STORAGE_BINDINGS {
+            return Err(RenderError::TooFewBindings {
+                available,
+                needed: STORAGE_BINDINGS,
+            });
+        }
         let placeholder = |label: &str, extra: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -153,6 +170,7 @@ impl Renderer {
                     env: placeholder("environment", none),
                     lights: placeholder("lights", none),
                     accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
+                    strata: placeholder("strata", none),
                 },
             ))
         })?;
@@ -169,6 +187,7 @@ impl Renderer {
             ray_epsilon: 0.0,
             env: None,
             light_count: 0,
+            has_strata: false,
             settings: None,
             samples_done: 0,
             dispatch_rays: RAYS_PER_DISPATCH,
@@ -186,7 +205,7 @@ impl Renderer {
             self.queue
                 .write_buffer(&self.params, 0, bytemuck::bytes_of(&blank));
             let mut encoder = self.device.create_command_encoder(&Default::default());
-            for mode in [Mode::MedianCut, Mode::Environment] {
+            for mode in [Mode::MedianCut, Mode::Environment, Mode::Stratified] {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(self.kernels.pipeline(mode));
                 pass.set_bind_group(0, &self.bind_group, &[0]);
@@ -277,9 +296,31 @@ impl Renderer {
 
     /// Send the median cut lights (those that carry energy) to the GPU.
     pub fn upload_lights(&mut self, set: &LightSet) -> Result<(), RenderError> {
-        let lights = pack_lights(set);
-        self.buffers.lights = self.storage_buffer("light list", bytemuck::cast_slice(&lights))?;
+        self.send_lights(&pack_lights(set), &[], false)
+    }
+
+    /// Send the lights with their regions as strata of `map`'s sampling
+    /// distribution: what median cut and stratified mode need.
+    pub fn upload_strata(
+        &mut self,
+        set: &LightSet,
+        map: &EnvMap,
+        sampler: &EnvSampler,
+    ) -> Result<(), RenderError> {
+        let strata = PackedStrata::new(set, map, sampler);
+        self.send_lights(&strata.lights, &strata.rows_cdf, true)
+    }
+
+    fn send_lights(
+        &mut self,
+        lights: &[GpuLight],
+        rows_cdf: &[f32],
+        has_strata: bool,
+    ) -> Result<(), RenderError> {
+        self.buffers.lights = self.storage_buffer("light list", bytemuck::cast_slice(lights))?;
+        self.buffers.strata = self.storage_buffer("strata", bytemuck::cast_slice(rows_cdf))?;
         self.light_count = lights.len() as u32;
+        self.has_strata = has_strata;
         self.buffers_changed();
         Ok(())
     }
@@ -363,6 +404,11 @@ impl Renderer {
         let Some((env_width, env_height, env_integral, env_layout)) = self.env else {
             return Err(RenderError::NotReady("no environment map uploaded"));
         };
+        if settings.mode == Mode::Stratified && !self.has_strata {
+            return Err(RenderError::NotReady(
+                "stratified mode needs the lights uploaded with upload_strata",
+            ));
+        }
         let (w, h) = (settings.width, settings.height);
         let (right, up, forward) = settings.camera.basis();
         let tan_half = (0.5 * settings.camera.yfov_deg.to_radians()).tan();
@@ -383,7 +429,7 @@ impl Renderer {
             env_width,
             env_height,
             light_count: match settings.mode {
-                Mode::MedianCut => self.light_count,
+                Mode::MedianCut | Mode::Stratified => self.light_count,
                 Mode::Environment => 0,
             },
             rows: 0,
@@ -396,6 +442,8 @@ impl Renderer {
             light_end: 0,
             light_interleave: settings.light_interleave.max(1),
             env_layout,
+            mis: settings.mis as u32,
+            _pad: [0; 3],
         })
     }
 
@@ -602,9 +650,11 @@ impl Renderer {
         let primary_rays =
             settings.width as u64 * settings.height as u64 * self.samples_done as u64;
         let retraces = match settings.mode {
-            Mode::MedianCut => lights_per_sample(self.light_count, settings.light_interleave)
-                .div_ceil(LIGHTS_PER_DISPATCH)
-                .max(1) as u64,
+            Mode::MedianCut | Mode::Stratified => {
+                lights_per_sample(self.light_count, settings.light_interleave)
+                    .div_ceil(LIGHTS_PER_DISPATCH)
+                    .max(1) as u64
+            }
             Mode::Environment => 1,
         };
         Ok(RenderOutput {
@@ -647,6 +697,7 @@ fn bind_group(
         &b.env,
         &b.lights,
         &b.accumulator,
+        &b.strata,
     ];
     let mut entries = vec![wgpu::BindGroupEntry {
         binding: 0,

@@ -21,16 +21,18 @@ pub const BVH: ShaderFile = shader_file!("bvh.wgsl");
 pub const SHADING: ShaderFile = shader_file!("shading.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
+pub const STRATIFIED: ShaderFile = shader_file!("stratified.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 
 /// Every file in `shaders/` (a test checks that none is missing).
-pub const ALL_FILES: [&ShaderFile; 7] = [
+pub const ALL_FILES: [&ShaderFile; 8] = [
     &COMMON,
     &BVH,
     &SHADING,
     &MEDIAN_CUT,
     &ENVIRONMENT,
+    &STRATIFIED,
     &TRACE,
     &DISPLAY,
 ];
@@ -62,6 +64,10 @@ pub const ENVIRONMENT_KERNEL: Kernel = Kernel {
     entry_point: "environment",
     files: &[&COMMON, &BVH, &SHADING, &ENVIRONMENT],
 };
+pub const STRATIFIED_KERNEL: Kernel = Kernel {
+    entry_point: "stratified",
+    files: &[&COMMON, &BVH, &SHADING, &STRATIFIED],
+};
 pub const TRACE_KERNEL: Kernel = Kernel {
     entry_point: "trace",
     files: &[&COMMON, &BVH, &TRACE],
@@ -78,9 +84,10 @@ pub const DIFFERENCE_KERNEL: Kernel = Kernel {
     files: &[&DISPLAY],
 };
 
-pub const ALL_KERNELS: [&Kernel; 5] = [
+pub const ALL_KERNELS: [&Kernel; 6] = [
     &MEDIAN_CUT_KERNEL,
     &ENVIRONMENT_KERNEL,
+    &STRATIFIED_KERNEL,
     &TRACE_KERNEL,
     &DISPLAY_KERNEL,
     &DIFFERENCE_KERNEL,

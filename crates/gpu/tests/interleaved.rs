@@ -40,6 +40,7 @@ fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (
         env_transform: EnvTransform::default(),
         seed: 5,
         light_interleave,
+        mis: false,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

@@ -70,6 +70,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             env_transform: EnvTransform::default(),
             seed: 3,
             light_interleave: 1,
+            mis: false,
         };
         let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))

@@ -32,6 +32,9 @@ pub struct ImageSettings {
     pub placement: Option<String>,
     pub lights: Option<usize>,
     pub lights_per_sample: Option<LightsPerSample>,
+    /// Environment jobs: cosine sampling added, by MIS.
+    #[serde(default)]
+    pub mis: bool,
     pub spp: u32,
     pub seed: u32,
     pub version: String,
@@ -56,8 +59,10 @@ pub enum JobKind {
         cut: CutOptions,
         per_sample: LightsPerSample,
     },
-    /// The map, importance-sampled.
-    Environment,
+    /// The map, importance-sampled (with cosine sampling and MIS when `mis`).
+    Environment { mis: bool },
+    /// The regions of a cut as strata of the map, interleaved over samples.
+    Stratified { cut: CutOptions },
 }
 
 /// One configuration to render.
@@ -72,21 +77,26 @@ impl Job {
     pub fn mode(&self) -> Mode {
         match self.kind {
             JobKind::MedianCut { .. } => Mode::MedianCut,
-            JobKind::Environment => Mode::Environment,
+            JobKind::Environment { .. } => Mode::Environment,
+            JobKind::Stratified { .. } => Mode::Stratified,
         }
     }
-    /// How the job cuts the map (median cut jobs).
+    /// How the job cuts the map (median cut and stratified jobs).
     pub fn cut(&self) -> Option<CutOptions> {
         match self.kind {
-            JobKind::MedianCut { cut, .. } => Some(cut),
-            JobKind::Environment => None,
+            JobKind::MedianCut { cut, .. } | JobKind::Stratified { cut } => Some(cut),
+            JobKind::Environment { .. } => None,
         }
     }
     pub fn lights_per_sample(&self) -> Option<LightsPerSample> {
         match self.kind {
             JobKind::MedianCut { per_sample, .. } => Some(per_sample),
-            JobKind::Environment => None,
+            JobKind::Stratified { .. } => Some(LightsPerSample::Interleaved),
+            JobKind::Environment { .. } => None,
         }
+    }
+    pub fn mis(&self) -> bool {
+        matches!(self.kind, JobKind::Environment { mis: true })
     }
     pub fn method(&self) -> Option<Method> {
         self.cut().map(|c| c.method)
@@ -101,7 +111,8 @@ impl Job {
 
 /// Every configuration the arguments ask for: median cut for each method,
 /// placement, light count and lights-per-sample choice, then the
-/// environment at each spp.
+/// environment at each spp, then the stratified mode for each method,
+/// region count and spp.
 pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
     let (w, h) = args.size;
     let mut jobs = Vec::new();
@@ -135,10 +146,27 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
     }
     for &spp in &args.spp {
         jobs.push(Job {
-            id: format!("env-{spp}spp-{w}x{h}"),
-            kind: JobKind::Environment,
+            id: format!("env-{spp}spp{}-{w}x{h}", if args.mis { "-mis" } else { "" }),
+            kind: JobKind::Environment { mis: args.mis },
             spp,
         });
+    }
+    for &method in &args.methods {
+        for &n in &args.strata {
+            for &spp in &args.spp {
+                jobs.push(Job {
+                    id: format!("strat-{}-{n}-{spp}spp-{w}x{h}", method.name()),
+                    kind: JobKind::Stratified {
+                        cut: CutOptions {
+                            lights: n,
+                            placement: Placement::default(),
+                            method,
+                        },
+                    },
+                    spp,
+                });
+            }
+        }
     }
     jobs
 }
@@ -170,6 +198,7 @@ pub fn settings_for(
         light_interleave: s
             .lights_per_sample
             .map_or(1, |l| l.interleave(s.spp, lights)),
+        mis: s.mis,
     }
 }
 

@@ -38,8 +38,8 @@ use serde_json::json;
 
 use crate::error::{Result, io, usage};
 use crate::inputs::{
-    CameraArgs, EnvArgs, LightsPerSample, LookArgs, cut, load_map, load_scene_as, ms, parse_size,
-    write_json,
+    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, cut, load_map, load_scene_as, ms,
+    parse_size, write_json,
 };
 
 #[derive(Debug, Args)]
@@ -70,6 +70,12 @@ pub struct CompareArgs {
     /// fewer shadow rays), or "all,interleaved" to compare them at equal time.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub lights_per_sample: Vec<LightsPerSample>,
+    /// Region counts of the stratified renders (at each --spp); none by default.
+    #[arg(long, value_delimiter = ',')]
+    pub strata: Vec<usize>,
+    /// Environment renders add cosine sampling, combined by MIS.
+    #[arg(long)]
+    pub mis: bool,
     /// Samples per pixel of the environment-lit reference.
     #[arg(long, default_value_t = 1024)]
     pub reference_spp: u32,
@@ -85,12 +91,8 @@ pub struct CompareArgs {
     /// The report folder (created; finished renders in it are reused).
     #[arg(short = 'o', long, default_value = "report")]
     pub output: PathBuf,
-    /// Use the first adapter whose name contains NAME.
-    #[arg(long, value_name = "NAME")]
-    pub adapter: Option<String>,
-    /// Seed of the random numbers (the reference uses another, independent one).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u32,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 /// Run `mediancut compare`.
@@ -150,12 +152,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         placement: None,
         lights: None,
         lights_per_sample: None,
+        mis: false,
         spp: 0,
-        seed: args.seed,
+        seed: args.gpu.seed,
         version: env!("CARGO_PKG_VERSION").into(),
     };
 
-    let context = GpuContext::new(args.adapter.as_deref())?;
+    let context = GpuContext::new(args.gpu.adapter.as_deref())?;
     let adapter = context.adapter_name();
     let mut renderer = Renderer::new(&context.device, &context.queue)?;
     renderer.upload_scene(&scene, &bvh)?;
@@ -179,7 +182,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     let reference_settings = ImageSettings {
         mode: "environment".into(),
         spp: args.reference_spp,
-        seed: args.seed ^ 0x9e37_79b9,
+        seed: args.gpu.seed ^ 0x9e37_79b9,
         ..base_settings.clone()
     };
     let ref_exr = args.output.join("ref.exr");
@@ -220,6 +223,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             placement: job.placement().map(|p| p.name().into()),
             lights: job.lights(),
             lights_per_sample: job.lights_per_sample(),
+            mis: job.mis(),
             spp: job.spp,
             ..base_settings.clone()
         };
@@ -236,12 +240,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 let _ = std::fs::remove_file(&record_path);
                 let t = Instant::now();
                 let (lights_used, preprocess_ms) = match job.kind {
-                    JobKind::MedianCut { cut: options, .. } => {
+                    JobKind::MedianCut { cut: options, .. }
+                    | JobKind::Stratified { cut: options } => {
                         let set = cut(&map, &transform, &options)?;
-                        renderer.upload_lights(&set)?;
+                        renderer.upload_strata(&set, &map, &sampler)?;
                         (renderer.light_count(), ms(t))
                     }
-                    JobKind::Environment => (0, env_table_ms),
+                    JobKind::Environment { .. } => (0, env_table_ms),
                 };
                 let t = Instant::now();
                 renderer.begin(settings_for(&settings, job.mode(), transform, lights_used))?;
@@ -305,6 +310,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 "placement": job.placement().map(|p| p.name()),
                 "lights": job.lights(),
                 "lights_per_sample": job.lights_per_sample().map(|l| l.name()),
+                "mis": job.mis(),
                 "lights_used": r.lights_used,
                 "spp": job.spp,
                 "ms": { "preprocess": r.preprocess_ms, "render": r.render_ms, "total": r.preprocess_ms + r.render_ms },

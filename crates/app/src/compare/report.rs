@@ -19,7 +19,13 @@ pub fn plot_svg(records: &[Record]) -> String {
                     job.placement().map_or("", |p| p.name()),
                     job.lights_per_sample().map_or("", |l| l.name())
                 ),
+                Mode::Environment if job.mis() => "environment (MIS)".into(),
                 Mode::Environment => "environment".into(),
+                Mode::Stratified => format!(
+                    "stratified ({}, {} regions)",
+                    job.method().map_or("", |m| m.name()),
+                    job.lights().unwrap_or(0)
+                ),
             };
             (
                 series,

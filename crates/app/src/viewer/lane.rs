@@ -26,7 +26,8 @@ pub struct Lane {
 pub struct Upload<'a> {
     pub scene: Option<(&'a Scene, &'a Bvh)>,
     pub map: Option<(&'a EnvMap, &'a EnvSampler)>,
-    pub lights: Option<&'a LightSet>,
+    /// The lights, with the map whose strata they are.
+    pub lights: Option<(&'a LightSet, &'a EnvMap, &'a EnvSampler)>,
 }
 
 impl Lane {
@@ -59,8 +60,8 @@ impl Lane {
         if let Some((map, sampler)) = what.map {
             self.renderer.upload_environment(map, sampler)?;
         }
-        if let Some(lights) = what.lights {
-            self.renderer.upload_lights(lights)?;
+        if let Some((lights, map, sampler)) = what.lights {
+            self.renderer.upload_strata(lights, map, sampler)?;
         }
         Ok(())
     }

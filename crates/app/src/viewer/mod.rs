@@ -75,8 +75,13 @@ pub struct ViewerApp {
     pub adapter: String,
     pub scene: Scene,
     pub map: EnvMap,
+    /// The map's importance sampler (environment and stratified modes).
+    sampler: EnvSampler,
     pub lights: LightSet,
     pub mode: Mode,
+    /// The unbiased lighting the toggle sets against median cut:
+    /// environment or stratified.
+    pub unbiased: Mode,
     pub light_count: usize,
     pub placement: Placement,
     pub method: Method,
@@ -166,9 +171,11 @@ impl ViewerApp {
             egui_renderer: state.renderer.clone(),
             adapter,
             scene,
+            sampler: EnvSampler::new(&map),
             map,
             lights,
             mode: Mode::Environment,
+            unbiased: Mode::Environment,
             light_count: 64,
             placement: Placement::Centroid,
             method: Method::MedianCut,
@@ -199,12 +206,11 @@ impl ViewerApp {
             gpu_errors,
         };
         // The lights were cut above, once; the scene follows on the first frame.
-        let sampler = EnvSampler::new(&app.map);
         app.main
             .upload(&Upload {
                 scene: None,
-                map: Some((&app.map, &sampler)),
-                lights: Some(&app.lights),
+                map: Some((&app.map, &app.sampler)),
+                lights: Some((&app.lights, &app.map, &app.sampler)),
             })
             .map_err(|e| e.to_string())?;
         Ok(app)
@@ -259,7 +265,6 @@ impl ViewerApp {
             }
             return;
         }
-        let sampler = EnvSampler::new(&self.map);
         let lane = Lane::new(
             &self.device,
             &self.queue,
@@ -270,8 +275,8 @@ impl ViewerApp {
         .and_then(|mut lane| {
             lane.upload(&Upload {
                 scene: None,
-                map: Some((&self.map, &sampler)),
-                lights: Some(&self.lights),
+                map: Some((&self.map, &self.sampler)),
+                lights: Some((&self.lights, &self.map, &self.sampler)),
             })?;
             Ok(lane)
         });
@@ -310,7 +315,7 @@ impl ViewerApp {
 
     /// Toggle between the two lightings.
     pub fn toggle_mode(&mut self) {
-        self.mode = self.mode.other();
+        self.mode = self.other_mode();
         self.restart = true;
     }
 
@@ -337,11 +342,13 @@ impl ViewerApp {
         ) {
             Ok(set) => {
                 self.median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
+                let (map, sampler) = self.take_map();
                 self.upload(&Upload {
                     scene: None,
                     map: None,
-                    lights: Some(&set),
+                    lights: Some((&set, &map, &sampler)),
                 });
+                (self.map, self.sampler) = (map, sampler);
                 self.lights = set;
             }
             Err(e) => self.error = Some(format!("{}: {e}", self.map.name)),
@@ -351,14 +358,25 @@ impl ViewerApp {
     }
 
     fn upload_map(&mut self) {
-        let sampler = EnvSampler::new(&self.map);
-        let map = std::mem::replace(&mut self.map, EnvMap::uniform(1, 1, [0.0; 3]));
+        self.sampler = EnvSampler::new(&self.map);
+        let (map, sampler) = self.take_map();
         self.upload(&Upload {
             scene: None,
             map: Some((&map, &sampler)),
             lights: None,
         });
-        self.map = map;
+        (self.map, self.sampler) = (map, sampler);
+    }
+
+    /// The map and its sampler, out of the app for the length of an upload
+    /// to its lanes (which borrows the app mutably).
+    fn take_map(&mut self) -> (EnvMap, EnvSampler) {
+        let placeholder = EnvMap::uniform(1, 1, [0.0; 3]);
+        let sampler = EnvSampler::new(&placeholder);
+        (
+            std::mem::replace(&mut self.map, placeholder),
+            std::mem::replace(&mut self.sampler, sampler),
+        )
     }
 
     /// Open a scene or a map by its extension; on failure keep what we had.
@@ -413,6 +431,25 @@ impl ViewerApp {
         self.scene_dirty = false;
     }
 
+    /// The other side of the toggle (and of the A/B split).
+    pub fn other_mode(&self) -> Mode {
+        match self.mode {
+            Mode::MedianCut => self.unbiased,
+            Mode::Environment | Mode::Stratified => Mode::MedianCut,
+        }
+    }
+
+    /// Show a lighting; an unbiased one becomes the toggle's partner of median cut.
+    pub fn set_mode(&mut self, mode: Mode) {
+        if mode != Mode::MedianCut {
+            self.unbiased = mode;
+        }
+        if mode != self.mode {
+            self.mode = mode;
+            self.restart = true;
+        }
+    }
+
     /// The frame of one lighting.
     fn settings(&self, mode: Mode) -> RenderSettings {
         RenderSettings {
@@ -425,12 +462,12 @@ impl ViewerApp {
             // Median cut's lights are spread over the samples it stops at,
             // so the first frames show the image and the last one completes it.
             light_interleave: match mode {
-                Mode::MedianCut => interleave_for(
-                    self.limit(MAX_SAMPLES_MEDIAN_CUT),
-                    self.main.renderer.light_count(),
-                ),
+                Mode::MedianCut | Mode::Stratified => {
+                    interleave_for(self.max_samples(mode), self.main.renderer.light_count())
+                }
                 Mode::Environment => 1,
             },
+            mis: false,
         }
     }
 
@@ -446,7 +483,7 @@ impl ViewerApp {
     /// Samples at which a lighting stops, the user's limit included.
     fn max_samples(&self, mode: Mode) -> u32 {
         self.limit(match mode {
-            Mode::Environment => MAX_SAMPLES_ENVIRONMENT,
+            Mode::Environment | Mode::Stratified => MAX_SAMPLES_ENVIRONMENT,
             Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
         })
     }
@@ -463,7 +500,7 @@ impl ViewerApp {
 
     fn advance_lanes(&mut self) -> Result<(), mediancut_gpu::RenderError> {
         // Left (or alone) the current lighting, right of the divider the other.
-        let modes = [self.mode, self.mode.other()];
+        let modes = [self.mode, self.other_mode()];
         let settings = modes.map(|m| self.settings(m));
         let limits = modes.map(|m| self.max_samples(m));
         // With the split on, the two lightings share the frame's work.
@@ -486,7 +523,7 @@ impl ViewerApp {
             Some(split) if split.difference => {
                 let (mc, env) = match self.mode {
                     Mode::MedianCut => (main, &split.lane),
-                    Mode::Environment => (&split.lane, main),
+                    Mode::Environment | Mode::Stratified => (&split.lane, main),
                 };
                 mc.renderer.display_difference(&env.renderer, &mc.view)?;
                 env.renderer.display(&env.view, exposure)
@@ -502,7 +539,7 @@ impl ViewerApp {
     fn busy(&self) -> bool {
         self.main.renderer.samples_done() < self.max_samples(self.mode)
             || self.split.as_ref().is_some_and(|s| {
-                s.lane.renderer.samples_done() < self.max_samples(self.mode.other())
+                s.lane.renderer.samples_done() < self.max_samples(self.other_mode())
             })
     }
 
@@ -639,6 +676,11 @@ impl eframe::App for ViewerApp {
                     Mode::Environment => format!("Environment: {} samples", self.samples()),
                     Mode::MedianCut => format!(
                         "Median cut: {} lights, {} samples",
+                        self.lights.lights.len(),
+                        self.samples()
+                    ),
+                    Mode::Stratified => format!(
+                        "Stratified: {} regions, {} samples",
                         self.lights.lights.len(),
                         self.samples()
                     ),

@@ -16,12 +16,14 @@ impl ViewerApp {
         ui.heading("Lighting");
         // The toggle: the centre of the app.
         ui.horizontal(|ui| {
-            let env = ui.selectable_label(self.mode == Mode::Environment, "Environment");
-            let mc = ui.selectable_label(self.mode == Mode::MedianCut, "Median cut");
-            if (env.clicked() && self.mode != Mode::Environment)
-                || (mc.clicked() && self.mode != Mode::MedianCut)
-            {
-                self.toggle_mode();
+            for (mode, label) in [
+                (Mode::Environment, "Environment"),
+                (Mode::MedianCut, "Median cut"),
+                (Mode::Stratified, "Stratified"),
+            ] {
+                if ui.selectable_label(self.mode == mode, label).clicked() {
+                    self.set_mode(mode);
+                }
             }
         });
         ui.label("Space toggles");

@@ -17,6 +17,7 @@ impl ViewerApp {
         };
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
         let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        let other_mode = self.other_mode();
         match &mut self.split {
             None => {
                 ui.painter()
@@ -47,6 +48,7 @@ impl ViewerApp {
                 let name = |m: Mode| match m {
                     Mode::Environment => "Environment",
                     Mode::MedianCut => "Median cut",
+                    Mode::Stratified => "Stratified",
                 };
                 let font = egui::FontId::proportional(14.0);
                 ui.painter().text(
@@ -59,7 +61,7 @@ impl ViewerApp {
                 ui.painter().text(
                     right.right_top() + egui::vec2(-6.0, 4.0),
                     egui::Align2::RIGHT_TOP,
-                    name(self.mode.other()),
+                    name(other_mode),
                     font,
                     egui::Color32::WHITE,
                 );

@@ -63,6 +63,7 @@ pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
         env_transform: job.transform,
         seed: 1,
         light_interleave: 1,
+        mis: false,
     })
     .unwrap();
     r.render(job.spp, &mut |_, _| {}).unwrap();

@@ -1,0 +1,188 @@
+//! The unbiased modes beside plain map sampling: stratified (one sample in
+//! each median cut region) and environment with MIS (map and cosine
+//! sampling). Both must converge to the environment ground truth (furnace,
+//! mean and per-block agreement), and stratified must be far less noisy
+//! than map sampling for the same number of shadow rays.
+
+mod common;
+
+use common::{context, lights, look_at, mean_over_covered, white_scene};
+use glam::Vec3;
+use mediancut_core::EnvMap;
+use mediancut_core::bvh::Bvh;
+use mediancut_core::envmap::{EnvSampler, EnvTransform};
+use mediancut_core::image::Image;
+use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
+use mediancut_core::sky::default_sky;
+use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+
+struct Frame<'a> {
+    scene: &'a Scene,
+    map: &'a EnvMap,
+    camera: Camera,
+    size: (u32, u32),
+}
+
+/// Render `frame` in `mode` (strata: `regions` median cut regions) and
+/// return the image and the shadow rays traced.
+fn render(
+    ctx: &GpuContext,
+    frame: &Frame,
+    mode: Mode,
+    regions: usize,
+    spp: u32,
+    mis: bool,
+) -> (Image, u64) {
+    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let sampler = EnvSampler::new(frame.map);
+    r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
+        .unwrap();
+    r.upload_environment(frame.map, &sampler).unwrap();
+    r.upload_strata(&lights(frame.map, regions), frame.map, &sampler)
+        .unwrap();
+    r.begin(RenderSettings {
+        mode,
+        camera: frame.camera,
+        width: frame.size.0,
+        height: frame.size.1,
+        env_transform: EnvTransform::default(),
+        seed: 9,
+        light_interleave: interleave_for(spp, r.light_count()),
+        mis,
+    })
+    .unwrap();
+    r.render(spp, &mut |_, _| {}).unwrap();
+    let out = r.read().unwrap();
+    let errors = ctx.errors.take();
+    assert!(errors.is_empty(), "wgpu errors: {errors:?}");
+    (out.image, out.shadow_rays)
+}
+
+/// RMS difference over covered pixels, relative to the reference's mean there.
+fn relative_rmse(image: &Image, reference: &Image) -> f64 {
+    let (mut se, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (p, r) in image.pixels().iter().zip(reference.pixels()) {
+        if r[3] < 1.0 {
+            continue;
+        }
+        for c in 0..3 {
+            se += ((p[c] - r[c]) as f64).powi(2);
+            sum += r[c] as f64;
+            n += 1;
+        }
+    }
+    (se / n as f64).sqrt() / (sum / n as f64)
+}
+
+fn mean_luminance(image: &Image) -> f64 {
+    let (mean, _) = mean_over_covered(image);
+    mediancut_core::color::luminance_f64(mean)
+}
+
+#[test]
+fn furnace_in_every_unbiased_mode() {
+    let ctx = context();
+    let scene = white_scene(shapes::sphere(Vec3::ZERO, 1.0, 96, 48, 0), 1.0);
+    let map = EnvMap::uniform(128, 64, [1.0; 3]);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 30.0),
+        size: (48, 48),
+    };
+    for (mode, regions, spp, mis) in [
+        (Mode::Stratified, 64, 64, false),
+        (Mode::Stratified, 7, 64, false),
+        (Mode::Environment, 1, 256, true),
+    ] {
+        let (image, _) = render(&ctx, &frame, mode, regions, spp, mis);
+        let (mean, n) = mean_over_covered(&image);
+        assert!(n > 500);
+        for c in mean {
+            assert!(
+                (c - 1.0).abs() < 0.01,
+                "{} ({regions} regions, mis {mis}): {mean:?}",
+                mode.name()
+            );
+        }
+    }
+}
+
+/// Check the unbiased modes against a converged environment render of the
+/// same frame; returns the relative errors for the note.
+fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
+    let ctx = context();
+    let (reference, _) = render(&ctx, frame, Mode::Environment, 1, 2048, false);
+    let reference_mean = mean_luminance(&reference);
+    let mut out = Vec::new();
+    // Unbiased: the mean over the objects within 1 % of the reference.
+    for (name, mode, regions, spp, mis) in [
+        ("stratified 64", Mode::Stratified, 64, 256, false),
+        ("environment MIS", Mode::Environment, 1, 512, true),
+    ] {
+        let (image, _) = render(&ctx, frame, mode, regions, spp, mis);
+        let mean = mean_luminance(&image);
+        assert!(
+            (mean / reference_mean - 1.0).abs() < 0.01,
+            "{name}: mean {mean} vs reference {reference_mean}"
+        );
+        out.push((
+            format!("{name}, {spp} spp"),
+            relative_rmse(&image, &reference),
+        ));
+    }
+    // Less noise for the same rays: 64 samples per pixel, each region once
+    // per pixel against 64 map samples per pixel.
+    let (stratified, rays_s) = render(&ctx, frame, Mode::Stratified, 64, 64, false);
+    let (environment, rays_e) = render(&ctx, frame, Mode::Environment, 1, 64, false);
+    let (e_s, e_e) = (
+        relative_rmse(&stratified, &reference),
+        relative_rmse(&environment, &reference),
+    );
+    assert!(
+        rays_s <= rays_e + rays_e / 10,
+        "{rays_s} vs {rays_e} shadow rays"
+    );
+    assert!(
+        e_s < 0.7 * e_e,
+        "stratified {e_s} is not clearly below environment {e_e} at equal shadow rays"
+    );
+    out.push(("stratified 64 regions, 64 spp".into(), e_s));
+    out.push(("environment, 64 spp".into(), e_e));
+    out
+}
+
+#[test]
+fn unbiased_modes_converge_to_the_environment_on_a_synthetic_sky() {
+    let scene = default_scene();
+    // At 1024 wide the sun spans texels that median cut can split among
+    // regions; on a coarser map it is one texel, one region, and one sample
+    // of 64 however much of the light it carries (see README).
+    let map = default_sky(1024);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: scene.cameras[0],
+        size: (48, 36),
+    };
+    println!("{:?}", check_against_reference(&frame));
+}
+
+#[test]
+#[ignore = "needs MEDIANCUT_ASSETS"]
+fn unbiased_modes_converge_to_the_environment_on_a_real_map() {
+    let dir = std::path::PathBuf::from(
+        std::env::var("MEDIANCUT_ASSETS")
+            .expect("MEDIANCUT_ASSETS is not set: point it at ../shared/assets"),
+    );
+    let map = EnvMap::load(dir.join("env/studio_small_03_1k.hdr")).unwrap();
+    let scene = default_scene();
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: scene.cameras[0],
+        size: (48, 36),
+    };
+    println!("{:?}", check_against_reference(&frame));
+}
