@@ -127,7 +127,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
     renderer.upload_environment(&map, &sampler)?;
-    renderer.upload_strata(&lights, &map, &sampler)?;
+    // Stratified mode needs the regions as strata of the map; median cut
+    // only the lights.
+    match mode {
+        Mode::Stratified => renderer.upload_strata(&lights, &map, &sampler)?,
+        _ => renderer.upload_lights(&lights)?,
+    }
     let upload_ms = ms(t);
 
     let bar = indicatif::ProgressBar::new(1);

@@ -156,6 +156,13 @@ impl PackedStrata {
     /// a region's row is drawn in proportion to the sampling weight of its
     /// own columns in that row (not the whole row's), then the column from
     /// the row's global conditional restricted to the region's columns.
+    ///
+    /// Median cut's regions carry equal energy except where a region is a
+    /// single texel brighter than its share (a small sun): such a region is
+    /// listed `m = round(n x its share of the weight)` times, each copy with
+    /// a 1/m part of its irradiance and mass, so that it gets its share of
+    /// the samples. Sums over the list (median cut's irradiance, stratified
+    /// mode's estimate) are unchanged.
     pub fn new(set: &LightSet, map: &EnvMap, sampler: &EnvSampler) -> Self {
         let dist = sampler.distribution();
         let total: f64 = dist
@@ -164,10 +171,12 @@ impl PackedStrata {
             .flat_map(|c| c.func())
             .map(|&f| f as f64)
             .sum();
-        let mut lights = pack_lights(set);
+        let mut lights = Vec::new();
         let mut rows_cdf = Vec::new();
-        let regions = set.lights.iter().filter(|l| carries_energy(l));
-        for (light, l) in lights.iter_mut().zip(regions) {
+        let regions: Vec<&DirectionalLight> =
+            set.lights.iter().filter(|l| carries_energy(l)).collect();
+        let n = regions.len() as f64;
+        for (mut light, l) in pack_lights(set).into_iter().zip(regions) {
             let r = l.region;
             debug_assert!(r.x1 <= map.width() && r.y1 <= map.height());
             let row_weights: Vec<f64> = (r.y0..r.y1)
@@ -196,6 +205,11 @@ impl PackedStrata {
                 });
             }
             *rows_cdf.last_mut().expect("a region has a row") = 1.0;
+            let copies = (n * light.mass as f64).round().max(1.0) as u32;
+            let part = 1.0 / copies as f32;
+            light.mass *= part;
+            light.irradiance = light.irradiance.map(|c| c * part);
+            lights.extend(std::iter::repeat_n(light, copies as usize));
         }
         PackedStrata { lights, rows_cdf }
     }
@@ -204,6 +218,49 @@ impl PackedStrata {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mediancut_core::lights::{CutOptions, cut_lights};
+
+    #[test]
+    fn strata_keep_the_sums_and_share_samples_by_weight() {
+        // A map whose one bright texel carries most of the weight.
+        let mut map = EnvMap::uniform(32, 16, [0.1; 3]);
+        *map.texel_mut(20, 8) = [500.0; 3];
+        let sampler = EnvSampler::new(&map);
+        let set = cut_lights(
+            &map,
+            &Default::default(),
+            &CutOptions {
+                lights: 16,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let strata = PackedStrata::new(&set, &map, &sampler);
+        let mass: f32 = strata.lights.iter().map(|l| l.mass).sum();
+        assert!((mass - 1.0).abs() < 1e-5, "masses sum to {mass}");
+        let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
+        let expected = set.total_irradiance()[0];
+        assert!((irradiance / expected - 1.0).abs() < 1e-5);
+        // The bright texel's region is listed about 16 x its share times.
+        let bright = |l: &&GpuLight| l.region == [20, 8, 21, 9];
+        let copies = strata.lights.iter().filter(bright).count();
+        let share = strata
+            .lights
+            .iter()
+            .filter(bright)
+            .map(|l| l.mass)
+            .sum::<f32>();
+        assert!(
+            copies > 1 && (copies as f32 - 16.0 * share).abs() <= 1.0,
+            "{copies} copies, share {share}"
+        );
+        // Each region's row CDF rises from 0 to 1.
+        for l in &strata.lights {
+            let rows = (l.region[3] - l.region[1]) as usize;
+            let cdf = &strata.rows_cdf[l.rows_cdf as usize..l.rows_cdf as usize + rows + 1];
+            assert!(cdf[0] == 0.0 && cdf[rows] == 1.0 && cdf.windows(2).all(|w| w[0] <= w[1]));
+        }
+    }
 
     #[test]
     fn environment_tables_sit_where_the_layout_says() {

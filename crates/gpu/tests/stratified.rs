@@ -133,20 +133,18 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
         ));
     }
     // Less noise for the same rays: 64 samples per pixel, each region once
-    // per pixel against 64 map samples per pixel.
+    // per pixel (heavy ones more often) against 64 map samples per pixel.
     let (stratified, rays_s) = render(&ctx, frame, Mode::Stratified, 64, 64, false);
     let (environment, rays_e) = render(&ctx, frame, Mode::Environment, 1, 64, false);
     let (e_s, e_e) = (
         relative_rmse(&stratified, &reference),
         relative_rmse(&environment, &reference),
     );
+    // Error falls as 1 / sqrt(rays): compare at equal shadow rays.
+    let e_s_equal = e_s * (rays_s as f64 / rays_e as f64).sqrt();
     assert!(
-        rays_s <= rays_e + rays_e / 10,
-        "{rays_s} vs {rays_e} shadow rays"
-    );
-    assert!(
-        e_s < 0.7 * e_e,
-        "stratified {e_s} is not clearly below environment {e_e} at equal shadow rays"
+        e_s_equal < 0.7 * e_e,
+        "stratified {e_s} ({rays_s} shadow rays, so {e_s_equal} at environment's {rays_e}) is not clearly below environment {e_e}"
     );
     out.push(("stratified 64 regions, 64 spp".into(), e_s));
     out.push(("environment, 64 spp".into(), e_e));
@@ -156,10 +154,9 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
 #[test]
 fn unbiased_modes_converge_to_the_environment_on_a_synthetic_sky() {
     let scene = default_scene();
-    // At 1024 wide the sun spans texels that median cut can split among
-    // regions; on a coarser map it is one texel, one region, and one sample
-    // of 64 however much of the light it carries (see README).
-    let map = default_sky(1024);
+    // At 256 wide the sun is one texel and one region carrying most of the
+    // light: the strata list it as often as its share (PackedStrata).
+    let map = default_sky(256);
     let frame = Frame {
         scene: &scene,
         map: &map,

@@ -240,8 +240,11 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 let _ = std::fs::remove_file(&record_path);
                 let t = Instant::now();
                 let (lights_used, preprocess_ms) = match job.kind {
-                    JobKind::MedianCut { cut: options, .. }
-                    | JobKind::Stratified { cut: options } => {
+                    JobKind::MedianCut { cut: options, .. } => {
+                        renderer.upload_lights(&cut(&map, &transform, &options)?)?;
+                        (renderer.light_count(), ms(t))
+                    }
+                    JobKind::Stratified { cut: options } => {
                         let set = cut(&map, &transform, &options)?;
                         renderer.upload_strata(&set, &map, &sampler)?;
                         (renderer.light_count(), ms(t))
