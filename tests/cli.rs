@@ -297,3 +297,45 @@ fn no_output_overwrites_an_input_or_another_output() {
         stderr(&out)
     );
 }
+
+#[test]
+fn outputs_are_checked_before_the_work_and_written_as_named() {
+    let dir = scratch("outputs");
+    // Each fails at once, with nothing written.
+    for (args, expect) in [
+        (&["render", "-o", "missing/dir/x.png"][..], "does not exist"),
+        (
+            &["render", "--stats", "missing/s.json"][..],
+            "does not exist",
+        ),
+        (
+            &["render", "--exposure", "nan"][..],
+            "--exposure must be a finite",
+        ),
+        (&["render", "-o", "out.bmp"][..], ".png or .jpg"),
+        (&["render", "-o", "."][..], "is a folder"),
+        (&["lights", "--preview", "regions.tiff"][..], ".png or .jpg"),
+        (
+            &["lights", "--exposure", "inf"][..],
+            "--exposure must be a finite",
+        ),
+    ] {
+        let out = mediancut(&dir, args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let message = stderr(&out);
+        assert!(message.contains(expect), "{args:?}: {message}");
+        assert!(!message.contains("panicked"), "{args:?}: {message}");
+    }
+    let written: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(written.is_empty(), "files were written: {written:?}");
+    // A .jpg output is a JPEG.
+    let out = mediancut(
+        &dir,
+        &["render", "--size", "32x24", "--spp", "1", "-o", "r.jpg"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(dir.join("r.jpg")).unwrap();
+    assert_eq!(&bytes[..3], &[0xff, 0xd8, 0xff], "not a JPEG");
+    let image = image::load_from_memory(&bytes).unwrap();
+    assert_eq!((image.width(), image.height()), (32, 24));
+}

@@ -26,7 +26,7 @@ pub const MAX_TEXTURE_SIDE: u32 = 8192;
 #[derive(Debug, Clone, Args)]
 pub struct CutArgs {
     /// Number of lights (any n >= 1; powers of two give the paper's partition).
-    #[arg(short = 'n', long = "lights", default_value_t = 64)]
+    #[arg(short = 'n', long = "lights", default_value_t = 64, value_parser = parse_light_count)]
     pub lights: usize,
     /// Where each region's light points: centroid, center or lum2.
     #[arg(long, default_value = "centroid")]
@@ -160,6 +160,24 @@ pub struct LookArgs {
     pub exposure: f32,
 }
 
+impl LookArgs {
+    /// Refuse an albedo outside [0, 1] and an exposure that is not a number.
+    pub fn check(&self) -> Result<()> {
+        check_clay(self.clay)?;
+        check_exposure(Some(self.exposure))
+    }
+}
+
+/// `--exposure` must be a finite number of stops.
+pub fn check_exposure(exposure: Option<f32>) -> Result<()> {
+    match exposure {
+        Some(e) if !e.is_finite() => Err(usage(format!(
+            "--exposure must be a finite number of stops, got {e}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Time a step: its result and how long it took, in milliseconds.
 pub fn timed<T>(step: impl FnOnce() -> T) -> (T, f64) {
     let t = Instant::now();
@@ -207,6 +225,15 @@ impl CameraArgs {
     /// The camera for an image of `size` (DESIGN.md's rule, in core).
     pub fn choose(&self, scene: &Scene, (w, h): (u32, u32)) -> Result<Camera> {
         Ok(scene.camera(&self.request(), w as f32 / h as f32)?)
+    }
+}
+
+/// A light count: a whole number from 1.
+fn parse_light_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("the light count must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("'{s}' is not a whole number of lights")),
     }
 }
 
@@ -274,18 +301,36 @@ pub fn load_map(path: Option<&Path>) -> Result<EnvMap> {
     Ok(map)
 }
 
-/// Where a path will point once written: its folder made absolute.
-fn resolved(path: &Path) -> Option<PathBuf> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map_or_else(std::env::current_dir, std::fs::canonicalize)
-        .ok()?;
-    Some(dir.join(path.file_name()?))
+/// Where a path will point once written: its folder made absolute. An
+/// error when the folder does not exist or the path is a folder, so that
+/// no work is done for an output that cannot be written.
+fn resolved(path: &Path) -> Result<PathBuf> {
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    let dir = match parent {
+        None => std::env::current_dir().map_err(io(Path::new("."), "cannot read the folder"))?,
+        Some(p) if p.is_dir() => {
+            std::fs::canonicalize(p).map_err(io(p, "cannot read the folder"))?
+        }
+        Some(p) => {
+            return Err(usage(format!(
+                "{}: the folder {} does not exist; create it first",
+                path.display(),
+                p.display()
+            )));
+        }
+    };
+    match path.file_name() {
+        Some(name) if !path.is_dir() => Ok(dir.join(name)),
+        _ => Err(usage(format!(
+            "{}: is a folder; give a file name",
+            path.display()
+        ))),
+    }
 }
 
-/// Refuse outputs that would overwrite an input (a map, a scene or a file
-/// the scene refers to) or each other.
+/// Refuse outputs that cannot be written (no such folder), that would
+/// overwrite an input (a map, a scene or a file the scene refers to), or
+/// each other: checked before any work.
 pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
     let inputs: Vec<PathBuf> = inputs
         .iter()
@@ -293,9 +338,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
         .collect();
     let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
     for output in outputs {
-        let Some(out) = resolved(output) else {
-            continue;
-        };
+        let out = resolved(output)?;
         if inputs.contains(&out) {
             return Err(usage(format!(
                 "{}: refusing to overwrite an input file with an output; choose another output path",

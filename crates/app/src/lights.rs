@@ -9,7 +9,11 @@ use mediancut_core::color::luminance_f64;
 use mediancut_core::lights::regions_figure;
 
 use crate::error::Result;
-use crate::inputs::{CutArgs, EnvArgs, check_outputs, load_map, ms, timed, write_json};
+use mediancut_core::image::ToneMappedFormat;
+
+use crate::inputs::{
+    CutArgs, EnvArgs, check_exposure, check_outputs, load_map, ms, timed, write_json,
+};
 
 #[derive(Debug, Args)]
 pub struct LightsArgs {
@@ -52,6 +56,10 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     }
     outputs.extend(args.stats.as_deref());
     check_outputs(&outputs, &inputs)?;
+    check_exposure(args.exposure)?;
+    if !args.no_preview {
+        ToneMappedFormat::of(&args.preview)?;
+    }
 
     let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
     let map = map?;
@@ -63,7 +71,7 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         set.write_gltf(g)?;
     }
     if !args.no_preview {
-        regions_figure(&map, &set, args.exposure).write_png(&args.preview, 0.0)?;
+        regions_figure(&map, &set, args.exposure).write_tone_mapped_as_named(&args.preview, 0.0)?;
     }
     let total_ms = ms(start);
     if let Some(path) = &args.stats {

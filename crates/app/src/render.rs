@@ -6,13 +6,14 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvSampler;
+use mediancut_core::image::ToneMappedFormat;
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
 use crate::error::{Result, usage};
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, check_clay, check_outputs,
-    load_map, load_scene_as, ms, parse_size, timed, write_json,
+    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, check_outputs, load_map,
+    load_scene_as, ms, parse_size, timed, write_json,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -69,7 +70,7 @@ pub struct RenderArgs {
     pub look: LookArgs,
     #[command(flatten)]
     pub env_args: EnvArgs,
-    /// The tone-mapped sRGB image.
+    /// The tone-mapped sRGB image (.png or .jpg).
     #[arg(short = 'o', long, default_value = "render.png")]
     pub output: PathBuf,
     /// Also write linear radiance as OpenEXR (RGBA; A is the fraction of camera samples that hit geometry).
@@ -98,7 +99,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if args.spp == 0 {
         return Err(usage("--spp must be at least 1"));
     }
-    check_clay(args.look.clay)?;
+    args.look.check()?;
+    ToneMappedFormat::of(&args.output)?;
     let camera_request = args.view.request();
     if !(camera_request.yfov_deg > 0.0 && camera_request.yfov_deg < 180.0) {
         return Err(
@@ -172,7 +174,9 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let render_ms = ms(t);
     bar.finish_and_clear();
 
-    output.image.write_png(&args.output, args.look.exposure)?;
+    output
+        .image
+        .write_tone_mapped_as_named(&args.output, args.look.exposure)?;
     if let Some(e) = &args.exr {
         output.image.write_exr(e)?;
     }

@@ -31,3 +31,8 @@ pub fn linear_from_srgb(x: f32) -> f32 {
         ((x + 0.055) / 1.055).powf(2.4)
     }
 }
+
+/// "1 sample", "2 samples": a count with its noun (for messages).
+pub fn count(n: usize, singular: &str, plural: &str) -> String {
+    format!("{n} {}", if n == 1 { singular } else { plural })
+}

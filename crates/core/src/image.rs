@@ -9,10 +9,38 @@ use crate::color::srgb_from_linear;
 pub enum ImageError {
     #[error("{path}: cannot write the EXR: {message}")]
     WriteExr { path: PathBuf, message: String },
-    #[error("{path}: cannot write the PNG: {message}")]
+    #[error("{path}: cannot write the image: {message}")]
     WritePng { path: PathBuf, message: String },
     #[error("{path}: cannot read the EXR: {message}")]
     ReadExr { path: PathBuf, message: String },
+    #[error(
+        "{path}: tone-mapped images are written as .png or .jpg (linear radiance as .exr); give one of those extensions"
+    )]
+    UnknownFormat { path: PathBuf },
+}
+
+/// The 8-bit formats a tone-mapped image is written in, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ToneMappedFormat {
+    Png,
+    Jpeg,
+}
+
+impl ToneMappedFormat {
+    /// The format `path`'s extension names (any case), or an error naming the file.
+    pub fn of(path: &Path) -> Result<Self, ImageError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png") => Ok(ToneMappedFormat::Png),
+            Some("jpg" | "jpeg") => Ok(ToneMappedFormat::Jpeg),
+            _ => Err(ImageError::UnknownFormat {
+                path: path.to_owned(),
+            }),
+        }
+    }
 }
 
 /// A linear RGBA image, row-major from the top-left.
@@ -131,16 +159,54 @@ impl Image {
 
     /// A tone-mapped sRGB PNG (exposure in stops).
     pub fn write_png(&self, path: &Path, exposure: f32) -> Result<(), ImageError> {
-        let bytes = self.to_srgb8(exposure);
-        ::image::save_buffer_with_format(
-            path,
-            &bytes,
-            self.width,
-            self.height,
-            ::image::ExtendedColorType::Rgba8,
-            ::image::ImageFormat::Png,
-        )
-        .map_err(|e| ImageError::WritePng {
+        self.write_tone_mapped(path, exposure, ToneMappedFormat::Png)
+    }
+
+    /// A tone-mapped sRGB image in the format `path`'s extension names
+    /// (PNG, or JPEG at quality 95), exposure in stops.
+    pub fn write_tone_mapped_as_named(&self, path: &Path, exposure: f32) -> Result<(), ImageError> {
+        self.write_tone_mapped(path, exposure, ToneMappedFormat::of(path)?)
+    }
+
+    fn write_tone_mapped(
+        &self,
+        path: &Path,
+        exposure: f32,
+        format: ToneMappedFormat,
+    ) -> Result<(), ImageError> {
+        let rgba = self.to_srgb8(exposure);
+        let written = match format {
+            ToneMappedFormat::Png => ::image::save_buffer_with_format(
+                path,
+                &rgba,
+                self.width,
+                self.height,
+                ::image::ExtendedColorType::Rgba8,
+                ::image::ImageFormat::Png,
+            ),
+            ToneMappedFormat::Jpeg => {
+                // JPEG has no alpha; ours is always opaque.
+                let rgb: Vec<u8> = rgba
+                    .chunks_exact(4)
+                    .flat_map(|p| [p[0], p[1], p[2]])
+                    .collect();
+                std::fs::File::create(path)
+                    .map_err(::image::ImageError::IoError)
+                    .and_then(|file| {
+                        ::image::codecs::jpeg::JpegEncoder::new_with_quality(
+                            std::io::BufWriter::new(file),
+                            95,
+                        )
+                        .encode(
+                            &rgb,
+                            self.width,
+                            self.height,
+                            ::image::ExtendedColorType::Rgb8,
+                        )
+                    })
+            }
+        };
+        written.map_err(|e| ImageError::WritePng {
             path: path.to_owned(),
             message: e.to_string(),
         })

@@ -99,6 +99,7 @@ pub struct CompareArgs {
 pub fn compare(args: &CompareArgs) -> Result<()> {
     let start = Instant::now();
     let transform = args.env_args.transform()?;
+    args.look.check()?;
     if args.lights.is_empty() && args.spp.is_empty() {
         return Err(usage("nothing to compare: give --lights or --spp"));
     }

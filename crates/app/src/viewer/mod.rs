@@ -26,6 +26,7 @@ use std::time::Instant;
 
 use eframe::egui;
 use mediancut_core::bvh::Bvh;
+use mediancut_core::color::count;
 use mediancut_core::envmap::{EnvMap, EnvSampler, EnvTransform};
 use mediancut_core::lights::{CutOptions, LightSet, Placement, cut_lights};
 use mediancut_core::partition::Method;
@@ -615,7 +616,7 @@ impl ViewerApp {
                 let written = if has_extension(path, "exr") {
                     out.image.write_exr(path)
                 } else {
-                    out.image.write_png(path, self.exposure)
+                    out.image.write_tone_mapped_as_named(path, self.exposure)
                 };
                 match written {
                     Ok(()) => {
@@ -673,16 +674,16 @@ impl eframe::App for ViewerApp {
         egui::Panel::top("status").show(ui, |ui| {
             ui.horizontal(|ui| {
                 let mode = match self.mode {
-                    Mode::Environment => format!("Environment: {} samples", self.samples()),
+                    Mode::Environment => format!("Environment: {}", samples(self.samples())),
                     Mode::MedianCut => format!(
-                        "Median cut: {} lights, {} samples",
-                        self.lights.lights.len(),
-                        self.samples()
+                        "Median cut: {}, {}",
+                        count(self.lights.lights.len(), "light", "lights"),
+                        samples(self.samples())
                     ),
                     Mode::Stratified => format!(
-                        "Stratified: {} regions, {} samples",
-                        self.lights.lights.len(),
-                        self.samples()
+                        "Stratified: {}, {}",
+                        count(self.lights.lights.len(), "region", "regions"),
+                        samples(self.samples())
                     ),
                 };
                 ui.strong(mode);
@@ -716,4 +717,8 @@ fn initial_camera(scene: &Scene, size: (u32, u32)) -> Camera {
     scene
         .camera(&CameraRequest::default(), size.0 as f32 / size.1 as f32)
         .expect("the default request names no camera and a valid field of view")
+}
+
+fn samples(n: u32) -> String {
+    count(n as usize, "sample", "samples")
 }

@@ -104,7 +104,10 @@ pub enum CameraError {
     SameEyeAndTarget,
     #[error("--yfov must be between 0 and 180 degrees, got {0}")]
     BadFieldOfView(f32),
-    #[error("{scene}: camera {index} does not exist (the scene has {count} perspective cameras)")]
+    #[error(
+        "{scene}: camera {index} does not exist (the scene has {})",
+        crate::color::count(*count, "perspective camera", "perspective cameras")
+    )]
     NoSuchCamera {
         scene: String,
         index: usize,
