@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use mediancut_core::color::luminance_f64;
 use mediancut_core::lights::regions_figure;
 
@@ -14,6 +14,15 @@ use mediancut_core::image::ToneMappedFormat;
 use crate::inputs::{
     CutArgs, EnvArgs, check_exposure, check_outputs, load_map, ms, timed, write_json,
 };
+
+/// How big each light is in the rigs written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AngleArg {
+    /// A point direction: angle 0.
+    Point,
+    /// The angular diameter of the cone with the region's solid angle.
+    Region,
+}
 
 #[derive(Debug, Args)]
 pub struct LightsArgs {
@@ -27,9 +36,22 @@ pub struct LightsArgs {
     /// The lights as JSON.
     #[arg(short = 'o', long, default_value = "lights.json")]
     pub output: PathBuf,
-    /// Also write the lights as a glTF file (KHR_lights_punctual).
+    /// Also write the lights as a glTF file (KHR_lights_punctual; sizes in the lights' extras).
     #[arg(long, value_name = "FILE")]
     pub gltf: Option<PathBuf>,
+    /// Also write an OpenUSD layer: one UsdLuxDistantLight per light (.usda).
+    #[arg(long, value_name = "FILE")]
+    pub usd: Option<PathBuf>,
+    /// Also write a Mitsuba 3 scene of `directional` emitters (.xml).
+    #[arg(long, value_name = "FILE")]
+    pub mitsuba: Option<PathBuf>,
+    /// Also write pbrt-v4 `distant` light sources (.pbrt).
+    #[arg(long, value_name = "FILE")]
+    pub pbrt: Option<PathBuf>,
+    /// Each light's size: its region's solid angle as a cone (region), or
+    /// none (point); written where the format has a place for it.
+    #[arg(long, value_enum, default_value = "region")]
+    pub angle: AngleArg,
     /// The map with the regions and lights drawn over it (PNG).
     #[arg(long, value_name = "PNG", default_value = "regions.png")]
     pub preview: PathBuf,
@@ -50,7 +72,8 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     let transform = args.env.transform()?;
     let inputs: Vec<PathBuf> = args.map.iter().cloned().collect();
     let mut outputs: Vec<&Path> = vec![&args.output];
-    outputs.extend(args.gltf.as_deref());
+    let rigs = [&args.gltf, &args.usd, &args.mitsuba, &args.pbrt];
+    outputs.extend(rigs.iter().filter_map(|r| r.as_deref()));
     if !args.no_preview {
         outputs.push(&args.preview);
     }
@@ -64,11 +87,23 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
     let map = map?;
     let (set, cut_ms) = timed(|| args.cut.cut(&map, &transform));
-    let set = set?;
+    let set = match args.angle {
+        AngleArg::Region => set?,
+        AngleArg::Point => set?.as_points(),
+    };
 
     set.write_json(&args.output)?;
-    if let Some(g) = &args.gltf {
-        set.write_gltf(g)?;
+    if let Some(p) = &args.gltf {
+        set.write_gltf(p)?;
+    }
+    if let Some(p) = &args.usd {
+        set.write_usda(p)?;
+    }
+    if let Some(p) = &args.mitsuba {
+        set.write_mitsuba(p)?;
+    }
+    if let Some(p) = &args.pbrt {
+        set.write_pbrt(p)?;
     }
     if !args.no_preview {
         regions_figure(&map, &set, args.exposure).write_tone_mapped_as_named(&args.preview, 0.0)?;
@@ -115,7 +150,11 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         );
     }
     let mut wrote = vec![args.output.display().to_string()];
-    wrote.extend(args.gltf.iter().map(|g| g.display().to_string()));
+    wrote.extend(
+        rigs.iter()
+            .filter_map(|r| r.as_ref())
+            .map(|p| p.display().to_string()),
+    );
     if !args.no_preview {
         wrote.push(args.preview.display().to_string());
     }

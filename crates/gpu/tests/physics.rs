@@ -105,6 +105,7 @@ fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
                 x1: 2,
                 y1: 1,
             },
+            angle_deg: 0.0,
         }],
     }
 }

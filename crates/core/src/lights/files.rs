@@ -1,12 +1,13 @@
 //! The files a light set is written to: `lights.json` (fields fixed by
-//! DESIGN.md) and a glTF rig with `KHR_lights_punctual`.
+//! DESIGN.md), a glTF rig with `KHR_lights_punctual`, and the rigs of
+//! other renderers: OpenUSD (UsdLux), Mitsuba 3 and pbrt-v4. All carry
+//! radiometric irradiance, as our maps hold radiance.
 
 use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
 
 use super::LightSet;
-use crate::image::ImageError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LightsError {
@@ -15,18 +16,38 @@ pub enum LightsError {
         path: PathBuf,
         error: std::io::Error,
     },
-    #[error("{path}: cannot read: {error}")]
-    Read {
-        path: PathBuf,
-        error: std::io::Error,
-    },
-    #[error("{path}: not a lights.json file: {error}")]
-    Parse {
-        path: PathBuf,
-        error: serde_json::Error,
-    },
-    #[error(transparent)]
-    Image(#[from] ImageError),
+}
+
+/// The light's colour split as the formats want it: `intensity` the
+/// largest RGB component of the irradiance, `color` the irradiance divided
+/// by it (white for a black light).
+fn intensity_and_color(irradiance: [f64; 3]) -> (f64, [f64; 3]) {
+    let intensity = irradiance.iter().cloned().fold(0.0f64, f64::max);
+    let color = if intensity > 0.0 {
+        irradiance.map(|c| c / intensity)
+    } else {
+        [1.0; 3]
+    };
+    (intensity, color)
+}
+
+/// The rotation that turns +Z onto the direction toward the light: every
+/// format here shines a directional light along its local -Z.
+fn toward_light(direction: [f64; 3]) -> Quat {
+    let toward = Vec3::new(
+        direction[0] as f32,
+        direction[1] as f32,
+        direction[2] as f32,
+    )
+    .normalize();
+    Quat::from_rotation_arc(Vec3::Z, toward).normalize()
+}
+
+fn write(path: &Path, text: String) -> Result<(), LightsError> {
+    std::fs::write(path, text).map_err(|error| LightsError::Write {
+        path: path.to_owned(),
+        error,
+    })
 }
 
 impl LightSet {
@@ -35,10 +56,7 @@ impl LightSet {
     }
 
     pub fn write_json(&self, path: &Path) -> Result<(), LightsError> {
-        std::fs::write(path, self.to_json() + "\n").map_err(|error| LightsError::Write {
-            path: path.to_owned(),
-            error,
-        })
+        write(path, self.to_json() + "\n")
     }
 
     /// A glTF 2.0 document holding the lights as `KHR_lights_punctual`
@@ -52,25 +70,17 @@ impl LightSet {
         let mut lights = Vec::new();
         let mut nodes = Vec::new();
         for (i, l) in self.lights.iter().enumerate() {
-            let intensity = l.irradiance.iter().cloned().fold(0.0f64, f64::max);
-            let color = if intensity > 0.0 {
-                l.irradiance.map(|c| c / intensity)
-            } else {
-                [1.0; 3]
-            };
+            let (intensity, color) = intensity_and_color(l.irradiance);
+            // glTF lights have no size; the angular diameter rides in the
+            // extras (degrees, and radians as Blender's sun `angle` is).
             lights.push(json!({
                 "type": "directional",
                 "name": format!("median cut light {i}"),
                 "color": color,
                 "intensity": intensity,
+                "extras": { "angle_deg": l.angle_deg, "angle": l.angle_deg.to_radians() },
             }));
-            let toward = Vec3::new(
-                l.direction[0] as f32,
-                l.direction[1] as f32,
-                l.direction[2] as f32,
-            )
-            .normalize();
-            let q = Quat::from_rotation_arc(Vec3::Z, toward).normalize();
+            let q = toward_light(l.direction);
             nodes.push(json!({
                 "name": format!("light {i}"),
                 "rotation": [q.x, q.y, q.z, q.w],
@@ -89,9 +99,106 @@ impl LightSet {
 
     pub fn write_gltf(&self, path: &Path) -> Result<(), LightsError> {
         let text = serde_json::to_string_pretty(&self.to_gltf()).expect("glTF JSON serialises");
-        std::fs::write(path, text + "\n").map_err(|error| LightsError::Write {
-            path: path.to_owned(),
-            error,
-        })
+        write(path, text + "\n")
     }
+
+    /// An OpenUSD layer (.usda): one `DistantLight` per light under one
+    /// `Xform`. `inputs:normalize = true` makes `intensity x color x
+    /// 2^exposure` the irradiance (illuminance) on a surface facing the
+    /// light, whatever its `inputs:angle` (the angular diameter, degrees);
+    /// our irradiance is also recorded as `mediancut:irradiance`.
+    pub fn to_usda(&self) -> String {
+        let mut out = String::from(
+            "#usda 1.0\n(\n    defaultPrim = \"MedianCutRig\"\n    metersPerUnit = 1\n    upAxis = \"Y\"\n)\n\n",
+        );
+        out += &format!(
+            "def Xform \"MedianCutRig\" (\n    doc = \"{} lights cut from {} by mediancut ({}, {})\"\n)\n{{\n",
+            self.lights.len(),
+            usd_string(&self.map.path),
+            self.method.name(),
+            self.placement.name()
+        );
+        for (i, l) in self.lights.iter().enumerate() {
+            let (intensity, color) = intensity_and_color(l.irradiance);
+            let q = toward_light(l.direction);
+            out += &format!(
+                "    def DistantLight \"light_{i}\"\n    {{\n        float inputs:angle = {}\n        color3f inputs:color = ({}, {}, {})\n        float inputs:exposure = 0\n        float inputs:intensity = {}\n        bool inputs:normalize = true\n        custom double3 mediancut:irradiance = ({}, {}, {})\n        quatf xformOp:orient = ({}, {}, {}, {})\n        uniform token[] xformOpOrder = [\"xformOp:orient\"]\n    }}\n",
+                l.angle_deg,
+                color[0],
+                color[1],
+                color[2],
+                intensity,
+                l.irradiance[0],
+                l.irradiance[1],
+                l.irradiance[2],
+                q.w,
+                q.x,
+                q.y,
+                q.z,
+            );
+        }
+        out + "}\n"
+    }
+
+    pub fn write_usda(&self, path: &Path) -> Result<(), LightsError> {
+        write(path, self.to_usda())
+    }
+
+    /// A Mitsuba 3 scene fragment: one `directional` emitter per light,
+    /// `irradiance` ours, `direction` the way the light travels (away from
+    /// the light). Directional emitters have no size in Mitsuba.
+    pub fn to_mitsuba(&self) -> String {
+        let mut out = format!(
+            "<scene version=\"3.0.0\">\n    <!-- {} lights cut from {} by mediancut -->\n",
+            self.lights.len(),
+            xml_text(&self.map.path)
+        );
+        for l in &self.lights {
+            let d = l.direction.map(|c| -c);
+            out += &format!(
+                "    <emitter type=\"directional\">\n        <vector name=\"direction\" x=\"{}\" y=\"{}\" z=\"{}\"/>\n        <rgb name=\"irradiance\" value=\"{}, {}, {}\"/>\n    </emitter>\n",
+                d[0], d[1], d[2], l.irradiance[0], l.irradiance[1], l.irradiance[2]
+            );
+        }
+        out + "</scene>\n"
+    }
+
+    pub fn write_mitsuba(&self, path: &Path) -> Result<(), LightsError> {
+        write(path, self.to_mitsuba())
+    }
+
+    /// pbrt-v4 scene statements: one `distant` light per light, shining
+    /// from `from` (toward the light) to `to` (the origin); for a distant
+    /// light pbrt's `L` is the irradiance on a surface facing it.
+    pub fn to_pbrt(&self) -> String {
+        let mut out = format!(
+            "# {} lights cut from {} by mediancut\n",
+            self.lights.len(),
+            self.map.path.replace('\n', " ")
+        );
+        for l in &self.lights {
+            let d = l.direction;
+            out += &format!(
+                "LightSource \"distant\"\n    \"point3 from\" [ {} {} {} ]\n    \"point3 to\" [ 0 0 0 ]\n    \"rgb L\" [ {} {} {} ]\n",
+                d[0], d[1], d[2], l.irradiance[0], l.irradiance[1], l.irradiance[2]
+            );
+        }
+        out
+    }
+
+    pub fn write_pbrt(&self, path: &Path) -> Result<(), LightsError> {
+        write(path, self.to_pbrt())
+    }
+}
+
+/// A string as a USD string literal's contents.
+fn usd_string(s: &str) -> String {
+    s.replace('\\', "\\\\")
+        .replace('"', "\\\"")
+        .replace('\n', " ")
+}
+
+/// Text safe inside an XML comment.
+fn xml_text(s: &str) -> String {
+    s.replace("--", "- -").replace('\n', " ")
 }

@@ -114,6 +114,10 @@ pub struct DirectionalLight {
     pub irradiance: [f64; 3],
     /// The region of the map, in pixels, `x1`/`y1` exclusive.
     pub region: Region,
+    /// The light's size: the angular diameter, in degrees, of the cone with
+    /// the region's solid angle (0 for a point direction).
+    #[serde(default)]
+    pub angle_deg: f64,
 }
 
 /// Which map the lights came from.
@@ -136,6 +140,14 @@ pub struct LightSet {
 }
 
 impl LightSet {
+    /// The same lights as point directions (every `angle_deg` 0).
+    pub fn as_points(mut self) -> Self {
+        for l in &mut self.lights {
+            l.angle_deg = 0.0;
+        }
+        self
+    }
+
     /// Sum of the lights' irradiance (RGB).
     pub fn total_irradiance(&self) -> [f64; 3] {
         let mut total = [0.0; 3];
@@ -235,11 +247,16 @@ pub fn lights_from_regions(
                 _ => sum.try_normalize().unwrap_or(DVec3::from(centre)),
             };
             let d_world = (world_from_map * d_map).normalize();
+            let solid_angle: f64 = rows[r.y0 as usize..r.y1 as usize]
+                .iter()
+                .map(|row| row.omega * r.width() as f64)
+                .sum();
             DirectionalLight {
                 direction: d_world.to_array(),
                 uv: direction_to_uv_f64(d_map),
                 irradiance: rgb.map(|c| c * scale),
                 region: *r,
+                angle_deg: cone_diameter_deg(solid_angle),
             }
         })
         .collect();
@@ -288,4 +305,11 @@ fn direction_to_uv_f64(d: DVec3) -> [f64; 2] {
     let u = d.x.atan2(-d.z) / (2.0 * PI);
     let u = if u < 0.0 { u + 1.0 } else { u };
     [u.min(1.0 - f64::EPSILON), d.y.clamp(-1.0, 1.0).acos() / PI]
+}
+
+/// The angular diameter (degrees) of the cone that subtends `solid_angle`:
+/// `Omega = 2 pi (1 - cos(alpha))`, diameter `2 alpha`.
+pub fn cone_diameter_deg(solid_angle: f64) -> f64 {
+    let cos_alpha = (1.0 - solid_angle / (2.0 * PI)).clamp(-1.0, 1.0);
+    2.0 * cos_alpha.acos().to_degrees()
 }
