@@ -10,6 +10,7 @@ pub mod bvh;
 pub mod color;
 pub mod distribution;
 pub mod envmap;
+mod guard;
 pub mod image;
 pub mod lights;
 pub mod partition;

@@ -83,7 +83,7 @@ fn catch_decoder_panic(
     path: &Path,
     load: impl FnOnce() -> Result<EnvMap, EnvMapError> + std::panic::UnwindSafe,
 ) -> Result<EnvMap, EnvMapError> {
-    std::panic::catch_unwind(load).unwrap_or_else(|_| {
+    crate::guard::catch_panic(load).unwrap_or_else(|_| {
         Err(EnvMapError::DecoderPanic {
             path: path.to_owned(),
         })

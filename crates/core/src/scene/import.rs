@@ -32,8 +32,19 @@ const KNOWN_EXTENSIONS: &[&str] = &[
 ];
 
 impl Scene {
-    /// Load a `.gltf` or `.glb` file.
+    /// Load a `.gltf` or `.glb` file. The document is validated first
+    /// ([`super::validate`]); a panic anywhere inside (the glTF crate's, or
+    /// a bug of ours) becomes an error naming the file.
     pub fn load_gltf(path: &Path) -> Result<Self, SceneError> {
+        crate::guard::catch_panic(|| Self::load_gltf_checked(path)).unwrap_or_else(|message| {
+            Err(SceneError::ImporterPanic {
+                path: path.to_owned(),
+                message,
+            })
+        })
+    }
+
+    fn load_gltf_checked(path: &Path) -> Result<Self, SceneError> {
         let gltf_error = |e: gltf::Error| SceneError::Gltf {
             path: path.to_owned(),
             message: e.to_string(),
@@ -61,6 +72,15 @@ impl Scene {
                 });
             }
         }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        super::validate::validate(
+            header.document.as_json(),
+            &super::validate::BufferSources {
+                blob: header.blob.as_deref(),
+                dir,
+            },
+        )
+        .map_err(|problem| super::validate::error(path, problem))?;
         drop(header);
         let (document, buffers, images) = gltf::import(path).map_err(gltf_error)?;
         let mut scene = Scene {
@@ -198,18 +218,12 @@ fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
         // URIs are percent-encoded; spaces are the usual case.
         Some(dir.join(uri.replace("%20", " ")))
     };
-    let mut out = Vec::new();
-    for b in gltf.buffers() {
-        if let gltf::buffer::Source::Uri(uri) = b.source() {
-            out.extend(resolve(uri));
-        }
-    }
-    for i in gltf.images() {
-        if let gltf::image::Source::Uri { uri, .. } = i.source() {
-            out.extend(resolve(uri));
-        }
-    }
-    out
+    // From the JSON itself: the crate's accessors unwrap indices and MIME
+    // types that a damaged file may lack, and this runs before validation.
+    let json = gltf.document.as_json();
+    let buffers = json.buffers.iter().filter_map(|b| b.uri.as_deref());
+    let images = json.images.iter().filter_map(|i| i.uri.as_deref());
+    buffers.chain(images).filter_map(resolve).collect()
 }
 
 fn add_primitive(

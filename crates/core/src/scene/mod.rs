@@ -6,6 +6,7 @@
 pub mod camera;
 pub mod import;
 pub mod shapes;
+pub mod validate;
 
 use std::path::PathBuf;
 
@@ -29,6 +30,12 @@ pub enum SceneError {
     },
     #[error("{path}: the scene has no triangles{detail}")]
     NoTriangles { path: PathBuf, detail: String },
+    #[error("{path}: {problem}")]
+    Invalid { path: PathBuf, problem: String },
+    #[error(
+        "{path}: the glTF importer failed on this file ({message}); it is damaged in a way our checks do not catch: please report it"
+    )]
+    ImporterPanic { path: PathBuf, message: String },
 }
 
 /// How texture coordinates outside [0, 1] are wrapped (glTF sampler modes).
