@@ -37,27 +37,32 @@ fn srgb_encode(x: f32) -> f32 {
 // The second frame of a difference view.
 @group(0) @binding(3) var<storage, read> sums_b: AccumulatorView;
 
-fn mean_of(s: vec4f, samples: u32, rows_ahead: u32, y: u32) -> vec3f {
-    var n = samples;
-    if (y < rows_ahead) {
-        n += 1u;
-    }
-    if (n == 0u) {
-        return vec3f(0.0);
-    }
-    return s.rgb / f32(n);
+// The samples a pixel of row y has: every row `samples`, rows above
+// `rows_ahead` one more.
+fn samples_at(samples: u32, rows_ahead: u32, y: u32) -> u32 {
+    return samples + select(0u, 1u, y < rows_ahead);
 }
 
+// The colour of a pixel that one of the two frames has not reached yet.
+const NOT_YET: vec3f = vec3f(0.02, 0.03, 0.06);
+
 // A heat map of |A - B| relative to B's luminance: black (none) through
-// red and yellow to white (100 % or more).
+// red and yellow to white (100 % or more); rows either frame has not
+// rendered yet are a dark blue-grey, not an error.
 @compute @workgroup_size(64, 1, 1)
 fn difference(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= display_params.width || gid.y >= display_params.height) {
         return;
     }
     let i = gid.y * display_params.width + gid.x;
-    let a = mean_of(sums.pixels[i], display_params.samples, display_params.rows_ahead, gid.y);
-    let b = mean_of(sums_b.pixels[i], display_params.samples_b, display_params.rows_ahead_b, gid.y);
+    let na = samples_at(display_params.samples, display_params.rows_ahead, gid.y);
+    let nb = samples_at(display_params.samples_b, display_params.rows_ahead_b, gid.y);
+    if (na == 0u || nb == 0u) {
+        textureStore(output, vec2i(gid.xy), vec4f(NOT_YET, 1.0));
+        return;
+    }
+    let a = sums.pixels[i].rgb / f32(na);
+    let b = sums_b.pixels[i].rgb / f32(nb);
     let luminance = vec3f(0.2126, 0.7152, 0.0722);
     let e = clamp(abs(dot(a - b, luminance)) / max(dot(b, luminance), 1e-3), 0.0, 1.0);
     let t = 3.0 * e;
@@ -70,10 +75,7 @@ fn display(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= display_params.width || gid.y >= display_params.height) {
         return;
     }
-    var n = display_params.samples;
-    if (gid.y < display_params.rows_ahead) {
-        n += 1u;
-    }
+    let n = samples_at(display_params.samples, display_params.rows_ahead, gid.y);
     var c = vec3f(0.0);
     if (n > 0u) {
         let s = sums.pixels[gid.y * display_params.width + gid.x];

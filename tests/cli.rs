@@ -339,3 +339,21 @@ fn outputs_are_checked_before_the_work_and_written_as_named() {
     let image = image::load_from_memory(&bytes).unwrap();
     assert_eq!((image.width(), image.height()), (32, 24));
 }
+
+#[test]
+fn the_viewer_without_a_display_says_to_render_instead() {
+    let dir = scratch("nodisplay");
+    let out = Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .arg("view")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(&dir)
+        .output()
+        .expect("run mediancut view");
+    assert!(!out.status.success());
+    let message = stderr(&out);
+    assert!(
+        message.contains("no display") && message.contains("mediancut render"),
+        "{message}"
+    );
+}

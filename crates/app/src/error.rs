@@ -38,7 +38,7 @@ pub enum AppError {
         what: &'static str,
         error: std::io::Error,
     },
-    #[error("the viewer failed: {0}")]
+    #[error("the viewer cannot run: {0}")]
     Viewer(String),
 }
 

@@ -195,3 +195,70 @@ fn a_dropped_map_is_opened() {
     assert_eq!(h.state().lights.map.width, 4);
     assert_eq!(h.state().lights.lights.len(), 8);
 }
+
+#[test]
+fn the_divider_follows_a_quick_drag_that_starts_on_it() {
+    use eframe::egui::{Event, Modifiers, PointerButton, pos2};
+    let mut h = harness((160, 120));
+    h.get_by_label("A/B split (drag the divider)").click();
+    h.step();
+    h.step();
+    let rect = h.state().image_rect.expect("the image was drawn");
+    let orbit = h.state().orbit;
+    let on_divider = pos2(rect.center().x, rect.center().y);
+    let target = pos2(rect.left() + 0.8 * rect.width(), rect.center().y);
+    // Press on the divider, and in the same (slow) frame move well past
+    // egui's drag threshold: the drag is recognised away from the divider.
+    h.input_mut().events.push(Event::PointerMoved(on_divider));
+    h.step();
+    h.input_mut().events.extend([
+        Event::PointerButton {
+            pos: on_divider,
+            button: PointerButton::Primary,
+            pressed: true,
+            modifiers: Modifiers::NONE,
+        },
+        Event::PointerMoved(pos2(on_divider.x + 30.0, on_divider.y)),
+    ]);
+    h.step();
+    h.input_mut().events.push(Event::PointerMoved(target));
+    h.step();
+    h.input_mut().events.push(Event::PointerButton {
+        pos: target,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.step();
+    let divider = h.state().divider().unwrap();
+    assert!((divider - 0.8).abs() < 0.05, "the divider is at {divider}");
+    assert_eq!(h.state().orbit, orbit, "the camera moved instead");
+}
+
+#[test]
+fn bad_files_named_at_start_are_all_shown() {
+    let dir = std::env::temp_dir().join(format!("mediancut-viewer-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let map = dir.join("bad.jpg");
+    std::fs::write(&map, b"not a map").unwrap();
+    let options = ViewerOptions {
+        prefer_cpu: true,
+        size: Some((64, 48)),
+        scene: Some(dir.join("missing.glb")),
+        env: Some(map),
+        ..Default::default()
+    };
+    let mut h = Harness::builder()
+        .with_size(eframe::egui::vec2(1100.0, 720.0))
+        .wgpu_setup(wgpu_setup(None, true))
+        .build_eframe(move |cc| ViewerApp::new(cc, &options).unwrap());
+    h.step();
+    let error = h.state().error.clone().expect("the errors are shown");
+    assert!(
+        error.contains("missing.glb") && error.contains("bad.jpg"),
+        "{error}"
+    );
+    assert_eq!(h.state().scene.name, "built-in scene");
+    // The whole message is on screen, wrapped, not cut off at the edge.
+    h.get_by_label_contains("bad.jpg");
+}

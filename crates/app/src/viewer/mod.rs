@@ -30,7 +30,7 @@ use mediancut_core::color::count;
 use mediancut_core::envmap::{EnvMap, EnvSampler, EnvTransform};
 use mediancut_core::lights::{CutOptions, LightSet, Placement, cut_lights};
 use mediancut_core::partition::Method;
-use mediancut_core::scene::{Camera, CameraRequest, Scene, default_scene};
+use mediancut_core::scene::{CameraRequest, Scene, default_scene};
 use mediancut_gpu::plan::interleave_for;
 use mediancut_gpu::wgpu;
 use mediancut_gpu::{Mode, RenderSettings};
@@ -115,6 +115,8 @@ pub struct ViewerApp {
     dialog: Option<(Dialog, egui_file::FileDialog)>,
     split: Option<Split>,
     dragging_divider: bool,
+    /// Where the image was drawn last frame (tests aim the pointer with it).
+    pub image_rect: Option<egui::Rect>,
     /// GPU errors that escaped every error scope, shown instead of panicking.
     gpu_errors: mediancut_gpu::context::ErrorLog,
 }
@@ -129,17 +131,18 @@ impl ViewerApp {
         let queue = state.queue.clone();
         let adapter = state.adapter.get_info().name;
         let mut log = Vec::new();
-        let mut error = None;
-        // Start from the files given, falling back to the built-ins with the
-        // error shown: the app always opens.
+        // Start from the files given, falling back to the built-ins with
+        // every error shown: the app always opens.
+        let mut errors = Vec::new();
         let scene = read_scene(options.scene.as_deref()).unwrap_or_else(|e| {
-            error = Some(e.to_string());
+            errors.push(format!("{e}; showing the built-in scene"));
             default_scene()
         });
         let map = read_map(options.env.as_deref()).unwrap_or_else(|e| {
-            error = Some(e.to_string());
+            errors.push(format!("{e}; showing the built-in sky"));
             read_map(None).expect("the built-in sky always builds")
         });
+        let error = (!errors.is_empty()).then(|| errors.join("\n"));
         log.extend(
             scene
                 .warnings
@@ -160,7 +163,7 @@ impl ViewerApp {
             INITIAL_FRAME_RAYS / 4,
         )
         .map_err(|e| e.to_string())?;
-        let home = Orbit::from_camera(&initial_camera(&scene, size));
+        let home = home_orbit(&scene, size);
         let t = Instant::now();
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())
             .map_err(|e| e.to_string())?;
@@ -204,6 +207,7 @@ impl ViewerApp {
             dialog: None,
             split: None,
             dragging_divider: false,
+            image_rect: None,
             gpu_errors,
         };
         // The lights were cut above, once; the scene follows on the first frame.
@@ -247,6 +251,11 @@ impl ViewerApp {
     /// Whether the split shows the median cut side as its difference from the environment side.
     pub fn difference_enabled(&self) -> bool {
         self.split.as_ref().is_some_and(|s| s.difference)
+    }
+
+    /// Where the A/B divider is, as a fraction of the image width.
+    pub fn divider(&self) -> Option<f32> {
+        self.split.as_ref().map(|s| s.divider)
     }
 
     /// Whether the A/B split view is on.
@@ -397,7 +406,7 @@ impl ViewerApp {
                             .map(|w| format!("{}: {w}", scene.name)),
                     );
                     self.scene = scene;
-                    self.home = Orbit::from_camera(&initial_camera(&self.scene, self.size));
+                    self.home = home_orbit(&self.scene, self.size);
                     self.orbit = self.home;
                     self.scene_dirty = true;
                     self.error = None;
@@ -687,15 +696,21 @@ impl eframe::App for ViewerApp {
                     ),
                 };
                 ui.strong(mode);
-                if let Some(e) = self.error.clone() {
+                if self.error.is_none()
+                    && let Some(last) = self.log.last()
+                {
+                    ui.label(last);
+                }
+            });
+            // Errors in full, wrapped to the window, until dismissed.
+            if let Some(e) = self.error.clone() {
+                ui.horizontal_wrapped(|ui| {
                     ui.colored_label(egui::Color32::from_rgb(230, 80, 60), format!("error: {e}"));
                     if ui.small_button("dismiss").clicked() {
                         self.error = None;
                     }
-                } else if let Some(last) = self.log.last() {
-                    ui.label(last);
-                }
-            });
+                });
+            }
         });
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
         self.show_dialog(&ctx);
@@ -711,12 +726,15 @@ impl eframe::App for ViewerApp {
     }
 }
 
-/// The scene's own camera (the first), else a framing of its bounds: the
-/// rule every command follows, with nothing asked for.
-fn initial_camera(scene: &Scene, size: (u32, u32)) -> Camera {
-    scene
+/// The scene's own camera (the first), else a framing of its bounds (the
+/// rule every command follows, with nothing asked for), orbiting about the
+/// middle of the scene.
+fn home_orbit(scene: &Scene, size: (u32, u32)) -> Orbit {
+    let camera = scene
         .camera(&CameraRequest::default(), size.0 as f32 / size.1 as f32)
-        .expect("the default request names no camera and a valid field of view")
+        .expect("the default request names no camera and a valid field of view");
+    let (min, max) = scene.bounds();
+    Orbit::about(&camera, 0.5 * (min + max))
 }
 
 fn samples(n: u32) -> String {

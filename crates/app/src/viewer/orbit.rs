@@ -31,6 +31,24 @@ impl Orbit {
         }
     }
 
+    /// An orbit that starts at `c`'s view but pivots about the point of its
+    /// view line nearest `centre` (the scene's), not about `c.target`: a
+    /// glTF camera's target is just one unit in front of it.
+    pub fn about(c: &Camera, centre: Vec3) -> Self {
+        let eye = Vec3::from(c.eye);
+        let forward = (Vec3::from(c.target) - eye).normalize_or(Vec3::NEG_Z);
+        let along = (centre - eye).dot(forward);
+        let distance = if along > 1e-6 {
+            along
+        } else {
+            (centre - eye).length().max(1e-3)
+        };
+        Orbit::from_camera(&Camera {
+            target: (eye + forward * distance).to_array(),
+            ..*c
+        })
+    }
+
     pub fn camera(&self) -> Camera {
         let d = Vec3::new(
             self.pitch.cos() * self.yaw.sin(),

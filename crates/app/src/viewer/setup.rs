@@ -46,6 +46,14 @@ pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuS
 
 /// Run the app until its window closes.
 pub fn run(options: ViewerOptions) -> crate::error::Result<()> {
+    // The viewer opens an X11 window (directly, or through XWayland).
+    if cfg!(all(unix, not(target_os = "macos")))
+        && std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty())
+    {
+        return Err(crate::error::AppError::Viewer(
+            "no display (DISPLAY is not set): the viewer needs a desktop session; run `mediancut render` for headless use".into(),
+        ));
+    }
     let native_options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("mediancut")

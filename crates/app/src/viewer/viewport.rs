@@ -16,6 +16,7 @@ impl ViewerApp {
             egui::vec2(available.x, available.x / aspect)
         };
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        self.image_rect = Some(rect);
         let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         let other_mode = self.other_mode();
         match &mut self.split {
@@ -65,9 +66,13 @@ impl ViewerApp {
                     font,
                     egui::Color32::WHITE,
                 );
-                // Dragging near the divider moves it instead of the camera.
+                // Dragging near the divider moves it instead of the camera:
+                // judged where the button went down, since by the time a
+                // drag is recognised (a slow frame later) the pointer has moved.
                 if response.drag_started()
-                    && let Some(p) = response.interact_pointer_pos()
+                    && let Some(p) = ui
+                        .input(|i| i.pointer.press_origin())
+                        .or(response.interact_pointer_pos())
                 {
                     self.dragging_divider = (p.x - x).abs() < 8.0;
                 }
