@@ -155,16 +155,22 @@ pub struct LookArgs {
     /// Replace every material with a grey Lambertian of this albedo (0.8 when given alone).
     #[arg(long, value_name = "ALBEDO", num_args = 0..=1, default_missing_value = "0.8")]
     pub clay: Option<f32>,
-    /// Exposure of the images written, in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    /// Exposure of the images written, in stops (default: automatic, the
+    /// median luminance of the objects at mid-grey).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
 }
 
 impl LookArgs {
     /// Refuse an albedo outside [0, 1] and an exposure that is not a number.
     pub fn check(&self) -> Result<()> {
         check_clay(self.clay)?;
-        check_exposure(Some(self.exposure))
+        check_exposure(self.exposure)
+    }
+
+    /// The exposure to show `image` with: the one given, else automatic.
+    pub fn exposure_for(&self, image: &mediancut_core::image::Image) -> f32 {
+        self.exposure.unwrap_or_else(|| image.auto_exposure())
     }
 }
 

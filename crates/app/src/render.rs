@@ -174,9 +174,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let render_ms = ms(t);
     bar.finish_and_clear();
 
+    let exposure = args.look.exposure_for(&output.image);
     output
         .image
-        .write_tone_mapped_as_named(&args.output, args.look.exposure)?;
+        .write_tone_mapped_as_named(&args.output, exposure)?;
     if let Some(e) = &args.exr {
         output.image.write_exr(e)?;
     }
@@ -203,6 +204,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "env_rotate_deg": transform.rotate_deg,
             "env_scale": transform.scale,
             "clay": args.look.clay,
+            "exposure": exposure,
+            "exposure_auto": args.look.exposure.is_none(),
             "camera": camera,
             "bvh": bvh.stats,
             "ms": {

@@ -262,3 +262,33 @@ fn bad_files_named_at_start_are_all_shown() {
     // The whole message is on screen, wrapped, not cut off at the edge.
     h.get_by_label_contains("bad.jpg");
 }
+
+#[test]
+fn toggling_back_resumes_the_accumulation() {
+    let mut h = harness((64, 48));
+    run_until_samples(&mut h, 6);
+    let environment = h.state().samples();
+    h.get_by_label("Median cut").click();
+    h.step();
+    assert_eq!(h.state().mode, Mode::MedianCut);
+    run_until_samples(&mut h, 2);
+    let median_cut = h.state().samples();
+    // Back: the environment frame is where it was, not at 0.
+    h.get_by_label("Environment").click();
+    h.step();
+    assert_eq!(h.state().mode, Mode::Environment);
+    assert!(
+        h.state().samples() >= environment,
+        "environment restarted: {} samples, had {environment}",
+        h.state().samples()
+    );
+    // And again for median cut, with Space.
+    h.key_press(eframe::egui::Key::Space);
+    h.step();
+    assert_eq!(h.state().mode, Mode::MedianCut);
+    assert!(h.state().samples() >= median_cut, "median cut restarted");
+    // A change of view restarts both.
+    h.state_mut().orbit.yaw += 0.3;
+    h.step();
+    assert!(h.state().samples() <= 1);
+}

@@ -213,6 +213,34 @@ impl Image {
     }
 }
 
+/// The one auto-exposure rule (maps, renders, reports): the exposure, in
+/// stops, that puts the median of the positive luminances at mid-grey
+/// (0.18); 0 when there are none.
+pub fn exposure_for_median(luminances: impl Iterator<Item = f32>) -> f32 {
+    let mut lum: Vec<f32> = luminances.filter(|l| *l > 0.0 && l.is_finite()).collect();
+    if lum.is_empty() {
+        return 0.0;
+    }
+    let mid = lum.len() / 2;
+    let (_, median, _) = lum.select_nth_unstable_by(mid, f32::total_cmp);
+    (0.18 / *median).log2().clamp(-20.0, 20.0)
+}
+
+impl Image {
+    /// The auto exposure of a render: [`exposure_for_median`] over the
+    /// pixels that see geometry (alpha above one half), or over all of them
+    /// when none does, so that the objects, not the sky, set it.
+    pub fn auto_exposure(&self) -> f32 {
+        let lum = |p: &[f32; 4]| crate::color::luminance([p[0], p[1], p[2]]);
+        let covered = self.pixels.iter().filter(|p| p[3] > 0.5);
+        if covered.clone().next().is_some() {
+            exposure_for_median(covered.map(lum))
+        } else {
+            exposure_for_median(self.pixels.iter().map(lum))
+        }
+    }
+}
+
 /// Scale, clamp to [0, 1] and sRGB-encode one linear RGB value.
 #[inline]
 pub fn tone_map_texel(rgb: [f32; 3], scale: f32) -> [f32; 3] {

@@ -207,12 +207,14 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
             let out = renderer.read()?;
             out.image.write_exr(&ref_exr)?;
-            out.image
-                .write_png(&args.output.join("ref.png"), args.look.exposure)?;
             write_json(&ref_json, &json!(reference_settings))?;
             Image::read_exr(&ref_exr)?
         }
     };
+    // One exposure for every picture of the report: the one given, else
+    // the reference's automatic one.
+    let exposure = args.look.exposure_for(&reference);
+    reference.write_png(&args.output.join("ref.png"), exposure)?;
     bar.inc(1);
 
     let mut records = Vec::new();
@@ -270,13 +272,10 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 (record, Image::read_exr(&exr)?, false)
             }
         };
-        image.write_png(
-            &runs_dir.join(format!("{}.png", job.id)),
-            args.look.exposure,
-        )?;
+        image.write_png(&runs_dir.join(format!("{}.png", job.id)), exposure)?;
         heat_map(&image, &reference)
             .write_png(&runs_dir.join(format!("{}-error.png", job.id)), 0.0)?;
-        let e = errors(&image, &reference, args.look.exposure);
+        let e = errors(&image, &reference, exposure);
         records.push((job.clone(), record, e, reused));
         bar.inc(1);
     }
@@ -337,6 +336,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "height": height,
         "camera": camera,
         "rel_mse_epsilon": REL_MSE_EPSILON,
+        "exposure": exposure,
         "reference": { "spp": args.reference_spp, "exr": "ref.exr", "reused": reused_reference },
         "runs": runs,
         "ms": { "total": ms(start) },

@@ -20,6 +20,8 @@ pub struct Lane {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
     pub texture_id: egui::TextureId,
+    /// The frame being accumulated; `None` once an upload invalidated it.
+    begun: Option<RenderSettings>,
 }
 
 /// What every lane gets: the scene, the map and the lights.
@@ -50,10 +52,12 @@ impl Lane {
             texture,
             view,
             texture_id,
+            begun: None,
         })
     }
 
     pub fn upload(&mut self, what: &Upload) -> Result<(), RenderError> {
+        self.begun = None;
         if let Some((scene, bvh)) = what.scene {
             self.renderer.upload_scene(scene, bvh)?;
         }
@@ -74,8 +78,28 @@ impl Lane {
         Ok(())
     }
 
-    pub fn begin(&mut self, settings: RenderSettings) -> Result<(), RenderError> {
-        self.renderer.begin(settings)
+    /// Accumulate `settings`' frame: a new frame when they differ from the
+    /// one in progress (or an upload came between), else carry on with it.
+    pub fn ensure(&mut self, settings: RenderSettings) -> Result<(), RenderError> {
+        if self.begun != Some(settings) {
+            self.renderer.begin(settings)?;
+            self.begun = Some(settings);
+        }
+        Ok(())
+    }
+
+    /// Forget the frame in progress: the next `ensure` starts anew.
+    pub fn invalidate(&mut self) {
+        self.begun = None;
+    }
+
+    /// Samples of `settings`' frame so far (0 when another is in progress).
+    pub fn samples_of(&self, settings: &RenderSettings) -> u32 {
+        if self.begun.as_ref() == Some(settings) {
+            self.renderer.samples_done()
+        } else {
+            0
+        }
     }
 
     /// A new texture of `size` behind the same egui texture id.
@@ -93,10 +117,6 @@ impl Lane {
             self.texture_id,
         );
         (self.texture, self.view) = (texture, view);
-    }
-
-    pub fn free(self, egui_renderer: &EguiRenderer) {
-        egui_renderer.write().free_texture(&self.texture_id);
     }
 }
 

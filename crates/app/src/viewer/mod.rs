@@ -49,10 +49,9 @@ const FIGURE_HEIGHT: f32 = 200.0;
 /// the frame is rendering.
 const TARGET_FRAME_SECONDS: f64 = 0.12;
 
-/// The A/B split: a second renderer with the other lighting, shown right
-/// of a draggable divider on the same view.
+/// The A/B split: the other lighting's lane shown right of a draggable
+/// divider on the same view.
 struct Split {
-    lane: Lane,
     /// Where the divider is, as a fraction of the image width.
     divider: f32,
     /// Show the median cut side as its error against the environment side.
@@ -72,6 +71,10 @@ pub struct ViewerApp {
     queue: wgpu::Queue,
     /// The lighting of `mode`; with the split on, left of the divider.
     main: Lane,
+    /// The other lighting of the toggle, once it has been shown: it keeps
+    /// its accumulation, so that toggling back resumes where it was; with
+    /// the split on, right of the divider.
+    other: Option<Lane>,
     egui_renderer: EguiRenderer,
     pub adapter: String,
     pub scene: Scene,
@@ -87,6 +90,11 @@ pub struct ViewerApp {
     pub placement: Placement,
     pub method: Method,
     pub exposure: f32,
+    /// Set the exposure from the first sample of each new scene or map
+    /// (the rule of `render`: the objects' median luminance at mid-grey).
+    pub auto_exposure: bool,
+    /// A new scene or map awaits its automatic exposure.
+    exposure_pending: bool,
     pub env_rotate: f32,
     pub env_scale: f32,
     pub clay: bool,
@@ -172,6 +180,7 @@ impl ViewerApp {
             device,
             queue: queue.clone(),
             main,
+            other: None,
             egui_renderer: state.renderer.clone(),
             adapter,
             scene,
@@ -184,6 +193,8 @@ impl ViewerApp {
             placement: Placement::Centroid,
             method: Method::MedianCut,
             exposure: 0.0,
+            auto_exposure: true,
+            exposure_pending: true,
             env_rotate: 0.0,
             env_scale: 1.0,
             clay: false,
@@ -233,18 +244,17 @@ impl ViewerApp {
         if self.restart || self.scene_dirty {
             0
         } else {
-            self.main.renderer.samples_done()
+            self.main.samples_of(&self.settings(self.mode))
         }
     }
 
     /// Samples of the right-hand lighting of the A/B split, when it is on.
     pub fn split_samples(&self) -> Option<u32> {
-        self.split.as_ref().map(|s| {
-            if self.restart || self.scene_dirty {
-                0
-            } else {
-                s.lane.renderer.samples_done()
+        self.split.as_ref().map(|_| match &self.other {
+            Some(lane) if !(self.restart || self.scene_dirty) => {
+                lane.samples_of(&self.settings(self.other_mode()))
             }
+            _ => 0,
         })
     }
 
@@ -270,10 +280,24 @@ impl ViewerApp {
             return;
         }
         if !on {
-            if let Some(split) = self.split.take() {
-                split.lane.free(&self.egui_renderer);
-            }
+            // The other lane stays: toggling to it resumes its accumulation.
+            self.split = None;
             return;
+        }
+        if self.ensure_other() {
+            self.split = Some(Split {
+                divider: 0.5,
+                difference: false,
+            });
+        }
+    }
+
+    /// Make the other lighting's lane if there is none yet (it needs every
+    /// upload, the scene included); false, with the error shown, if it
+    /// cannot be made.
+    fn ensure_other(&mut self) -> bool {
+        if self.other.is_some() {
+            return true;
         }
         let lane = Lane::new(
             &self.device,
@@ -283,8 +307,10 @@ impl ViewerApp {
             INITIAL_FRAME_RAYS / 4,
         )
         .and_then(|mut lane| {
+            // Everything the front lane has, without disturbing its frame.
+            let (scene, bvh) = self.shown_scene();
             lane.upload(&Upload {
-                scene: None,
+                scene: Some((&scene, &bvh)),
                 map: Some((&self.map, &self.sampler)),
                 lights: Some((&self.lights, &self.map, &self.sampler)),
             })?;
@@ -292,21 +318,19 @@ impl ViewerApp {
         });
         match lane {
             Ok(lane) => {
-                self.split = Some(Split {
-                    lane,
-                    divider: 0.5,
-                    difference: false,
-                });
-                // The new lane needs the scene too.
-                self.scene_dirty = true;
+                self.other = Some(lane);
+                true
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => {
+                self.error = Some(e.to_string());
+                false
+            }
         }
     }
 
-    /// Every lane: the main one, and the split's when it is on.
+    /// Every lane: the main one, and the other lighting's once made.
     fn lanes_mut(&mut self) -> impl Iterator<Item = &mut Lane> {
-        std::iter::once(&mut self.main).chain(self.split.as_mut().map(|s| &mut s.lane))
+        std::iter::once(&mut self.main).chain(self.other.as_mut())
     }
 
     /// Send the same data to every lane; the first error is shown.
@@ -323,10 +347,14 @@ impl ViewerApp {
         self.restart = true;
     }
 
-    /// Toggle between the two lightings.
+    /// Toggle between the two lightings: the other lane comes to the
+    /// front, with what it had accumulated.
     pub fn toggle_mode(&mut self) {
-        self.mode = self.other_mode();
-        self.restart = true;
+        if self.ensure_other() {
+            let other = self.other.as_mut().expect("just ensured");
+            std::mem::swap(&mut self.main, other);
+            self.mode = self.other_mode();
+        }
     }
 
     /// Median cut again (light count, placement, map or transform changed).
@@ -409,6 +437,7 @@ impl ViewerApp {
                     self.home = home_orbit(&self.scene, self.size);
                     self.orbit = self.home;
                     self.scene_dirty = true;
+                    self.exposure_pending = self.auto_exposure;
                     self.error = None;
                 }
                 Err(e) => self.error = Some(e.to_string()),
@@ -419,6 +448,7 @@ impl ViewerApp {
                         .extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
                     self.map = map;
                     self.error = None;
+                    self.exposure_pending = self.auto_exposure;
                     self.upload_map();
                     self.recut();
                 }
@@ -427,12 +457,18 @@ impl ViewerApp {
         }
     }
 
-    fn upload_scene(&mut self) {
+    /// The scene as the lanes render it (clay applied) and its BVH.
+    fn shown_scene(&self) -> (Scene, Bvh) {
         let mut scene = self.scene.clone();
         if self.clay {
             scene.make_clay(self.clay_albedo);
         }
         let bvh = Bvh::build(&scene.triangles);
+        (scene, bvh)
+    }
+
+    fn upload_scene(&mut self) {
+        let (scene, bvh) = self.shown_scene();
         self.upload(&Upload {
             scene: Some((&scene, &bvh)),
             map: None,
@@ -451,12 +487,21 @@ impl ViewerApp {
 
     /// Show a lighting; an unbiased one becomes the toggle's partner of median cut.
     pub fn set_mode(&mut self, mode: Mode) {
-        if mode != Mode::MedianCut {
-            self.unbiased = mode;
+        if mode == self.mode {
+            return;
         }
-        if mode != self.mode {
-            self.mode = mode;
-            self.restart = true;
+        match (self.mode, mode) {
+            // Median cut and an unbiased lighting: the toggle.
+            (Mode::MedianCut, unbiased) => {
+                self.unbiased = unbiased;
+                self.toggle_mode();
+            }
+            (_, Mode::MedianCut) => self.toggle_mode(),
+            // Environment and stratified: the front lane starts the new one.
+            (_, unbiased) => {
+                self.unbiased = unbiased;
+                self.mode = unbiased;
+            }
         }
     }
 
@@ -513,44 +558,51 @@ impl ViewerApp {
         let modes = [self.mode, self.other_mode()];
         let settings = modes.map(|m| self.settings(m));
         let limits = modes.map(|m| self.max_samples(m));
-        // With the split on, the two lightings share the frame's work.
-        let budget = self.frame_rays / if self.split.is_some() { 2 } else { 1 };
-        if self.restart {
-            for (i, lane) in self.lanes_mut().enumerate() {
-                lane.begin(settings[i])?;
-            }
-            self.restart = false;
+        // With the split on, the two lightings share the frame's work;
+        // without it the other lane keeps its frame but does not grow.
+        let split = self.split.is_some();
+        let budget = self.frame_rays / if split { 2 } else { 1 };
+        if std::mem::take(&mut self.restart) {
+            self.lanes_mut().for_each(Lane::invalidate);
         }
-        for (i, lane) in self.lanes_mut().enumerate() {
-            lane.step(limits[i], budget)?;
+        self.main.ensure(settings[0])?;
+        self.main.step(limits[0], budget)?;
+        if split && let Some(other) = &mut self.other {
+            other.ensure(settings[1])?;
+            other.step(limits[1], budget)?;
+        }
+        if self.exposure_pending && self.main.renderer.samples_done() >= 1 {
+            self.exposure_pending = false;
+            self.exposure = self.read_frame()?.image.auto_exposure();
         }
         let exposure = self.exposure;
         let main = &self.main;
-        match &self.split {
-            None => main.renderer.display(&main.view, exposure),
-            // The difference view: the median cut side shows its relative
-            // error against the (converging) environment side.
-            Some(split) if split.difference => {
+        match (&self.split, &self.other) {
+            (Some(split), Some(other)) if split.difference => {
+                // The difference view: the median cut side shows its relative
+                // error against the (converging) unbiased side.
                 let (mc, env) = match self.mode {
-                    Mode::MedianCut => (main, &split.lane),
-                    Mode::Environment | Mode::Stratified => (&split.lane, main),
+                    Mode::MedianCut => (main, other),
+                    Mode::Environment | Mode::Stratified => (other, main),
                 };
                 mc.renderer.display_difference(&env.renderer, &mc.view)?;
                 env.renderer.display(&env.view, exposure)
             }
-            Some(split) => {
+            (Some(_), Some(other)) => {
                 main.renderer.display(&main.view, exposure)?;
-                split.lane.renderer.display(&split.lane.view, exposure)
+                other.renderer.display(&other.view, exposure)
             }
+            _ => main.renderer.display(&main.view, exposure),
         }
     }
 
     /// Whether either lane still has samples to add.
     fn busy(&self) -> bool {
         self.main.renderer.samples_done() < self.max_samples(self.mode)
-            || self.split.as_ref().is_some_and(|s| {
-                s.lane.renderer.samples_done() < self.max_samples(self.other_mode())
-            })
+            || (self.split.is_some()
+                && self.other.as_ref().is_some_and(|o| {
+                    o.renderer.samples_done() < self.max_samples(self.other_mode())
+                }))
     }
 
     fn resize(&mut self, size: (u32, u32)) {

@@ -91,7 +91,22 @@ impl ViewerApp {
         ui.separator();
 
         ui.heading("Image");
-        ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure (stops)"));
+        ui.horizontal(|ui| {
+            let slider =
+                ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure"));
+            if slider.changed() {
+                self.auto_exposure = false;
+                self.exposure_pending = false;
+            }
+            if ui
+                .selectable_label(self.auto_exposure, "auto")
+                .on_hover_text("the objects' median luminance at mid-grey, from the first sample")
+                .clicked()
+            {
+                self.auto_exposure = !self.auto_exposure;
+                self.exposure_pending = self.auto_exposure;
+            }
+        });
         ui.horizontal(|ui| {
             let mut stop = self.stop_at.is_some();
             ui.checkbox(&mut stop, "stop at");

@@ -19,12 +19,12 @@ impl ViewerApp {
         self.image_rect = Some(rect);
         let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         let other_mode = self.other_mode();
-        match &mut self.split {
-            None => {
+        match (&mut self.split, &self.other) {
+            (None, _) | (_, None) => {
                 ui.painter()
                     .image(self.main.texture_id, rect, full, egui::Color32::WHITE);
             }
-            Some(split) => {
+            (Some(split), Some(other)) => {
                 // Left of the divider this lighting, right of it the other.
                 let d = split.divider;
                 let x = rect.left() + d * rect.width();
@@ -37,7 +37,7 @@ impl ViewerApp {
                     egui::Color32::WHITE,
                 );
                 ui.painter().image(
-                    split.lane.texture_id,
+                    other.texture_id,
                     right,
                     egui::Rect::from_min_max(egui::pos2(d, 0.0), egui::pos2(1.0, 1.0)),
                     egui::Color32::WHITE,

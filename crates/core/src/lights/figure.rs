@@ -57,16 +57,5 @@ pub fn regions_figure(map: &EnvMap, set: &LightSet, exposure: Option<f32>) -> Im
 
 /// The exposure (stops) that puts the map's median luminance at 0.18.
 pub fn auto_exposure(map: &EnvMap) -> f32 {
-    let mut lum: Vec<f32> = map
-        .texels()
-        .iter()
-        .map(|t| crate::color::luminance(*t))
-        .filter(|l| *l > 0.0)
-        .collect();
-    if lum.is_empty() {
-        return 0.0;
-    }
-    let mid = lum.len() / 2;
-    let (_, median, _) = lum.select_nth_unstable_by(mid, f32::total_cmp);
-    (0.18 / *median).log2().clamp(-20.0, 20.0)
+    crate::image::exposure_for_median(map.texels().iter().map(|t| crate::color::luminance(*t)))
 }
