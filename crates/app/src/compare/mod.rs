@@ -19,7 +19,7 @@ mod jobs;
 mod metrics;
 mod report;
 
-pub use metrics::{Errors, REL_MSE_EPSILON, errors, heat_map};
+pub use metrics::{Errors, REL_MSE_EPSILON, errors, heat_map, noise_floor};
 
 use jobs::{ImageSettings, JobKind, RunRecord, plan_jobs, read_json, read_sized_exr, settings_for};
 use report::{plot_svg, report_html};
@@ -193,22 +193,42 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     .then(|| read_sized_exr(&ref_exr, width, height))
     .flatten();
     let reused_reference = previous_reference.is_some();
-    let reference = match previous_reference {
-        Some(image) => image,
+    let noise_json = args.output.join("ref-noise.json");
+    let (reference, noise) = match previous_reference {
+        Some(image) => (image, read_json::<serde_json::Value>(&noise_json)),
         None => {
             bar.set_message(format!("reference, {} spp", args.reference_spp));
             let _ = std::fs::remove_file(&ref_json);
-            renderer.begin(settings_for(
-                &reference_settings,
-                Mode::Environment,
-                transform,
-                0,
-            ))?;
-            renderer.render(args.reference_spp, &mut |_, _| bar.tick())?;
-            let out = renderer.read()?;
-            out.image.write_exr(&ref_exr)?;
+            // Two independent halves: their mean is the reference, their
+            // difference measures its own noise (the floor of every error).
+            let halves = [
+                args.reference_spp / 2,
+                args.reference_spp - args.reference_spp / 2,
+            ];
+            let mut images = Vec::new();
+            for (k, &spp) in halves.iter().enumerate().filter(|(_, s)| **s > 0) {
+                let half = ImageSettings {
+                    seed: reference_settings.seed ^ (k as u32).wrapping_mul(0x5bd1_e995),
+                    ..reference_settings.clone()
+                };
+                renderer.begin(settings_for(&half, Mode::Environment, transform, 0))?;
+                renderer.render(spp, &mut |_, _| bar.tick())?;
+                images.push((renderer.read()?.image, spp));
+            }
+            let reference = weighted_mean(&images);
+            reference.write_exr(&ref_exr)?;
+            let noise = (images.len() == 2).then(|| {
+                let (all, objects) = noise_floor(&images[0].0, &images[1].0, &reference);
+                json!({ "rmse": all, "rmse_objects": objects })
+            });
+            match &noise {
+                Some(n) => write_json(&noise_json, n)?,
+                None => {
+                    let _ = std::fs::remove_file(&noise_json);
+                }
+            }
             write_json(&ref_json, &json!(reference_settings))?;
-            Image::read_exr(&ref_exr)?
+            (Image::read_exr(&ref_exr)?, noise)
         }
     };
     // One exposure for every picture of the report: the one given, else
@@ -320,6 +340,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 "rays": { "primary": r.primary_rays, "shadow": r.shadow_rays },
                 "rmse": e.rmse,
                 "rel_mse": e.rel_mse,
+                "rmse_objects": e.rmse_objects,
+                "rel_mse_objects": e.rel_mse_objects,
                 "mae_tonemapped": e.mae_tonemapped,
                 "exr": format!("runs/{}.exr", job.id),
                 "png": format!("runs/{}.png", job.id),
@@ -337,7 +359,14 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "camera": camera,
         "rel_mse_epsilon": REL_MSE_EPSILON,
         "exposure": exposure,
-        "reference": { "spp": args.reference_spp, "exr": "ref.exr", "reused": reused_reference },
+        "reference": {
+            "spp": args.reference_spp,
+            "exr": "ref.exr",
+            "reused": reused_reference,
+            // Its own noise: RMSE no configuration can go below.
+            "noise_rmse": noise.as_ref().map(|n| n["rmse"].clone()),
+            "noise_rmse_objects": noise.as_ref().map(|n| n["rmse_objects"].clone()),
+        },
         "runs": runs,
         "ms": { "total": ms(start) },
     });
@@ -360,4 +389,22 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         args.output.join("index.html").display()
     );
     Ok(())
+}
+
+/// The per-pixel mean of images, weighted by their samples.
+fn weighted_mean(images: &[(Image, u32)]) -> Image {
+    let total: u32 = images.iter().map(|(_, n)| n).sum();
+    let (first, _) = &images[0];
+    let pixels = (0..first.pixels().len())
+        .map(|i| {
+            let mut p = [0.0f32; 4];
+            for (image, n) in images {
+                for c in 0..4 {
+                    p[c] += image.pixels()[i][c] * *n as f32;
+                }
+            }
+            p.map(|v| v / total as f32)
+        })
+        .collect();
+    Image::from_pixels(first.width(), first.height(), pixels)
 }

@@ -1,36 +1,50 @@
 //! The study's report: the error-against-time plot (SVG) and the HTML page.
 
 use super::REL_MSE_EPSILON;
-use super::jobs::Record;
+use super::jobs::{Job, Record};
 use mediancut_core::partition::Method;
 use mediancut_gpu::Mode;
 
-/// Error (RMSE) against render time, log-log, one series per lighting.
+/// The series a job belongs to (a line of the plot, a row of the grid),
+/// and what varies along it (its point's label, its column).
+fn series_of(job: &Job) -> (String, String) {
+    match job.mode() {
+        Mode::MedianCut => (
+            format!(
+                "median cut: {} partition, {}, {} lights per sample",
+                job.method().map_or("", |m| m.name()),
+                job.placement().map_or("", |p| p.name()),
+                job.lights_per_sample().map_or("", |l| l.name())
+            ),
+            format!("n={}", job.lights().unwrap_or(0)),
+        ),
+        Mode::Environment if job.mis() => ("environment (MIS)".into(), format!("{} spp", job.spp)),
+        Mode::Environment => ("environment".into(), format!("{} spp", job.spp)),
+        Mode::Stratified => (
+            format!(
+                "stratified: {} partition, {} regions",
+                job.method().map_or("", |m| m.name()),
+                job.lights().unwrap_or(0)
+            ),
+            format!("{} spp", job.spp),
+        ),
+    }
+}
+
+/// Error (RMSE) against render time, log-log, one series per lighting,
+/// each point labelled with its light count or samples.
 pub fn plot_svg(records: &[Record]) -> String {
-    let (w, h, margin) = (640.0f64, 400.0f64, 60.0f64);
-    let points: Vec<(String, f64, f64)> = records
+    let (w, h, margin) = (760.0f64, 440.0f64, 60.0f64);
+    let points: Vec<(String, f64, f64, String)> = records
         .iter()
         .filter(|r| r.2.rmse > 0.0)
         .map(|(job, rec, e, _)| {
-            let series = match job.mode() {
-                Mode::MedianCut => format!(
-                    "{} ({}, {} lights per sample)",
-                    job.method().map_or("", |m| m.name()),
-                    job.placement().map_or("", |p| p.name()),
-                    job.lights_per_sample().map_or("", |l| l.name())
-                ),
-                Mode::Environment if job.mis() => "environment (MIS)".into(),
-                Mode::Environment => "environment".into(),
-                Mode::Stratified => format!(
-                    "stratified ({}, {} regions)",
-                    job.method().map_or("", |m| m.name()),
-                    job.lights().unwrap_or(0)
-                ),
-            };
+            let (series, label) = series_of(job);
             (
                 series,
                 (rec.preprocess_ms + rec.render_ms).max(1e-3),
                 e.rmse,
+                label,
             )
         })
         .collect();
@@ -43,7 +57,7 @@ pub fn plot_svg(records: &[Record]) -> String {
     }
     let lx = |v: f64| v.log10();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for (_, t, e) in &points {
+    for (_, t, e, _) in &points {
         x0 = x0.min(lx(*t));
         x1 = x1.max(lx(*t));
         y0 = y0.min(lx(*e));
@@ -89,7 +103,8 @@ pub fn plot_svg(records: &[Record]) -> String {
     series.dedup();
     for (i, name) in series.iter().enumerate() {
         let color = colors[i % colors.len()];
-        let mut pts: Vec<&(String, f64, f64)> = points.iter().filter(|p| &p.0 == name).collect();
+        let mut pts: Vec<&(String, f64, f64, String)> =
+            points.iter().filter(|p| &p.0 == name).collect();
         pts.sort_by(|a, b| a.1.total_cmp(&b.1));
         let line: Vec<String> = pts
             .iter()
@@ -101,16 +116,19 @@ pub fn plot_svg(records: &[Record]) -> String {
         ));
         for p in &pts {
             svg.push_str(&format!(
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"{color}\"/>\n",
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"{color}\"/><text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"{color}\">{}</text>\n",
                 px(p.1),
-                py(p.2)
+                py(p.2),
+                px(p.1) + 6.0,
+                py(p.2) - 6.0,
+                html_escape(&p.3)
             ));
         }
         svg.push_str(&format!(
             "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"12\" fill=\"{color}\"/><text x=\"{}\" y=\"{}\">{}</text>\n",
-            w - margin - 150.0,
+            w - margin - 300.0,
             margin + 18.0 * i as f64 - 10.0,
-            w - margin - 132.0,
+            w - margin - 282.0,
             margin + 18.0 * i as f64,
             html_escape(name)
         ));
@@ -132,23 +150,25 @@ pub fn report_html(
     figures: &[(Method, usize, String)],
 ) -> String {
     let mut html = String::from(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mediancut comparison</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#eee}td.l{text-align:left}.grid{display:flex;flex-wrap:wrap;gap:12px}.cell{text-align:center;font-size:13px}img{image-rendering:pixelated}</style></head><body>\n",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mediancut comparison</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#eee}td.l{text-align:left}.grid{display:flex;flex-wrap:wrap;gap:12px}.cell{text-align:center;font-size:13px}img{image-rendering:pixelated}table.figure th{text-align:left;vertical-align:middle;max-width:14em;background:none;border:none}table.figure td{border:none}</style></head><body>\n",
     );
     html.push_str("<h1>Median cut against environment lighting</h1>\n");
     html.push_str(&format!(
-        "<p>Scene <b>{}</b>, map <b>{}</b>, {}x{} pixels, adapter {}. Reference: environment lighting at {} spp (<a href=\"ref.exr\">ref.exr</a>). Errors on linear radiance against the reference; relative MSE uses &epsilon; = {}; MAE is on the tone-mapped 8-bit images.</p>\n",
+        "<p>Scene <b>{}</b>, map <b>{}</b>, {}x{} pixels, adapter {}. Reference: environment lighting at {} spp (<a href=\"ref.exr\">ref.exr</a>). Errors on linear radiance against the reference; relative MSE uses &epsilon; = {}; MAE is on the tone-mapped 8-bit images. &ldquo;Objects&rdquo; columns count only the pixels the objects fully cover, without the anti-aliased outline and the background. The reference's own noise (from its two independent halves), below which no error can go: RMSE {}, objects {}.</p>\n",
         html_escape(summary["scene"].as_str().unwrap_or("")),
         html_escape(summary["map"].as_str().unwrap_or("")),
         summary["width"],
         summary["height"],
         html_escape(summary["adapter"].as_str().unwrap_or("")),
         summary["reference"]["spp"],
-        REL_MSE_EPSILON
+        REL_MSE_EPSILON,
+        number(&summary["reference"]["noise_rmse"]),
+        number(&summary["reference"]["noise_rmse_objects"]),
     ));
-    html.push_str("<h2>Timings and errors</h2>\n<table><tr><th>configuration</th><th>mode</th><th>method</th><th>placement</th><th>lights</th><th>spp</th><th>preprocess ms</th><th>render ms</th><th>total ms</th><th>rays</th><th>RMSE</th><th>rel. MSE</th><th>MAE (tone-mapped)</th></tr>\n");
+    html.push_str("<h2>Timings and errors</h2>\n<table><tr><th>configuration</th><th>lighting</th><th>partition</th><th>placement</th><th>lights</th><th>spp</th><th>preprocess ms</th><th>render ms</th><th>total ms</th><th>rays</th><th>RMSE</th><th>RMSE (objects)</th><th>rel. MSE</th><th>rel. MSE (objects)</th><th>MAE (tone-mapped)</th></tr>\n");
     for (job, r, e, _) in records {
         html.push_str(&format!(
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.0}</td><td>{:.0}</td><td>{}</td><td>{:.5}</td><td>{:.5}</td><td>{:.5}</td></tr>\n",
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.0}</td><td>{:.0}</td><td>{}</td><td>{:.5}</td><td>{}</td><td>{:.5}</td><td>{}</td><td>{:.5}</td></tr>\n",
             job.id,
             job.mode().name(),
             job.method().map_or("", |m| m.name()),
@@ -160,20 +180,38 @@ pub fn report_html(
             r.preprocess_ms + r.render_ms,
             r.primary_rays + r.shadow_rays,
             e.rmse,
+            e.rmse_objects.map_or("-".into(), |v| format!("{v:.5}")),
             e.rel_mse,
+            e.rel_mse_objects.map_or("-".into(), |v| format!("{v:.5}")),
             e.mae_tonemapped
         ));
     }
     html.push_str("</table>\n<h2>Error against time</h2>\n<p>The equal-time comparison: each point is one configuration.</p>\n<img src=\"error-vs-time.svg\" alt=\"RMSE against time\">\n");
-    html.push_str("<h2>Images</h2>\n<div class=\"grid\"><div class=\"cell\"><img src=\"ref.png\" width=\"320\"><br>reference</div></div>\n<div class=\"grid\">\n");
-    for (job, _, e, _) in records {
-        html.push_str(&format!(
-            "<div class=\"cell\"><img src=\"runs/{id}.png\" width=\"320\"><br><img src=\"runs/{id}-error.png\" width=\"320\"><br>{id}<br>RMSE {:.4}</div>\n",
-            e.rmse,
-            id = job.id
-        ));
+    // The images as a paper figure: one row per series, one column per
+    // light count or sample count, each image above its error map.
+    html.push_str("<h2>Images</h2>\n<table class=\"figure\"><tr><th>reference</th><td class=\"cell\"><img src=\"ref.png\" width=\"240\"></td></tr>\n");
+    let mut rows: Vec<String> = records.iter().map(|r| series_of(&r.0).0).collect();
+    rows.dedup();
+    let mut seen = Vec::new();
+    rows.retain(|r| {
+        let new = !seen.contains(r);
+        seen.push(r.clone());
+        new
+    });
+    for row in &rows {
+        html.push_str(&format!("<tr><th>{}</th>", html_escape(row)));
+        for (job, _, e, _) in records.iter().filter(|r| &series_of(&r.0).0 == row) {
+            html.push_str(&format!(
+                "<td class=\"cell\"><img src=\"runs/{id}.png\" width=\"240\"><br><img src=\"runs/{id}-error.png\" width=\"240\"><br>{}<br>RMSE {:.4}{}</td>",
+                html_escape(&series_of(job).1),
+                e.rmse,
+                e.rmse_objects.map_or(String::new(), |v| format!(", objects {v:.4}")),
+                id = job.id
+            ));
+        }
+        html.push_str("</tr>\n");
     }
-    html.push_str("</div>\n<p>Error maps: relative luminance error, black (none) through red and yellow to white (100 %).</p>\n<h2>Regions and lights</h2>\n<div class=\"grid\">\n");
+    html.push_str("</table>\n<p>Error maps: relative luminance error on the pixels the objects fully cover, black (none) through red and yellow to white (100 %); the background and the outline are dark.</p>\n<h2>Regions and lights</h2>\n<div class=\"grid\">\n");
     for (method, n, path) in figures {
         html.push_str(&format!(
             "<div class=\"cell\"><img src=\"{path}\" width=\"400\"><br>{}, {n} lights</div>\n",
@@ -182,4 +220,9 @@ pub fn report_html(
     }
     html.push_str("</div>\n</body></html>\n");
     html
+}
+
+/// A number of the summary, or a dash when unknown.
+fn number(v: &serde_json::Value) -> String {
+    v.as_f64().map_or("-".into(), |x| format!("{x:.5}"))
 }
