@@ -136,3 +136,61 @@ fn compare_report_errors_reuse_and_consistency() {
     assert_eq!(changed["reference"]["reused"], false);
     assert_eq!(changed["reference"]["spp"], 512);
 }
+
+#[test]
+fn object_pixel_errors_noise_floor_and_the_new_modes() {
+    let dir = std::env::temp_dir().join(format!("mediancut-compare-modes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let summary = run(
+        &dir,
+        &[
+            "--reference-spp",
+            "256",
+            "--strata",
+            "16",
+            "--lights-per-sample",
+            "all,interleaved",
+            "--mis",
+        ],
+    );
+    // The reference's own noise, from its two halves: positive, and below
+    // every environment run's error.
+    let floor = summary["reference"]["noise_rmse"].as_f64().unwrap();
+    assert!(floor > 0.0);
+    let reference = Image::read_exr(&dir.join("ref.exr")).unwrap();
+    let runs = summary["runs"].as_array().unwrap();
+    for r in runs {
+        if r["mode"] == "environment" {
+            assert_eq!(r["mis"], true, "{}", r["id"]);
+            assert!(
+                r["rmse"].as_f64().unwrap() > floor,
+                "{} below the floor",
+                r["id"]
+            );
+        }
+        // The object-pixel error is the RMSE over fully covered pixels.
+        let image = Image::read_exr(&dir.join(r["exr"].as_str().unwrap())).unwrap();
+        let (mut se, mut n) = (0.0f64, 0usize);
+        for (p, q) in image.pixels().iter().zip(reference.pixels()) {
+            if q[3] >= 0.999 {
+                for c in 0..3 {
+                    se += ((p[c] - q[c]) as f64).powi(2);
+                    n += 1;
+                }
+            }
+        }
+        let objects = r["rmse_objects"].as_f64().unwrap();
+        assert!(n > 0 && ((se / n as f64).sqrt() - objects).abs() <= 1e-9 * objects.max(1e-12));
+    }
+    // Both lights-per-sample choices and the stratified mode are there.
+    let count = |f: &dyn Fn(&serde_json::Value) -> bool| runs.iter().filter(|r| f(r)).count();
+    assert_eq!(
+        count(&|r| r["lights_per_sample"] == "all" && r["mode"] == "median-cut"),
+        6
+    );
+    assert_eq!(
+        count(&|r| r["lights_per_sample"] == "interleaved" && r["mode"] == "median-cut"),
+        6
+    );
+    assert_eq!(count(&|r| r["mode"] == "stratified"), 2 * 3);
+}
