@@ -357,3 +357,46 @@ fn the_viewer_without_a_display_says_to_render_instead() {
         "{message}"
     );
 }
+
+#[test]
+fn split_sun_writes_lights_and_a_residual_that_add_up_to_the_map() {
+    let dir = scratch("split");
+    let out = mediancut(
+        &dir,
+        &[
+            "lights",
+            "--split-sun",
+            "--residual",
+            "rest.exr",
+            "--no-preview",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("lights.json")).unwrap()).unwrap();
+    let rest = mediancut_core::image::Image::read_exr(&dir.join("rest.exr")).unwrap();
+    let (w, h) = (rest.width(), rest.height());
+    let mut total = [0.0f64; 3];
+    for y in 0..h {
+        let omega = mediancut_core::envmap::row_solid_angle(w, h, y);
+        for x in 0..w {
+            let p = rest.pixel(x, y);
+            for c in 0..3 {
+                total[c] += p[c] as f64 * omega;
+            }
+        }
+    }
+    for l in json["lights"].as_array().unwrap() {
+        for c in 0..3 {
+            total[c] += l["irradiance"][c].as_f64().unwrap();
+        }
+    }
+    for c in 0..3 {
+        let map = json["map"]["integral"][c].as_f64().unwrap();
+        assert!(
+            (total[c] / map - 1.0).abs() < 1e-5,
+            "channel {c}: {} vs {map}",
+            total[c]
+        );
+    }
+}

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use mediancut_core::color::luminance_f64;
-use mediancut_core::lights::regions_figure;
+use mediancut_core::lights::{regions_figure, split_sun};
 
 use crate::error::Result;
 use mediancut_core::image::ToneMappedFormat;
@@ -52,6 +52,18 @@ pub struct LightsArgs {
     /// none (point); written where the format has a place for it.
     #[arg(long, value_enum, default_value = "region")]
     pub angle: AngleArg,
+    /// Take the sun out of the map: the densest regions become the lights,
+    /// and the map without them is written to --residual, so that residual
+    /// map plus lights integrate to the original.
+    #[arg(long)]
+    pub split_sun: bool,
+    /// With --split-sun: how many regions form the sun (default: those at
+    /// least 10 times as dense as the median region).
+    #[arg(long, value_name = "K", requires = "split_sun")]
+    pub sun_lights: Option<usize>,
+    /// With --split-sun: the residual map (OpenEXR).
+    #[arg(long, value_name = "EXR", default_value = "residual.exr")]
+    pub residual: PathBuf,
     /// The map with the regions and lights drawn over it (PNG).
     #[arg(long, value_name = "PNG", default_value = "regions.png")]
     pub preview: PathBuf,
@@ -78,7 +90,13 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         outputs.push(&args.preview);
     }
     outputs.extend(args.stats.as_deref());
+    if args.split_sun {
+        outputs.push(&args.residual);
+    }
     check_outputs(&outputs, &inputs)?;
+    if args.sun_lights == Some(0) {
+        return Err(crate::error::usage("--sun-lights must be at least 1"));
+    }
     check_exposure(args.exposure)?;
     if !args.no_preview {
         ToneMappedFormat::of(&args.preview)?;
@@ -86,7 +104,20 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
 
     let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
     let map = map?;
-    let (set, cut_ms) = timed(|| args.cut.cut(&map, &transform));
+    let (set, cut_ms) = timed(|| -> Result<_> {
+        if !args.split_sun {
+            return args.cut.cut(&map, &transform);
+        }
+        let split =
+            split_sun(&map, &transform, &args.cut.options(), args.sun_lights).map_err(|error| {
+                crate::error::AppError::Cut {
+                    map: map.name.clone(),
+                    error,
+                }
+            })?;
+        mediancut_core::image::Image::from_env_map(&split.residual).write_exr(&args.residual)?;
+        Ok(split.lights)
+    });
     let set = match args.angle {
         AngleArg::Region => set?,
         AngleArg::Point => set?.as_points(),
@@ -149,6 +180,14 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
             100.0 * brightest / total_y
         );
     }
+    if args.split_sun {
+        println!(
+            "  the sun taken out as the {} densest of {} regions; the rest of the map is {}",
+            set.lights.len(),
+            args.cut.lights,
+            args.residual.display()
+        );
+    }
     let mut wrote = vec![args.output.display().to_string()];
     wrote.extend(
         rigs.iter()
@@ -157,6 +196,9 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     );
     if !args.no_preview {
         wrote.push(args.preview.display().to_string());
+    }
+    if args.split_sun {
+        wrote.push(args.residual.display().to_string());
     }
     println!("  wrote {}", wrote.join(", "));
     Ok(())

@@ -80,6 +80,16 @@ impl Image {
     pub fn pixels(&self) -> &[[f32; 4]] {
         &self.pixels
     }
+    /// An environment map's texels as an opaque image (to write it as EXR).
+    pub fn from_env_map(map: &crate::envmap::EnvMap) -> Image {
+        let pixels = map
+            .texels()
+            .iter()
+            .map(|t| [t[0], t[1], t[2], 1.0])
+            .collect();
+        Image::from_pixels(map.width(), map.height(), pixels)
+    }
+
     /// Box-filtered down by a whole factor until at most `max_width` wide.
     pub fn shrunk(&self, max_width: u32) -> Image {
         let f = self.width.div_ceil(max_width).max(1);

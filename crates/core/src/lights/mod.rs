@@ -12,6 +12,7 @@
 
 pub mod figure;
 pub mod files;
+pub mod split;
 
 use std::f64::consts::PI;
 
@@ -24,6 +25,7 @@ use crate::partition::{Method, PartitionError, Region, partition_map};
 
 pub use figure::{auto_exposure, regions_figure};
 pub use files::LightsError;
+pub use split::{SunSplit, split_sun};
 
 /// Where a region's light points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
