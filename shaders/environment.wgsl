@@ -7,6 +7,12 @@
 // surfaces that face away from its bright parts. Estimates add up over
 // dispatches; the host divides by the samples taken, so the average is
 // exact at any point.
+//
+// With lights uploaded beside the map (params.light_count > 0: a sun split
+// from its map, the map its residual), each is added as a delta light with
+// one shadow ray, interleaved over the samples and chunked over dispatches
+// as in median_cut.wgsl; delta lights need no MIS. Only the first chunk
+// adds the map's samples, the background and the coverage.
 
 // The power heuristic's weight of a strategy of density a against b.
 fn power_heuristic(a: f32, b: f32) -> f32 {
@@ -38,18 +44,43 @@ fn environment(@builtin(global_invocation_id) gid: vec3u) {
         return;
     }
     let mis = params.mis != 0u;
+    let first_chunk = params.light_offset == 0u;
+    let stride = max(params.light_interleave, 1u);
+    let rotation = interleave_rotation(pixel, stride);
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
-        let camera = trace_camera(pixel, gid, params.first_sample + s);
+        let sample = params.first_sample + s;
+        let camera = trace_camera(pixel, gid, sample);
         if (camera.hit.triangle == NO_HIT) {
-            sum += vec4f(background(camera.direction), 0.0);
+            if (first_chunk) {
+                sum += vec4f(background(camera.direction), 0.0);
+            }
             continue;
         }
         var rng = camera.rng;
         let surface = surface_at(camera.hit, camera.direction);
         let f = surface.albedo * INV_PI;
         var radiance = vec3f(0.0);
+        // The delta lights beside the map.
+        if (params.light_count > 0u) {
+            var irradiance = vec3f(0.0);
+            for (var k = first_light(sample, rotation, stride); k < params.light_end; k += stride) {
+                let l = lights[k];
+                let cos_l = dot(surface.normal, l.direction);
+                if (cos_l > 0.0) {
+                    shadow_rays += 1u;
+                    if (!occluded(surface.origin, l.direction, 0.0, T_INF)) {
+                        irradiance += l.irradiance * cos_l;
+                    }
+                }
+            }
+            radiance += f * f32(stride) * irradiance;
+        }
+        if (!first_chunk) {
+            sum += vec4f(radiance, 0.0);
+            continue;
+        }
         // The map's strategy.
         let u = vec2f(rng_next(&rng), rng_next(&rng));
         let light = sample_environment(u);

@@ -56,6 +56,12 @@ pub struct RenderArgs {
     /// combined by multiple importance sampling (two shadow rays a sample).
     #[arg(long)]
     pub mis: bool,
+    /// Environment mode: also light the scene with these directional lights
+    /// (a lights.json, e.g. a sun split from the map with `lights
+    /// --split-sun`, rendered with --env set to its residual), one shadow
+    /// ray each.
+    #[arg(long, value_name = "JSON")]
+    pub light_rig: Option<PathBuf>,
     /// Median cut and stratified: evaluate every light (region) at every
     /// sample (all), or each once per pixel at one of its samples
     /// (interleaved: spp times fewer shadow rays, the same sum).
@@ -88,7 +94,13 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let transform = args.env_args.transform()?;
     // Nothing the user gave us is overwritten: not the scene, not the files
     // it refers to, not the map; and no two outputs share a path.
-    let mut inputs: Vec<PathBuf> = args.scene.iter().chain(args.env.iter()).cloned().collect();
+    let mut inputs: Vec<PathBuf> = args
+        .scene
+        .iter()
+        .chain(args.env.iter())
+        .chain(args.light_rig.iter())
+        .cloned()
+        .collect();
     if let Some(scene) = &args.scene {
         inputs.extend(mediancut_core::scene::referenced_files(scene));
     }
@@ -108,6 +120,16 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         );
     }
     let mode: Mode = args.mode.into();
+    if args.light_rig.is_some() && mode != Mode::Environment {
+        return Err(usage(
+            "--light-rig adds delta lights to --mode environment only",
+        ));
+    }
+    let rig = args
+        .light_rig
+        .as_deref()
+        .map(mediancut_core::lights::LightSet::read_json)
+        .transpose()?;
 
     let (scene, load_scene_ms) = timed(|| load_scene_as(args.scene.as_deref(), args.look.clay));
     let scene = scene?;
@@ -131,8 +153,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     renderer.upload_environment(&map, &sampler)?;
     // Stratified mode needs the regions as strata of the map; median cut
     // only the lights.
-    match mode {
-        Mode::Stratified => renderer.upload_strata(&lights, &map, &sampler)?,
+    match (mode, &rig) {
+        (Mode::Stratified, _) => renderer.upload_strata(&lights, &map, &sampler)?,
+        (_, Some(rig)) => {
+            renderer.upload_lights(rig)?;
+            renderer.set_lights_in_environment(true);
+        }
         _ => renderer.upload_lights(&lights)?,
     }
     let upload_ms = ms(t);
@@ -158,11 +184,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         height,
         env_transform: transform,
         seed: args.gpu.seed,
-        light_interleave: match mode {
-            Mode::MedianCut | Mode::Stratified => args
-                .lights_per_sample
-                .interleave(args.spp, renderer.light_count()),
-            Mode::Environment => 1,
+        light_interleave: if mode.uses_lights() || rig.is_some() {
+            args.lights_per_sample
+                .interleave(args.spp, renderer.light_count())
+        } else {
+            1
         },
         mis: args.mis && mode == Mode::Environment,
     })?;

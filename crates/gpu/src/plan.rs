@@ -96,6 +96,9 @@ pub struct FrameShape {
     pub height: u32,
     /// Lights with energy uploaded (median cut).
     pub light_count: u32,
+    /// Whether the frame goes through the lights: median cut and
+    /// stratified always, environment when delta lights are added to it.
+    pub uses_lights: bool,
     /// Median cut: each pixel sample evaluates every `light_interleave`-th
     /// light (1: all of them; see median_cut.wgsl).
     pub light_interleave: u32,
@@ -111,18 +114,20 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     // A chunk holds as many lights as one sample evaluates LIGHTS_PER_DISPATCH of.
     let stride = shape.light_interleave.max(1);
     let chunk = LIGHTS_PER_DISPATCH.saturating_mul(stride);
-    let chunks: Vec<(u32, u32)> = match shape.mode {
-        m if m.uses_lights() && shape.light_count > 0 => (0..shape.light_count)
+    let chunks: Vec<(u32, u32)> = match shape.uses_lights {
+        true if shape.light_count > 0 => (0..shape.light_count)
             .step_by(chunk as usize)
             .map(|k| (k, k.saturating_add(chunk).min(shape.light_count)))
             .collect(),
         _ => vec![(0, 0)],
     };
+    let lights = match shape.uses_lights {
+        true => lights_per_sample(chunk.min(shape.light_count), stride) as u64,
+        false => 0,
+    };
     let rays_per_sample = 1 + match shape.mode {
-        Mode::MedianCut | Mode::Stratified => {
-            lights_per_sample(chunk.min(shape.light_count), stride).max(1) as u64
-        }
-        Mode::Environment => 1,
+        Mode::MedianCut | Mode::Stratified => lights.max(1),
+        Mode::Environment => 1 + lights,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
     let rows = ((pixel_samples / w as u64) as u32).clamp(1, h);
@@ -171,6 +176,7 @@ mod tests {
             width,
             height,
             light_count,
+            uses_lights: mode.uses_lights(),
             light_interleave: 1,
             dispatch_rays: RAYS_PER_DISPATCH,
         }
@@ -179,7 +185,7 @@ mod tests {
     /// Every (pixel row, sample, light) is covered exactly once.
     fn assert_covers(shape: &FrameShape, first: u32, samples: u32) {
         let plan = plan(shape, first, samples);
-        let chunked = shape.mode.uses_lights() && shape.light_count > 0;
+        let chunked = shape.uses_lights && shape.light_count > 0;
         let lights = if chunked {
             shape.light_count as usize
         } else {

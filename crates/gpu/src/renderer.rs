@@ -124,6 +124,8 @@ pub struct Renderer {
     light_count: u32,
     /// Whether the lights uploaded carry their strata (stratified mode).
     has_strata: bool,
+    /// Environment mode with the lights as delta lights too.
+    lights_in_environment: bool,
     settings: Option<RenderSettings>,
     samples_done: u32,
     dispatch_rays: u64,
@@ -188,6 +190,7 @@ impl Renderer {
             env: None,
             light_count: 0,
             has_strata: false,
+            lights_in_environment: false,
             settings: None,
             samples_done: 0,
             dispatch_rays: RAYS_PER_DISPATCH,
@@ -378,6 +381,17 @@ impl Renderer {
         self.light_count
     }
 
+    /// Environment mode adds the uploaded lights as delta lights (a sun
+    /// split from its map, lighting beside the residual map), one shadow
+    /// ray each, interleaved like median cut's.
+    pub fn set_lights_in_environment(&mut self, on: bool) {
+        self.lights_in_environment = on;
+    }
+
+    fn uses_lights(&self, mode: Mode) -> bool {
+        mode.uses_lights() || (mode == Mode::Environment && self.lights_in_environment)
+    }
+
     fn frame(&self) -> Result<RenderSettings, RenderError> {
         self.settings
             .ok_or(RenderError::NotReady("call begin() first"))
@@ -390,6 +404,7 @@ impl Renderer {
             width: settings.width,
             height: settings.height,
             light_count: self.light_count,
+            uses_lights: self.uses_lights(settings.mode),
             light_interleave: settings.light_interleave,
             dispatch_rays: self.dispatch_rays,
         };
@@ -428,9 +443,10 @@ impl Renderer {
             world_from_map_z: rot.z_axis.extend(0.0).to_array(),
             env_width,
             env_height,
-            light_count: match settings.mode {
-                Mode::MedianCut | Mode::Stratified => self.light_count,
-                Mode::Environment => 0,
+            light_count: if self.uses_lights(settings.mode) {
+                self.light_count
+            } else {
+                0
             },
             rows: 0,
             env_scale: settings.env_transform.scale,
@@ -649,13 +665,11 @@ impl Renderer {
         let pixels = sums.iter().map(|p| p.map(|c| c * inv)).collect();
         let primary_rays =
             settings.width as u64 * settings.height as u64 * self.samples_done as u64;
-        let retraces = match settings.mode {
-            Mode::MedianCut | Mode::Stratified => {
-                lights_per_sample(self.light_count, settings.light_interleave)
-                    .div_ceil(LIGHTS_PER_DISPATCH)
-                    .max(1) as u64
-            }
-            Mode::Environment => 1,
+        let retraces = match self.uses_lights(settings.mode) {
+            true => lights_per_sample(self.light_count, settings.light_interleave)
+                .div_ceil(LIGHTS_PER_DISPATCH)
+                .max(1) as u64,
+            false => 1,
         };
         Ok(RenderOutput {
             image: Image::from_pixels(settings.width, settings.height, pixels),

@@ -183,3 +183,54 @@ fn unbiased_modes_converge_to_the_environment_on_a_real_map() {
     };
     println!("{:?}", check_against_reference(&frame));
 }
+
+#[test]
+fn a_sun_split_from_its_map_renders_like_the_map() {
+    use mediancut_core::lights::{CutOptions, split_sun};
+    let ctx = context();
+    let scene = default_scene();
+    let map = default_sky(256);
+    let camera = scene.cameras[0];
+    let split = split_sun(&map, &EnvTransform::default(), &CutOptions::default(), None).unwrap();
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera,
+        size: (48, 36),
+    };
+    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 1024, false);
+    // The residual map, importance-sampled, plus the sun as delta lights.
+    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    r.upload_scene(&scene, &Bvh::build(&scene.triangles))
+        .unwrap();
+    r.upload_environment(&split.residual, &EnvSampler::new(&split.residual))
+        .unwrap();
+    r.upload_lights(&split.lights).unwrap();
+    r.set_lights_in_environment(true);
+    r.begin(RenderSettings {
+        mode: Mode::Environment,
+        camera,
+        width: 48,
+        height: 36,
+        env_transform: EnvTransform::default(),
+        seed: 4,
+        light_interleave: interleave_for(64, r.light_count()),
+        mis: false,
+    })
+    .unwrap();
+    r.render(64, &mut |_, _| {}).unwrap();
+    let combined = r.read().unwrap().image;
+    assert!(ctx.errors.take().is_empty());
+    let (m_ref, m_split) = (mean_luminance(&reference), mean_luminance(&combined));
+    assert!(
+        (m_split / m_ref - 1.0).abs() < 0.01,
+        "residual + lights {m_split} vs map {m_ref}"
+    );
+    // And with far less noise than the map alone at the same samples.
+    let (plain, _) = render(&ctx, &frame, Mode::Environment, 1, 64, false);
+    let (e_split, e_plain) = (
+        relative_rmse(&combined, &reference),
+        relative_rmse(&plain, &reference),
+    );
+    assert!(e_split < e_plain, "split {e_split} vs plain {e_plain}");
+}

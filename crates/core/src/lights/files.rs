@@ -16,6 +16,22 @@ pub enum LightsError {
         path: PathBuf,
         error: std::io::Error,
     },
+    #[error("{path}: cannot read: {error}")]
+    Read {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("{path}: not a lights.json file: {error}")]
+    Parse {
+        path: PathBuf,
+        error: serde_json::Error,
+    },
+    #[error("{path}: light {index} is not usable: {problem}")]
+    BadLight {
+        path: PathBuf,
+        index: usize,
+        problem: &'static str,
+    },
 }
 
 /// The light's colour split as the formats want it: `intensity` the
@@ -57,6 +73,34 @@ impl LightSet {
 
     pub fn write_json(&self, path: &Path) -> Result<(), LightsError> {
         write(path, self.to_json() + "\n")
+    }
+
+    /// Read a lights.json (as `mediancut lights` writes it), checking each
+    /// light: a unit direction and finite, non-negative irradiance.
+    pub fn read_json(path: &Path) -> Result<Self, LightsError> {
+        let text = std::fs::read_to_string(path).map_err(|error| LightsError::Read {
+            path: path.to_owned(),
+            error,
+        })?;
+        let set: LightSet = serde_json::from_str(&text).map_err(|error| LightsError::Parse {
+            path: path.to_owned(),
+            error,
+        })?;
+        for (index, l) in set.lights.iter().enumerate() {
+            let bad = |problem| LightsError::BadLight {
+                path: path.to_owned(),
+                index,
+                problem,
+            };
+            let length = l.direction.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !(length.is_finite() && (length - 1.0).abs() < 1e-3) {
+                return Err(bad("its direction is not a unit vector"));
+            }
+            if !l.irradiance.iter().all(|c| c.is_finite() && *c >= 0.0) {
+                return Err(bad("its irradiance is not finite and non-negative"));
+            }
+        }
+        Ok(set)
     }
 
     /// A glTF 2.0 document holding the lights as `KHR_lights_punctual`
