@@ -263,25 +263,25 @@ fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
 }
 
 // Draw a direction inside a light's region from the map's distribution
-// restricted to it (stratified mode): the row from the region's own CDF
-// over its rows, the column from the row's global conditional CDF
-// restricted to the region's columns. The texel's probability is then
-// weight / region weight, so pdf_uv = map_pdf_uv / light.mass.
+// restricted to it (stratified mode): the row from the region's CDF over
+// its rows, the column from that row's CDF over the region's columns (both
+// built in f64 by mediancut_gpu::pack, after lights[k].rows_cdf). The
+// texel's probability is then weight / region weight, so pdf_uv =
+// map_pdf_uv / light.mass.
 fn sample_region(light: Light, u: vec2f) -> EnvSample {
     let w = params.env_width;
     let h = params.env_height;
     let r = light.region;
     let rows = r.w - r.y;
+    let columns = r.z - r.x;
     let row_sample = sample_piece(TABLES_STRATA, light.rows_cdf, rows, u.y);
-    let row = r.y + u32(row_sample.x);
+    let i = u32(row_sample.x);
+    let row = r.y + i;
     let v = (f32(r.y) + row_sample.y * f32(rows)) / f32(h);
-    let base = params.env_layout.conditional_cdf + row * (w + 1u);
-    let c0 = env[base + r.x];
-    let c1 = env[base + r.z];
-    let col_sample = sample_piece(TABLES_ENV, base, w, c0 + u.x * (c1 - c0));
-    // Rounding may step one texel out of the region: keep it inside.
-    let col = clamp(u32(col_sample.x), r.x, r.z - 1u);
-    let uu = clamp(col_sample.y, f32(col) / f32(w), (f32(col) + 0.99999) / f32(w));
+    let column_cdf = light.rows_cdf + rows + 1u + i * (columns + 1u);
+    let col_sample = sample_piece(TABLES_STRATA, column_cdf, columns, u.x);
+    let col = r.x + u32(col_sample.x);
+    let uu = (f32(r.x) + col_sample.y * f32(columns)) / f32(w);
     return env_sample(row, col, uu, v, map_pdf_uv(row, col) / light.mass);
 }
 

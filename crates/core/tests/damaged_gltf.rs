@@ -490,3 +490,40 @@ fn a_damaged_gltf_with_external_files_is_an_error_or_a_warning() {
         );
     }
 }
+
+#[test]
+#[ignore = "needs MEDIANCUT_ASSETS"]
+fn valid_files_are_not_refused_by_the_checks() {
+    let source = assets().join("models/BoxTextured");
+    let Outcome::Loaded { triangles, .. } = load(&source.join("BoxTextured.gltf")) else {
+        panic!("the original does not load")
+    };
+    let dir = scratch("valid");
+    copy_dir(&source, &dir);
+    // A percent-encoded, non-ASCII image name, as Blender writes them.
+    std::fs::rename(dir.join("CesiumLogoFlat.png"), dir.join("Logo é.png")).unwrap();
+    let file = dir.join("BoxTextured.gltf");
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    doc["images"][0]["uri"] = json!("Logo%20%C3%A9.png");
+    // A deep node chain above the model: a forest, checked in linear time.
+    let nodes = doc["nodes"].as_array().unwrap().len();
+    let chain = 100_000;
+    let roots: Vec<Value> = doc["scenes"][0]["nodes"].as_array().unwrap().clone();
+    for k in 0..chain {
+        let child = if k + 1 < chain {
+            json!([nodes + k + 1])
+        } else {
+            Value::Array(roots.clone())
+        };
+        doc["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({ "children": child }));
+    }
+    doc["scenes"][0]["nodes"] = json!([nodes]);
+    std::fs::write(&file, serde_json::to_string(&doc).unwrap()).unwrap();
+    match load(&file) {
+        Outcome::Loaded { triangles: t, .. } => assert_eq!(t, triangles),
+        Outcome::Failed(message) => panic!("a valid file was refused: {message}"),
+    }
+}

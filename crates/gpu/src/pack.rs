@@ -139,6 +139,24 @@ pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
         .collect()
 }
 
+/// The CDF of `weights` (`len + 1` entries from 0 to 1); uniform when they
+/// are all zero.
+fn push_cdf(out: &mut Vec<f32>, weights: &[f64]) {
+    let total: f64 = weights.iter().sum();
+    let n = weights.len();
+    out.push(0.0);
+    let mut running = 0.0f64;
+    for (i, w) in weights.iter().enumerate() {
+        running += w;
+        out.push(if total > 0.0 {
+            (running / total) as f32
+        } else {
+            (i + 1) as f32 / n as f32
+        });
+    }
+    *out.last_mut().expect("at least one weight") = 1.0;
+}
+
 fn carries_energy(l: &DirectionalLight) -> bool {
     l.irradiance.iter().any(|&c| c > 0.0)
 }
@@ -147,7 +165,10 @@ fn carries_energy(l: &DirectionalLight) -> bool {
 /// distribution (stratified mode), and each region's CDF over its rows.
 pub struct PackedStrata {
     pub lights: Vec<GpuLight>,
-    /// Per light, `rows + 1` CDF entries from `rows_cdf`.
+    /// Per region, from its light's `rows_cdf`: the CDF over its rows
+    /// (`rows + 1` entries), then for each row the CDF over the region's
+    /// columns (`columns + 1` entries each), built in f64 so that a region
+    /// beside a sun keeps exact odds.
     pub rows_cdf: Vec<f32>,
 }
 
@@ -194,17 +215,15 @@ impl PackedStrata {
             } else {
                 0.0
             };
-            let mut running = 0.0f64;
-            rows_cdf.push(0.0);
-            for w in &row_weights {
-                running += w;
-                rows_cdf.push(if mass > 0.0 {
-                    (running / mass) as f32
-                } else {
-                    0.0
-                });
+            push_cdf(&mut rows_cdf, &row_weights);
+            for y in r.y0..r.y1 {
+                let columns: Vec<f64> = dist.conditionals()[y as usize].func()
+                    [r.x0 as usize..r.x1 as usize]
+                    .iter()
+                    .map(|&f| f as f64)
+                    .collect();
+                push_cdf(&mut rows_cdf, &columns);
             }
-            *rows_cdf.last_mut().expect("a region has a row") = 1.0;
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
             light.mass *= part;
@@ -254,11 +273,16 @@ mod tests {
             copies > 1 && (copies as f32 - 16.0 * share).abs() <= 1.0,
             "{copies} copies, share {share}"
         );
-        // Each region's row CDF rises from 0 to 1.
+        // Each region's row CDF, and each row's column CDF, rise from 0 to 1.
         for l in &strata.lights {
             let rows = (l.region[3] - l.region[1]) as usize;
-            let cdf = &strata.rows_cdf[l.rows_cdf as usize..l.rows_cdf as usize + rows + 1];
-            assert!(cdf[0] == 0.0 && cdf[rows] == 1.0 && cdf.windows(2).all(|w| w[0] <= w[1]));
+            let columns = (l.region[2] - l.region[0]) as usize;
+            let mut at = l.rows_cdf as usize;
+            for len in std::iter::once(rows).chain(std::iter::repeat_n(columns, rows)) {
+                let cdf = &strata.rows_cdf[at..at + len + 1];
+                assert!(cdf[0] == 0.0 && cdf[len] == 1.0 && cdf.windows(2).all(|w| w[0] <= w[1]));
+                at += len + 1;
+            }
         }
     }
 

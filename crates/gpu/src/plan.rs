@@ -99,6 +99,8 @@ pub struct FrameShape {
     /// Whether the frame goes through the lights: median cut and
     /// stratified always, environment when delta lights are added to it.
     pub uses_lights: bool,
+    /// Environment mode: a cosine sample (and shadow ray) beside each map sample.
+    pub mis: bool,
     /// Median cut: each pixel sample evaluates every `light_interleave`-th
     /// light (1: all of them; see median_cut.wgsl).
     pub light_interleave: u32,
@@ -127,7 +129,7 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     };
     let rays_per_sample = 1 + match shape.mode {
         Mode::MedianCut | Mode::Stratified => lights.max(1),
-        Mode::Environment => 1 + lights,
+        Mode::Environment => 1 + shape.mis as u64 + lights,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
     let rows = ((pixel_samples / w as u64) as u32).clamp(1, h);
@@ -177,6 +179,7 @@ mod tests {
             height,
             light_count,
             uses_lights: mode.uses_lights(),
+            mis: false,
             light_interleave: 1,
             dispatch_rays: RAYS_PER_DISPATCH,
         }

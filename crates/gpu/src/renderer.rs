@@ -405,6 +405,7 @@ impl Renderer {
             height: settings.height,
             light_count: self.light_count,
             uses_lights: self.uses_lights(settings.mode),
+            mis: settings.mis && settings.mode == Mode::Environment,
             light_interleave: settings.light_interleave,
             dispatch_rays: self.dispatch_rays,
         };

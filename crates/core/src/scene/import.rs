@@ -211,13 +211,7 @@ pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
 
 fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let resolve = |uri: &str| -> Option<PathBuf> {
-        if uri.starts_with("data:") {
-            return None;
-        }
-        // URIs are percent-encoded; spaces are the usual case.
-        Some(dir.join(uri.replace("%20", " ")))
-    };
+    let resolve = |uri: &str| super::validate::resolve_uri(dir, uri);
     // From the JSON itself: the crate's accessors unwrap indices and MIME
     // types that a damaged file may lack, and this runs before validation.
     let json = gltf.document.as_json();

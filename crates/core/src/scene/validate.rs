@@ -51,6 +51,9 @@ pub fn validate(root: &json::Root, sources: &BufferSources) -> Result<(), Proble
         v.extents(sources);
         v.node_forest();
         v.cameras();
+    }
+    // Images are read through views and buffers only once those are sound.
+    if v.problems.is_empty() {
         v.images(sources);
     }
     match v.problems.into_iter().next() {
@@ -333,8 +336,8 @@ impl Validator<'_> {
                 None if i == 0 => sources.blob.map(|blob| blob.len() as u64),
                 None => None,
                 Some(uri) if uri.starts_with("data:") => data_uri_length(uri),
-                Some(uri) => std::fs::metadata(sources.dir.join(uri.replace("%20", " ")))
-                    .ok()
+                Some(uri) => resolve_uri(sources.dir, uri)
+                    .and_then(|p| std::fs::metadata(p).ok())
                     .map(|m| m.len()),
             };
             match available {
@@ -471,21 +474,26 @@ impl Validator<'_> {
                 parent[c] = Some(i);
             }
         }
+        // Walk up from each node, marking the walk; a walk that meets its
+        // own marks is a cycle, one that meets an earlier walk's (or a
+        // root) is done. Each node is walked through once: linear.
+        const UNSEEN: usize = usize::MAX;
+        let mut walk = vec![UNSEEN; nodes.len()];
         for start in 0..nodes.len() {
-            // Walking up from any node reaches a root within nodes.len() steps.
             let mut at = start;
-            for _ in 0..=nodes.len() {
+            while walk[at] == UNSEEN {
+                walk[at] = start;
                 match parent[at] {
-                    Some(p) if p == start => {
-                        self.problem(
-                            format!("nodes[{start}]"),
-                            "is its own ancestor: the node graph has a cycle",
-                        );
-                        return;
-                    }
                     Some(p) => at = p,
                     None => break,
                 }
+            }
+            if walk[at] == start && parent[at].is_some() {
+                self.problem(
+                    format!("nodes[{at}]"),
+                    "is its own ancestor: the node graph has a cycle",
+                );
+                return;
             }
         }
         for (i, s) in self.root.scenes.iter().enumerate() {
@@ -552,16 +560,22 @@ impl Validator<'_> {
         let r = self.root;
         for (i, im) in r.images.iter().enumerate() {
             let bytes: Option<Vec<u8>> = match (&im.uri, im.buffer_view) {
-                (Some(uri), _) if uri.starts_with("data:") => None,
-                (Some(uri), _) => std::fs::read(sources.dir.join(uri.replace("%20", " "))).ok(),
+                (Some(uri), _) if uri.starts_with("data:") => data_uri_bytes(uri),
+                (Some(uri), _) => resolve_uri(sources.dir, uri).and_then(|p| std::fs::read(p).ok()),
                 (None, Some(v)) => r.buffer_views.get(v.value()).and_then(|view| {
                     let buffer = r.buffers.get(view.buffer.value())?;
-                    if buffer.uri.is_some() {
-                        return None;
-                    }
                     let start = view.byte_offset.map_or(0, |o| o.0) as usize;
-                    let end = start + view.byte_length.0 as usize;
-                    sources.blob?.get(start..end).map(<[u8]>::to_vec)
+                    let end = start.checked_add(view.byte_length.0 as usize)?;
+                    match &buffer.uri {
+                        None => sources.blob?.get(start..end).map(<[u8]>::to_vec),
+                        Some(uri) if uri.starts_with("data:") => {
+                            data_uri_bytes(uri)?.get(start..end).map(<[u8]>::to_vec)
+                        }
+                        Some(uri) => {
+                            let data = std::fs::read(resolve_uri(sources.dir, uri)?).ok()?;
+                            data.get(start..end).map(<[u8]>::to_vec)
+                        }
+                    }
                 }),
                 _ => None,
             };
@@ -588,6 +602,55 @@ fn data_uri_length(uri: &str) -> Option<u64> {
     let (_, data) = uri.split_once(";base64,")?;
     let data = data.trim_end_matches('=');
     Some(data.len() as u64 * 3 / 4)
+}
+
+/// The bytes of a base64 data URI, if it is one and decodes.
+fn data_uri_bytes(uri: &str) -> Option<Vec<u8>> {
+    use base64::Engine;
+    let (_, data) = uri.split_once(";base64,")?;
+    base64::engine::general_purpose::STANDARD.decode(data).ok()
+}
+
+/// The file a (non-data) URI names, resolved as the glTF importer does:
+/// percent-decoded, relative to the glTF file's folder, `file:` URIs
+/// absolute.
+pub fn resolve_uri(dir: &Path, uri: &str) -> Option<PathBuf> {
+    if uri.starts_with("data:") {
+        return None;
+    }
+    let decoded = percent_decode(uri);
+    match decoded.strip_prefix("file://") {
+        Some(absolute) => Some(PathBuf::from(absolute)),
+        None => match decoded.strip_prefix("file:") {
+            Some(path) => Some(PathBuf::from(path)),
+            None => Some(dir.join(decoded)),
+        },
+    }
+}
+
+/// `%XX` escapes decoded (as UTF-8; a malformed escape is kept as it is).
+fn percent_decode(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        match (
+            bytes[i],
+            bytes.get(i + 1).and_then(|&b| hex(b)),
+            bytes.get(i + 2).and_then(|&b| hex(b)),
+        ) {
+            (b'%', Some(hi), Some(lo)) => {
+                out.push((hi * 16 + lo) as u8);
+                i += 3;
+            }
+            (b, _, _) => {
+                out.push(b);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 /// The error for a problem in the file at `path`.
