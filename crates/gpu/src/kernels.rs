@@ -56,15 +56,18 @@ impl RenderKernels {
         });
         let pipeline = |kernel: &Kernel| {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(kernel.entry_point),
+                label: Some(kernel.name),
                 source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
             });
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.entry_point),
+                label: Some(kernel.name),
                 layout: Some(&pipeline_layout),
                 module: &module,
                 entry_point: Some(kernel.entry_point),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: kernel.constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         };

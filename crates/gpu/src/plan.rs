@@ -6,7 +6,7 @@
 /// Rays per dispatch we aim for: about a quarter of a second on lavapipe,
 /// a millisecond on a desktop GPU.
 pub const RAYS_PER_DISPATCH: u64 = 1 << 20;
-/// Most lights one median cut dispatch sums (see median_cut.wgsl).
+/// Most lights one sample of one dispatch sums (see lighting.wgsl).
 pub const LIGHTS_PER_DISPATCH: u32 = 128;
 /// Most samples per pixel one environment dispatch takes, which bounds the
 /// work of one invocation the same way.

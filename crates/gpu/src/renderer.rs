@@ -75,7 +75,7 @@ pub struct RenderOutput {
     /// Camera rays, one per pixel per sample.
     pub primary_rays: u64,
     /// Camera rays actually traced: median cut retraces each camera ray
-    /// once per chunk of lights (see median_cut.wgsl).
+    /// once per chunk of lights (see lighting.wgsl).
     pub primary_rays_traced: u64,
     pub shadow_rays: u64,
 }

@@ -22,11 +22,13 @@ pub const SHADING: ShaderFile = shader_file!("shading.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
 pub const STRATIFIED: ShaderFile = shader_file!("stratified.wgsl");
+pub const LIGHTING: ShaderFile = shader_file!("lighting.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 
 /// Every file in `shaders/` (a test checks that none is missing).
-pub const ALL_FILES: [&ShaderFile; 8] = [
+pub const ALL_FILES: [&ShaderFile; 9] = [
+    &LIGHTING,
     &COMMON,
     &BVH,
     &SHADING,
@@ -37,10 +39,13 @@ pub const ALL_FILES: [&ShaderFile; 8] = [
     &DISPLAY,
 ];
 
-/// A compute kernel: its entry point and the files of its module.
+/// A compute kernel: its name, entry point, the files of its module and the
+/// values of its pipeline-overridable constants.
 pub struct Kernel {
+    pub name: &'static str,
     pub entry_point: &'static str,
     pub files: &'static [&'static ShaderFile],
+    pub constants: &'static [(&'static str, f64)],
 }
 
 impl Kernel {
@@ -56,32 +61,56 @@ impl Kernel {
     }
 }
 
+/// The files of the lighting kernel: one module, whose `LIGHTING`
+/// override picks the lighting (lighting.wgsl).
+const LIGHTING_FILES: &[&ShaderFile] = &[
+    &COMMON,
+    &BVH,
+    &SHADING,
+    &MEDIAN_CUT,
+    &ENVIRONMENT,
+    &STRATIFIED,
+    &LIGHTING,
+];
+
 pub const MEDIAN_CUT_KERNEL: Kernel = Kernel {
-    entry_point: "median_cut",
-    files: &[&COMMON, &BVH, &SHADING, &MEDIAN_CUT],
+    name: "median_cut",
+    entry_point: "lighting",
+    files: LIGHTING_FILES,
+    constants: &[("LIGHTING", 0.0)],
 };
 pub const ENVIRONMENT_KERNEL: Kernel = Kernel {
-    entry_point: "environment",
-    files: &[&COMMON, &BVH, &SHADING, &ENVIRONMENT],
+    name: "environment",
+    entry_point: "lighting",
+    files: LIGHTING_FILES,
+    constants: &[("LIGHTING", 1.0)],
 };
 pub const STRATIFIED_KERNEL: Kernel = Kernel {
-    entry_point: "stratified",
-    files: &[&COMMON, &BVH, &SHADING, &STRATIFIED],
+    name: "stratified",
+    entry_point: "lighting",
+    files: LIGHTING_FILES,
+    constants: &[("LIGHTING", 2.0)],
 };
 pub const TRACE_KERNEL: Kernel = Kernel {
+    name: "trace",
     entry_point: "trace",
     files: &[&COMMON, &BVH, &TRACE],
+    constants: &[],
 };
 
 pub const DISPLAY_KERNEL: Kernel = Kernel {
+    name: "display",
     entry_point: "display",
     files: &[&DISPLAY],
+    constants: &[],
 };
 
 /// The difference view (same module as the display).
 pub const DIFFERENCE_KERNEL: Kernel = Kernel {
+    name: "difference",
     entry_point: "difference",
     files: &[&DISPLAY],
+    constants: &[],
 };
 
 pub const ALL_KERNELS: [&Kernel; 6] = [

@@ -21,7 +21,7 @@ fn parse_and_validate(name: &str, source: &str) -> Result<naga::Module, String> 
 fn every_kernel_parses_and_validates() {
     let mut errors = Vec::new();
     for kernel in ALL_KERNELS {
-        if let Err(e) = parse_and_validate(kernel.entry_point, &kernel.source()) {
+        if let Err(e) = parse_and_validate(kernel.name, &kernel.source()) {
             errors.push(e);
         }
     }
@@ -63,7 +63,7 @@ fn gpu_structs_match_the_wgsl_layouts() {
     let mut errors = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for kernel in ALL_KERNELS {
-        let module = parse_and_validate(kernel.entry_point, &kernel.source()).unwrap();
+        let module = parse_and_validate(kernel.name, &kernel.source()).unwrap();
         for (_, ty) in module.types.iter() {
             let (Some(name), naga::TypeInner::Struct { members, span }) = (&ty.name, &ty.inner)
             else {
