@@ -43,7 +43,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
         let camera = trace_camera(pixel, gid, sample);
         if (camera.hit.triangle == NO_HIT) {
             if (first_chunk) {
-                sum += vec4f(background(camera.direction), 0.0);
+                sum += vec4f(background_seen(camera.direction), 0.0);
             }
             continue;
         }

@@ -150,6 +150,29 @@ fn background(direction_world: vec3f) -> vec3f {
     return env_texel(t.x, t.y);
 }
 
+// The background a camera ray sees: the map filtered bilinearly between
+// texel centres (longitude wraps, latitude clamps), so that it does not
+// look blocky. Only what the camera sees: the lighting integrates the
+// piecewise-constant map (`background`).
+fn background_seen(direction_world: vec3f) -> vec3f {
+    let uv = direction_to_uv(map_from_world(direction_world));
+    let w = i32(params.env_width);
+    let h = i32(params.env_height);
+    let x = uv.x * f32(w) - 0.5;
+    let y = clamp(uv.y * f32(h) - 0.5, 0.0, f32(h - 1));
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let i0 = u32((i32(x0) % w + w) % w);
+    let i1 = u32((i32(x0) + 1 + w) % w);
+    let j0 = u32(y0);
+    let j1 = u32(min(i32(y0) + 1, h - 1));
+    let top = mix(env_texel(i0, j0), env_texel(i1, j0), fx);
+    let bottom = mix(env_texel(i0, j1), env_texel(i1, j1), fx);
+    return mix(top, bottom, fy);
+}
+
 // The map texel a world direction falls in, and its v coordinate.
 struct MapTexel {
     x: u32,
