@@ -6,6 +6,7 @@
 //! Conventions (frames, the equirectangular mapping, units) are those of
 //! `DESIGN.md`, summarised in [`envmap`].
 
+pub mod brdf;
 pub mod bvh;
 pub mod color;
 pub mod distribution;
