@@ -1,4 +1,4 @@
-// Environment lighting, the ground truth: Lo = integral of albedo / pi
+// Environment lighting, the ground truth: Lo = integral of f(v, w)
 // L(w) max(0, n . w) V(x, w) dw. Per camera sample, one importance sample
 // of the map (luminance x sin theta) and one shadow ray; with params.mis,
 // also one cosine-weighted sample of the hemisphere and its shadow ray,
@@ -39,10 +39,9 @@ fn sample_cosine(n: vec3f, u: vec2f) -> vec3f {
 
 fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     let surface = at.surface;
-    let f = surface.albedo * INV_PI;
     var radiance = vec3f(0.0);
     if (params.light_count > 0u) {
-        radiance += f * lights_irradiance(at, shadow_rays);
+        radiance += lights_radiance(at, shadow_rays);
     }
     if (!at.first_chunk) {
         return radiance;
@@ -60,10 +59,10 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
             if (mis) {
                 weight = power_heuristic(light.pdf, cos_light * INV_PI);
             }
-            radiance += f * light.radiance * (weight * cos_light / light.pdf);
+            radiance += brdf(surface, light.direction) * light.radiance * (weight * cos_light / light.pdf);
         }
     }
-    // The cosine strategy: f L cos / (cos / pi) = albedo L, weighted.
+    // The cosine strategy: f L cos / (cos / pi) = pi f L, weighted.
     if (mis) {
         let uc = vec2f(rng_next(&rng), rng_next(&rng));
         let d = sample_cosine(surface.normal, uc);
@@ -72,7 +71,7 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
             *shadow_rays += 1u;
             if (!occluded(surface.origin, d, 0.0, T_INF)) {
                 let weight = power_heuristic(cos_d * INV_PI, environment_pdf(d));
-                radiance += surface.albedo * background(d) * weight;
+                radiance += PI * brdf(surface, d) * background(d) * weight;
             }
         }
     }

@@ -57,7 +57,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 radiance = stratified_radiance(at, &shadow_rays);
             }
             default: {
-                radiance = at.surface.albedo * INV_PI * lights_irradiance(at, &shadow_rays);
+                radiance = lights_radiance(at, &shadow_rays);
             }
         }
         sum += vec4f(radiance, select(0.0, 1.0, first_chunk));

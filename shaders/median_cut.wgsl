@@ -1,4 +1,4 @@
-// Median cut lighting: Lo = albedo / pi * sum_k E_k max(0, n . l_k) V(x, l_k),
+// Median cut lighting: Lo = sum_k f(v, l_k) E_k max(0, n . l_k) V(x, l_k),
 // one shadow ray per light facing the surface (lighting.wgsl calls it).
 //
 // Interleaved sampling (Keller & Heidrich 2001): with I = light_interleave,
@@ -9,10 +9,10 @@
 // on a flat, unshadowed surface) with n shadow rays per pixel instead of
 // n x I. I = 1 evaluates every light at every sample.
 
-// The irradiance this sample's lights of the dispatch's chunk deliver,
+// The radiance this sample's lights of the dispatch's chunk reflect,
 // weighted by the stride, with one shadow ray toward each light faced.
-fn lights_irradiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
-    var irradiance = vec3f(0.0);
+fn lights_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
+    var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
         let light = lights[k];
         let cos_theta = dot(at.surface.normal, light.direction);
@@ -21,8 +21,8 @@ fn lights_irradiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
         }
         *shadow_rays += 1u;
         if (!occluded(at.surface.origin, light.direction, 0.0, T_INF)) {
-            irradiance += light.irradiance * cos_theta;
+            radiance += brdf(at.surface, light.direction) * light.irradiance * cos_theta;
         }
     }
-    return f32(at.stride) * irradiance;
+    return f32(at.stride) * radiance;
 }

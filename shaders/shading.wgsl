@@ -75,10 +75,19 @@ struct Material {
     base_color: vec4f,
     // Index of the texture, NO_HIT for none.
     texture: u32,
+    // MODEL_LAMBERTIAN or MODEL_METALLIC_ROUGHNESS.
+    model: u32,
+    metallic: f32,
+    roughness: f32,
+    // The metallic-roughness texture (B metallic, G roughness), NO_HIT for none.
+    metallic_roughness_texture: u32,
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
 }
+
+const MODEL_LAMBERTIAN: u32 = 0u;
+const MODEL_METALLIC_ROUGHNESS: u32 = 1u;
 
 struct Light {
     // Unit vector toward the light, world space.
@@ -315,8 +324,12 @@ fn srgb_to_linear(c: f32) -> f32 {
     return pow((c + 0.055) / 1.055, 2.4);
 }
 
-fn decode_texel(t: u32) -> vec4f {
+// A packed RGBA8 texel as linear RGBA; colour decoded from sRGB unless linear.
+fn decode_texel(t: u32, linear: bool) -> vec4f {
     let c = unpack4x8unorm(t);
+    if (linear) {
+        return c;
+    }
     return vec4f(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w);
 }
 
@@ -349,12 +362,14 @@ fn sample_texture(t: u32, uv: vec2f) -> vec4f {
     let iy = i32(y0);
     let i0 = wrap_index(ix, w, wrap & 0xffffu);
     let i1 = wrap_index(ix + 1, w, wrap & 0xffffu);
-    let j0 = wrap_index(iy, h, wrap >> 16u);
-    let j1 = wrap_index(iy + 1, h, wrap >> 16u);
-    let t00 = decode_texel(textures[offset + j0 * w + i0]);
-    let t10 = decode_texel(textures[offset + j0 * w + i1]);
-    let t01 = decode_texel(textures[offset + j1 * w + i0]);
-    let t11 = decode_texel(textures[offset + j1 * w + i1]);
+    let j0 = wrap_index(iy, h, (wrap >> 16u) & 0x7fffu);
+    let j1 = wrap_index(iy + 1, h, (wrap >> 16u) & 0x7fffu);
+    // Bit 31 of the wrap word: linear texels (mediancut_gpu::pack).
+    let linear = (wrap >> 31u) != 0u;
+    let t00 = decode_texel(textures[offset + j0 * w + i0], linear);
+    let t10 = decode_texel(textures[offset + j0 * w + i1], linear);
+    let t01 = decode_texel(textures[offset + j1 * w + i0], linear);
+    let t11 = decode_texel(textures[offset + j1 * w + i1], linear);
     return mix(mix(t00, t10, fx), mix(t01, t11, fx), fy);
 }
 
@@ -364,7 +379,13 @@ struct Surface {
     origin: vec3f,
     // Shading normal, facing the incoming ray.
     normal: vec3f,
+    // Base colour (the Lambertian albedo).
     albedo: vec3f,
+    // Unit vector toward the camera.
+    view: vec3f,
+    model: u32,
+    metallic: f32,
+    roughness: f32,
 }
 
 fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
@@ -387,14 +408,73 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
         }
     }
     let m = materials[tri.material];
+    let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
     var albedo = m.base_color.rgb;
     if (m.texture != NO_HIT) {
-        let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
         albedo *= sample_texture(m.texture, uv).rgb;
+    }
+    var metallic = m.metallic;
+    var roughness = m.roughness;
+    if (m.metallic_roughness_texture != NO_HIT) {
+        let mr = sample_texture(m.metallic_roughness_texture, uv);
+        metallic *= mr.b;
+        roughness *= mr.g;
     }
     let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
     let offset = params.ray_epsilon + 4e-7 * scale;
-    return Surface(p + ng * offset, ns, albedo);
+    return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0));
+}
+
+// -- The glTF metallic-roughness BRDF: the WGSL twin of mediancut_core::brdf
+// (the specification's normative form; tests compare the two). --
+
+const ALPHA_MIN: f32 = 1e-3;
+const DIELECTRIC_F0: f32 = 0.04;
+
+fn schlick(f0: vec3f, cos_theta: f32) -> vec3f {
+    return f0 + (vec3f(1.0) - f0) * pow(clamp(1.0 - cos_theta, 0.0, 1.0), 5.0);
+}
+
+fn ggx_d(n_dot_h: f32, alpha: f32) -> f32 {
+    if (n_dot_h <= 0.0) {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let t = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    return a2 / (PI * t * t);
+}
+
+// The height-correlated Smith visibility G2 / (4 n.l n.v).
+fn smith_v(n_dot_l: f32, n_dot_v: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
+    let gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+    let d = gv + gl;
+    return select(0.0, 0.5 / d, d > 0.0);
+}
+
+// f(v, l) at a surface, for a unit l toward the light (the caller
+// multiplies by n . l): Lambertian albedo / pi, or
+// mix(fresnel_mix(dielectric), conductor, metallic).
+fn brdf(surface: Surface, l: vec3f) -> vec3f {
+    if (surface.model == MODEL_LAMBERTIAN) {
+        return surface.albedo * INV_PI;
+    }
+    let n = surface.normal;
+    let v = surface.view;
+    let n_dot_l = dot(n, l);
+    let n_dot_v = dot(n, v);
+    if (n_dot_l <= 0.0 || n_dot_v <= 0.0) {
+        return vec3f(0.0);
+    }
+    let h = normalize(v + l);
+    let v_dot_h = max(dot(v, h), 0.0);
+    let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
+    let specular = ggx_d(dot(n, h), alpha) * smith_v(n_dot_l, n_dot_v, alpha);
+    let metal = specular * schlick(surface.albedo, v_dot_h);
+    let fr = schlick(vec3f(DIELECTRIC_F0), v_dot_h).x;
+    let dielectric = (1.0 - fr) * surface.albedo * INV_PI + vec3f(fr * specular);
+    return mix(dielectric, metal, surface.metallic);
 }
 
 // Add to the 64-bit shadow-ray counter (low word, carry into the high word).

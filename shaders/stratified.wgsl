@@ -3,7 +3,7 @@
 // map's own distribution restricted to it (sample_region), with one shadow
 // ray, and weighted by 1 / pdf:
 //
-//   Lo = albedo / pi * sum_k L(w_k) max(0, n . w_k) V(x, w_k) / pdf_k(w_k)
+//   Lo = sum_k f(v, w_k) L(w_k) max(0, n . w_k) V(x, w_k) / pdf_k(w_k)
 //
 // Each term estimates the region's share of the lighting integral without
 // bias, so the sum converges to the environment ground truth, while
@@ -31,8 +31,8 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
         }
         *shadow_rays += 1u;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
-            radiance += d.radiance * (cos_theta / d.pdf);
+            radiance += brdf(surface, d.direction) * d.radiance * (cos_theta / d.pdf);
         }
     }
-    return surface.albedo * INV_PI * f32(at.stride) * radiance;
+    return f32(at.stride) * radiance;
 }

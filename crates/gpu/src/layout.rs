@@ -75,6 +75,12 @@ pub struct GpuShading {
 pub struct GpuMaterial {
     pub base_color: [f32; 4],
     pub texture: u32,
+    /// 0: Lambertian `baseColor / pi`; 1: glTF metallic-roughness.
+    pub model: u32,
+    pub metallic: f32,
+    pub roughness: f32,
+    /// The metallic-roughness texture (B = metallic, G = roughness), `u32::MAX` for none.
+    pub metallic_roughness_texture: u32,
     pub _pad: [u32; 3],
 }
 
@@ -191,7 +197,7 @@ const _: () = {
     assert!(size_of::<GpuNode>() == 32);
     assert!(size_of::<GpuTriangle>() == 48);
     assert!(size_of::<GpuShading>() == 80);
-    assert!(size_of::<GpuMaterial>() == 32);
+    assert!(size_of::<GpuMaterial>() == 48);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 192);
     assert!(size_of::<GpuEnvLayout>() == 16);
@@ -229,7 +235,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Material",
             size_of::<GpuMaterial>(),
-            fields!(GpuMaterial; base_color, texture),
+            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture),
         ),
         (
             "Light",

@@ -10,6 +10,9 @@ use mediancut_core::scene::Scene;
 
 use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
 
+/// The bit of a texture's wrap word that marks linear (not sRGB) texels.
+pub const LINEAR_TEXTURE_BIT: u32 = 31;
+
 /// The scene in GPU layout: what [`Renderer::upload_scene`] sends.
 pub struct PreparedScene {
     pub nodes: Vec<GpuNode>,
@@ -51,6 +54,13 @@ impl PreparedScene {
             .map(|m| GpuMaterial {
                 base_color: m.base_color,
                 texture: m.texture.map_or(u32::MAX, |t| t as u32),
+                model: m.pbr.is_some() as u32,
+                metallic: m.pbr.map_or(0.0, |p| p.metallic),
+                roughness: m.pbr.map_or(1.0, |p| p.roughness),
+                metallic_roughness_texture: m
+                    .pbr
+                    .and_then(|p| p.texture)
+                    .map_or(u32::MAX, |t| t as u32),
                 _pad: [0; 3],
             })
             .collect();
@@ -59,7 +69,8 @@ impl PreparedScene {
             textures[4 * i] = 0; // patched below, once the header's size is known
             textures[4 * i + 1] = t.width;
             textures[4 * i + 2] = t.height;
-            textures[4 * i + 3] = t.wrap_s as u32 | (t.wrap_t as u32) << 16;
+            textures[4 * i + 3] =
+                t.wrap_s as u32 | (t.wrap_t as u32) << 16 | (!t.srgb as u32) << LINEAR_TEXTURE_BIT;
         }
         for (i, t) in scene.textures.iter().enumerate() {
             textures[4 * i] = textures.len() as u32;

@@ -102,10 +102,10 @@ impl Scene {
         // Materials: glTF's, then the default material at the end.
         for m in document.materials() {
             let pbr = m.pbr_metallic_roughness();
-            let texture = pbr.base_color_texture().map(|info| {
+            let mut texture_of = |info: gltf::texture::Info, srgb: bool, what: &str| {
                 if info.tex_coord() != 0 {
                     scene.warnings.push(format!(
-                        "material '{}' uses TEXCOORD_{} for its base colour; TEXCOORD_0 is used",
+                        "material '{}' uses TEXCOORD_{} for its {what}; TEXCOORD_0 is used",
                         m.name().unwrap_or("unnamed"),
                         info.tex_coord()
                     ));
@@ -121,20 +121,37 @@ impl Scene {
                 scene.textures.push(Texture {
                     width: image.width,
                     height: image.height,
-                    texels: pack_image(image),
+                    texels: pack_image(image, srgb),
                     wrap_s: wrap(sampler.wrap_s()),
                     wrap_t: wrap(sampler.wrap_t()),
+                    srgb,
                 });
                 scene.textures.len() - 1
-            });
+            };
+            let texture = pbr
+                .base_color_texture()
+                .map(|info| texture_of(info, true, "base colour"));
+            let metallic_roughness = pbr
+                .metallic_roughness_texture()
+                .map(|info| texture_of(info, false, "metallic-roughness"));
             scene.materials.push(Material {
                 name: m.name().unwrap_or("unnamed").to_string(),
                 base_color: pbr.base_color_factor(),
                 texture,
+                pbr: Some(super::MetallicRoughness {
+                    metallic: pbr.metallic_factor(),
+                    roughness: pbr.roughness_factor(),
+                    texture: metallic_roughness,
+                }),
             });
         }
+        // Primitives without a material: glTF's default material.
         let default_material = scene.materials.len() as u32;
-        scene.materials.push(Material::default());
+        scene.materials.push(Material {
+            name: "glTF default".into(),
+            pbr: Some(super::MetallicRoughness::GLTF_DEFAULT),
+            ..Material::default()
+        });
 
         let gltf_scene = document
             .default_scene()
@@ -318,8 +335,9 @@ fn add_primitive(
     }
 }
 
-/// Convert any glTF image to packed sRGB RGBA8.
-fn pack_image(image: &gltf::image::Data) -> Vec<u32> {
+/// Any glTF image as packed RGBA8: 8-bit data as it is stored (sRGB for
+/// colour, linear for data textures), float data encoded as `srgb` says.
+fn pack_image(image: &gltf::image::Data, srgb: bool) -> Vec<u32> {
     use gltf::image::Format;
     let px = &image.pixels;
     let n = image.width as usize * image.height as usize;
@@ -327,7 +345,15 @@ fn pack_image(image: &gltf::image::Data) -> Vec<u32> {
         r as u32 | (g as u32) << 8 | (b as u32) << 16 | (a as u32) << 24
     };
     let f32_at = |i: usize| f32::from_le_bytes([px[i], px[i + 1], px[i + 2], px[i + 3]]);
-    let encode = |v: f32| (crate::color::srgb_from_linear(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8;
+    let encode = |v: f32| {
+        let v = v.clamp(0.0, 1.0);
+        let v = if srgb {
+            crate::color::srgb_from_linear(v)
+        } else {
+            v
+        };
+        (v * 255.0 + 0.5) as u8
+    };
     (0..n)
         .map(|i| match image.format {
             Format::R8 => pack(px[i], px[i], px[i], 255),

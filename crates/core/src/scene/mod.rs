@@ -46,15 +46,17 @@ pub enum Wrap {
     MirroredRepeat = 2,
 }
 
-/// An sRGB-encoded RGBA8 texture, row-major from the top-left.
+/// An RGBA8 texture, row-major from the top-left.
 #[derive(Debug, Clone)]
 pub struct Texture {
     pub width: u32,
     pub height: u32,
-    /// Packed RGBA8, R in the lowest byte, sRGB-encoded colour, linear alpha.
+    /// Packed RGBA8, R in the lowest byte; colour sRGB-encoded when `srgb`
+    /// (base colour), else linear (metallic-roughness); alpha linear.
     pub texels: Vec<u32>,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
+    pub srgb: bool,
 }
 
 impl Texture {
@@ -68,7 +70,12 @@ impl Texture {
         let texel = |ix: i64, iy: i64| -> Vec4 {
             let i = wrap_index(ix, self.width, self.wrap_s);
             let j = wrap_index(iy, self.height, self.wrap_t);
-            decode_texel(self.texels[j as usize * self.width as usize + i as usize])
+            let t = self.texels[j as usize * self.width as usize + i as usize];
+            if self.srgb {
+                decode_texel(t)
+            } else {
+                decode_linear_texel(t)
+            }
         };
         let (x0, y0) = (x0 as i64, y0 as i64);
         let top = texel(x0, y0).lerp(texel(x0 + 1, y0), fx);
@@ -90,6 +97,12 @@ fn wrap_index(i: i64, n: u32, wrap: Wrap) -> u32 {
     }
 }
 
+/// Decode a packed linear RGBA8 texel.
+pub fn decode_linear_texel(t: u32) -> Vec4 {
+    let c = |shift: u32| ((t >> shift) & 0xff) as f32 / 255.0;
+    Vec4::new(c(0), c(8), c(16), c(24))
+}
+
 /// Decode a packed sRGB RGBA8 texel to linear RGBA.
 pub fn decode_texel(t: u32) -> Vec4 {
     let c = |shift: u32| ((t >> shift) & 0xff) as f32 / 255.0;
@@ -109,15 +122,37 @@ pub struct Material {
     pub base_color: [f32; 4],
     /// Index into [`Scene::textures`].
     pub texture: Option<usize>,
+    /// glTF's metallic-roughness model; `None` shades Lambertian
+    /// `baseColor / pi` (the built-in scene and `--clay`).
+    pub pbr: Option<MetallicRoughness>,
+}
+
+/// The metallic-roughness inputs of a material (glTF `pbrMetallicRoughness`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetallicRoughness {
+    pub metallic: f32,
+    pub roughness: f32,
+    /// Index into [`Scene::textures`] (linear; B = metallic, G = roughness).
+    pub texture: Option<usize>,
+}
+
+impl MetallicRoughness {
+    /// glTF's defaults: metallic 1, roughness 1, untextured.
+    pub const GLTF_DEFAULT: MetallicRoughness = MetallicRoughness {
+        metallic: 1.0,
+        roughness: 1.0,
+        texture: None,
+    };
 }
 
 impl Default for Material {
-    /// glTF's default material: white, untextured.
+    /// A white Lambertian, untextured.
     fn default() -> Self {
         Material {
             name: "default".into(),
             base_color: [1.0; 4],
             texture: None,
+            pbr: None,
         }
     }
 }
@@ -173,6 +208,7 @@ impl Scene {
             name: format!("clay {albedo}"),
             base_color: [albedo, albedo, albedo, 1.0],
             texture: None,
+            pbr: None,
         }];
         self.textures.clear();
         for t in &mut self.triangles {

@@ -116,6 +116,7 @@ pub fn default_scene() -> Scene {
         name: name.into(),
         base_color: [rgb[0], rgb[1], rgb[2], 1.0],
         texture: None,
+        pbr: None,
     };
     let materials = vec![
         material("ground", [0.55, 0.55, 0.52]),

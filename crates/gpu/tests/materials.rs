@@ -1,0 +1,111 @@
+//! The GPU's metallic-roughness BRDF against its CPU twin
+//! (mediancut_core::brdf): a plane under one directional light, seen
+//! through a narrow camera, must be f(v, l) E (n . l) for random materials.
+
+mod common;
+
+use common::{Job, context, look_at, render};
+use glam::{DVec3, Vec3};
+use mediancut_core::EnvMap;
+use mediancut_core::brdf;
+use mediancut_core::envmap::EnvTransform;
+use mediancut_core::lights::{DirectionalLight, LightSet, MapInfo, Placement};
+use mediancut_core::partition::{Method, Region};
+use mediancut_core::scene::{Material, MetallicRoughness, Scene, shapes};
+use mediancut_gpu::Mode;
+
+fn one_light(direction: DVec3, irradiance: f64) -> LightSet {
+    LightSet {
+        map: MapInfo {
+            path: "test".into(),
+            width: 2,
+            height: 1,
+            integral: [irradiance; 3],
+        },
+        method: Method::MedianCut,
+        placement: Placement::Centroid,
+        lights: vec![DirectionalLight {
+            direction: direction.normalize().to_array(),
+            uv: [0.0, 0.0],
+            irradiance: [irradiance; 3],
+            region: Region {
+                x0: 0,
+                y0: 0,
+                x1: 2,
+                y1: 1,
+            },
+            angle_deg: 0.0,
+        }],
+    }
+}
+
+/// World (y up) to the BRDF's shading frame (z up); isotropic, so any
+/// frame with the normal on z will do.
+fn local(d: DVec3) -> DVec3 {
+    DVec3::new(d.x, d.z, d.y)
+}
+
+#[test]
+fn the_gpu_brdf_is_the_cpu_twin() {
+    let ctx = context();
+    // A small xorshift: the cases only need to differ.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let eye = Vec3::new(0.0, 1.2, 1.6);
+    let view = -eye.as_dvec3().normalize();
+    for case in 0..6 {
+        let base = [next() as f32, next() as f32, next() as f32];
+        let (metallic, roughness) = (next() as f32, 0.15 + 0.85 * next() as f32);
+        let l = DVec3::new(next() - 0.5, 0.5 + next(), next() - 0.5).normalize();
+        let scene = Scene {
+            name: "plane".into(),
+            triangles: shapes::ground(10.0, 0.0, 0),
+            materials: vec![Material {
+                name: "test".into(),
+                base_color: [base[0], base[1], base[2], 1.0],
+                texture: None,
+                pbr: Some(MetallicRoughness {
+                    metallic,
+                    roughness,
+                    texture: None,
+                }),
+            }],
+            ..Default::default()
+        };
+        let set = one_light(l, 2.0);
+        let out = render(
+            &ctx,
+            &Job {
+                scene: &scene,
+                map: &map,
+                lights: Some(&set),
+                mode: Mode::MedianCut,
+                // A narrow view of the origin: every pixel sees v = -view.
+                camera: look_at(eye, Vec3::ZERO, 0.5),
+                size: (8, 8),
+                spp: 4,
+                transform: EnvTransform::default(),
+            },
+        );
+        let twin = brdf::MetallicRoughness {
+            base_color: DVec3::new(base[0] as f64, base[1] as f64, base[2] as f64),
+            metallic: metallic as f64,
+            roughness: roughness as f64,
+        };
+        let expected = twin.eval(local(-view), local(l)) * 2.0 * l.y;
+        let p = out.image.pixel(4, 4);
+        for c in 0..3 {
+            let got = p[c] as f64;
+            assert!(
+                (got - expected[c]).abs() <= 0.01 * expected[c].abs() + 1e-5,
+                "case {case} (metallic {metallic}, roughness {roughness}): GPU {p:?} vs CPU {expected}"
+            );
+        }
+    }
+}
