@@ -234,3 +234,65 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
     );
     assert!(e_split < e_plain, "split {e_split} vs plain {e_plain}");
 }
+
+#[test]
+fn every_lighting_converges_on_a_rough_metallic_material() {
+    use mediancut_core::scene::{Material, MetallicRoughness};
+    let ctx = context();
+    let mut triangles = shapes::sphere(Vec3::new(0.0, 1.0, 0.0), 1.0, 64, 32, 0);
+    triangles.extend(shapes::ground(8.0, 0.0, 1));
+    let scene = Scene {
+        name: "rough metal sphere".into(),
+        triangles,
+        materials: vec![
+            Material {
+                name: "rough metal".into(),
+                base_color: [0.9, 0.7, 0.4, 1.0],
+                texture: None,
+                pbr: Some(MetallicRoughness {
+                    metallic: 0.7,
+                    roughness: 0.7,
+                    texture: None,
+                }),
+            },
+            Material::default(),
+        ],
+        ..Default::default()
+    };
+    let map = default_sky(256);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: look_at(Vec3::new(0.0, 1.5, 4.5), Vec3::new(0.0, 0.8, 0.0), 35.0),
+        size: (48, 36),
+    };
+    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 2048, false);
+    let reference_mean = mean_luminance(&reference);
+    for (name, mode, regions, spp, mis, tolerance) in [
+        ("stratified", Mode::Stratified, 64, 256, false, 0.01),
+        (
+            "environment with MIS",
+            Mode::Environment,
+            1,
+            512,
+            true,
+            0.01,
+        ),
+        // Point lights on a rough lobe: a small bias remains.
+        (
+            "median cut, 1024 lights",
+            Mode::MedianCut,
+            1024,
+            16,
+            false,
+            0.03,
+        ),
+    ] {
+        let (image, _) = render(&ctx, &frame, mode, regions, spp, mis);
+        let mean = mean_luminance(&image);
+        assert!(
+            (mean / reference_mean - 1.0).abs() < tolerance,
+            "{name}: mean {mean} vs reference {reference_mean}"
+        );
+    }
+}
