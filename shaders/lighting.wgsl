@@ -60,6 +60,11 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 radiance = lights_radiance(at, &shadow_rays);
             }
         }
+        // What the surface emits, seen by the camera (it lights nothing
+        // else: only direct light from the map and the lights is traced).
+        if (first_chunk) {
+            radiance += at.surface.emission;
+        }
         sum += vec4f(radiance, select(0.0, 1.0, first_chunk));
     }
     count_shadow_rays(shadow_rays);

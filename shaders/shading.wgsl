@@ -81,9 +81,12 @@ struct Material {
     roughness: f32,
     // The metallic-roughness texture (B metallic, G roughness), NO_HIT for none.
     metallic_roughness_texture: u32,
+    // The emissive texture (sRGB), NO_HIT for none.
+    emissive_texture: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
+    // Emitted radiance, linear RGB.
+    emissive: vec4f,
 }
 
 const MODEL_LAMBERTIAN: u32 = 0u;
@@ -386,6 +389,8 @@ struct Surface {
     model: u32,
     metallic: f32,
     roughness: f32,
+    // Emitted radiance toward the camera.
+    emission: vec3f,
 }
 
 fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
@@ -420,9 +425,13 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
         metallic *= mr.b;
         roughness *= mr.g;
     }
+    var emission = m.emissive.rgb;
+    if (m.emissive_texture != NO_HIT) {
+        emission *= sample_texture(m.emissive_texture, uv).rgb;
+    }
     let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
     let offset = params.ray_epsilon + 4e-7 * scale;
-    return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0));
+    return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission);
 }
 
 // -- The glTF metallic-roughness BRDF: the WGSL twin of mediancut_core::brdf

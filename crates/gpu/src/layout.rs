@@ -81,7 +81,11 @@ pub struct GpuMaterial {
     pub roughness: f32,
     /// The metallic-roughness texture (B = metallic, G = roughness), `u32::MAX` for none.
     pub metallic_roughness_texture: u32,
-    pub _pad: [u32; 3],
+    /// The emissive texture, `u32::MAX` for none.
+    pub emissive_texture: u32,
+    pub _pad: [u32; 2],
+    /// Emitted radiance (linear RGB), and a pad.
+    pub emissive: [f32; 4],
 }
 
 /// `Light` in shading.wgsl.
@@ -197,7 +201,7 @@ const _: () = {
     assert!(size_of::<GpuNode>() == 32);
     assert!(size_of::<GpuTriangle>() == 48);
     assert!(size_of::<GpuShading>() == 80);
-    assert!(size_of::<GpuMaterial>() == 48);
+    assert!(size_of::<GpuMaterial>() == 64);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 192);
     assert!(size_of::<GpuEnvLayout>() == 16);
@@ -235,7 +239,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Material",
             size_of::<GpuMaterial>(),
-            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture),
+            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, emissive),
         ),
         (
             "Light",

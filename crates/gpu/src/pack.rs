@@ -61,7 +61,9 @@ impl PreparedScene {
                     .pbr
                     .and_then(|p| p.texture)
                     .map_or(u32::MAX, |t| t as u32),
-                _pad: [0; 3],
+                emissive_texture: m.emissive_texture.map_or(u32::MAX, |t| t as u32),
+                _pad: [0; 2],
+                emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
             })
             .collect();
         let mut textures = vec![0u32; 4 * scene.textures.len()];

@@ -75,6 +75,7 @@ fn the_gpu_brdf_is_the_cpu_twin() {
                     roughness,
                     texture: None,
                 }),
+                ..Default::default()
             }],
             ..Default::default()
         };
@@ -107,5 +108,58 @@ fn the_gpu_brdf_is_the_cpu_twin() {
                 "case {case} (metallic {metallic}, roughness {roughness}): GPU {p:?} vs CPU {expected}"
             );
         }
+    }
+}
+
+#[test]
+fn emission_is_seen_by_the_camera_and_lights_nothing() {
+    let ctx = context();
+    let map = EnvMap::uniform(32, 16, [0.0; 3]);
+    let mut triangles = shapes::ground(10.0, 0.0, 0);
+    // A grey box beside the glowing floor: emission lights nothing.
+    triangles.extend(shapes::cuboid(
+        glam::Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0)),
+        1,
+    ));
+    let scene = Scene {
+        name: "glowing floor".into(),
+        triangles,
+        materials: vec![
+            Material {
+                name: "glow".into(),
+                base_color: [0.0, 0.0, 0.0, 1.0],
+                emissive: [0.5, 0.25, 1.0],
+                pbr: Some(MetallicRoughness::GLTF_DEFAULT),
+                ..Default::default()
+            },
+            Material::default(),
+        ],
+        ..Default::default()
+    };
+    for mode in [Mode::Environment, Mode::MedianCut] {
+        let out = render(
+            &ctx,
+            &Job {
+                scene: &scene,
+                map: &map,
+                lights: None,
+                mode,
+                camera: look_at(Vec3::new(0.0, 4.0, 6.0), Vec3::ZERO, 50.0),
+                size: (32, 24),
+                spp: 4,
+                transform: EnvTransform::default(),
+            },
+        );
+        // A floor pixel near the bottom shows its emission exactly.
+        let floor = out.image.pixel(2, 22);
+        for (c, e) in [0.5f32, 0.25, 1.0].iter().enumerate() {
+            assert!((floor[c] - e).abs() < 1e-5, "{mode:?}: floor {floor:?}");
+        }
+        // The box in the middle is black: the floor's glow lights nothing.
+        let boxed = out.image.pixel(16, 12);
+        assert!(
+            boxed[0] == 0.0 && boxed[3] == 1.0,
+            "{mode:?}: box {boxed:?}"
+        );
     }
 }

@@ -254,6 +254,7 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
                     roughness: 0.7,
                     texture: None,
                 }),
+                ..Default::default()
             },
             Material::default(),
         ],

@@ -134,6 +134,10 @@ impl Scene {
             let metallic_roughness = pbr
                 .metallic_roughness_texture()
                 .map(|info| texture_of(info, false, "metallic-roughness"));
+            let emissive_texture = m
+                .emissive_texture()
+                .map(|info| texture_of(info, true, "emission"));
+            let strength = m.emissive_strength().unwrap_or(1.0);
             scene.materials.push(Material {
                 name: m.name().unwrap_or("unnamed").to_string(),
                 base_color: pbr.base_color_factor(),
@@ -143,6 +147,8 @@ impl Scene {
                     roughness: pbr.roughness_factor(),
                     texture: metallic_roughness,
                 }),
+                emissive: m.emissive_factor().map(|c| c * strength),
+                emissive_texture,
             });
         }
         // Primitives without a material: glTF's default material.

@@ -125,6 +125,12 @@ pub struct Material {
     /// glTF's metallic-roughness model; `None` shades Lambertian
     /// `baseColor / pi` (the built-in scene and `--clay`).
     pub pbr: Option<MetallicRoughness>,
+    /// Emitted radiance, linear RGB: emissiveFactor x
+    /// KHR_materials_emissive_strength (seen by the camera; it lights
+    /// nothing else, as only direct light is traced).
+    pub emissive: [f32; 3],
+    /// Index into [`Scene::textures`] (sRGB), multiplying `emissive`.
+    pub emissive_texture: Option<usize>,
 }
 
 /// The metallic-roughness inputs of a material (glTF `pbrMetallicRoughness`).
@@ -153,6 +159,8 @@ impl Default for Material {
             base_color: [1.0; 4],
             texture: None,
             pbr: None,
+            emissive: [0.0; 3],
+            emissive_texture: None,
         }
     }
 }
@@ -209,6 +217,8 @@ impl Scene {
             base_color: [albedo, albedo, albedo, 1.0],
             texture: None,
             pbr: None,
+            emissive: [0.0; 3],
+            emissive_texture: None,
         }];
         self.textures.clear();
         for t in &mut self.triangles {

@@ -117,6 +117,8 @@ pub fn default_scene() -> Scene {
         base_color: [rgb[0], rgb[1], rgb[2], 1.0],
         texture: None,
         pbr: None,
+        emissive: [0.0; 3],
+        emissive_texture: None,
     };
     let materials = vec![
         material("ground", [0.55, 0.55, 0.52]),

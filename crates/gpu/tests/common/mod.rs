@@ -95,6 +95,7 @@ pub fn white_scene(triangles: Vec<Triangle>, albedo: f32) -> Scene {
             base_color: [albedo, albedo, albedo, 1.0],
             texture: None,
             pbr: None,
+            ..Default::default()
         }],
         ..Default::default()
     }
