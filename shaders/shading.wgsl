@@ -123,8 +123,9 @@ struct Accumulator {
 @group(0) @binding(6) var<storage, read> env: array<f32>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
-// Stratified mode: for each region, the CDF over its rows of the sampling
-// weight inside it (rows + 1 entries from lights[k].rows_cdf).
+// Stratified mode: for each region, from lights[k].rows_cdf, the CDF over
+// its rows of the sampling weight inside it (rows + 1 entries), then each
+// row's CDF over the region's columns (columns + 1 entries each).
 @group(0) @binding(9) var<storage, read> strata: array<f32>;
 
 struct CameraRay {

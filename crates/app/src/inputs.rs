@@ -364,9 +364,8 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
     Ok(())
 }
 
-/// Read the scene and apply `--clay` (checked first).
+/// Read the scene and apply `--clay` (checked by [`LookArgs::check`]).
 pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>) -> Result<Scene> {
-    check_clay(clay)?;
     let mut scene = load_scene(path)?;
     if let Some(albedo) = clay {
         scene.make_clay(albedo);
@@ -375,7 +374,7 @@ pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>) -> Result<Scene> {
 }
 
 /// `--clay ALBEDO` must be an albedo.
-pub fn check_clay(clay: Option<f32>) -> Result<()> {
+fn check_clay(clay: Option<f32>) -> Result<()> {
     match clay {
         Some(a) if !(0.0..=1.0).contains(&a) => {
             Err(usage(format!("--clay albedo must be in [0, 1], got {a}")))

@@ -113,12 +113,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     }
     args.look.check()?;
     ToneMappedFormat::of(&args.output)?;
-    let camera_request = args.view.request();
-    if !(camera_request.yfov_deg > 0.0 && camera_request.yfov_deg < 180.0) {
-        return Err(
-            mediancut_core::scene::CameraError::BadFieldOfView(camera_request.yfov_deg).into(),
-        );
-    }
+    // The camera's own checks, before any work.
+    args.view.request().check()?;
     let mode: Mode = args.mode.into();
     if args.light_rig.is_some() && mode != Mode::Environment {
         return Err(usage(

@@ -213,14 +213,16 @@ impl PackedStrata {
         for (mut light, l) in pack_lights(set).into_iter().zip(regions) {
             let r = l.region;
             debug_assert!(r.x1 <= map.width() && r.y1 <= map.height());
-            let row_weights: Vec<f64> = (r.y0..r.y1)
+            // The region's sampling weights, row by row.
+            let weights: Vec<Vec<f64>> = (r.y0..r.y1)
                 .map(|y| {
                     dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize]
                         .iter()
                         .map(|&f| f as f64)
-                        .sum()
+                        .collect()
                 })
                 .collect();
+            let row_weights: Vec<f64> = weights.iter().map(|row| row.iter().sum()).collect();
             let mass: f64 = row_weights.iter().sum();
             light.rows_cdf = rows_cdf.len() as u32;
             light.mass = if total > 0.0 {
@@ -229,13 +231,8 @@ impl PackedStrata {
                 0.0
             };
             push_cdf(&mut rows_cdf, &row_weights);
-            for y in r.y0..r.y1 {
-                let columns: Vec<f64> = dist.conditionals()[y as usize].func()
-                    [r.x0 as usize..r.x1 as usize]
-                    .iter()
-                    .map(|&f| f as f64)
-                    .collect();
-                push_cdf(&mut rows_cdf, &columns);
+            for columns in &weights {
+                push_cdf(&mut rows_cdf, columns);
             }
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;

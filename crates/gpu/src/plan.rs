@@ -82,6 +82,18 @@ pub fn interleave_for(spp: u32, lights: u32) -> u32 {
         .unwrap_or(1)
 }
 
+/// The chunks of lights a frame's samples are split into (each retraces
+/// the camera ray): at most LIGHTS_PER_DISPATCH lights a sample each; 1
+/// when the frame does not use the lights.
+pub fn light_chunks(shape: &FrameShape) -> u32 {
+    match shape.uses_lights {
+        true => lights_per_sample(shape.light_count, shape.light_interleave)
+            .div_ceil(LIGHTS_PER_DISPATCH)
+            .max(1),
+        false => 1,
+    }
+}
+
 /// Lights one pixel sample evaluates at most, out of `lights`, when every
 /// `interleave`-th is taken.
 pub fn lights_per_sample(lights: u32, interleave: u32) -> u32 {
@@ -116,13 +128,15 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     // A chunk holds as many lights as one sample evaluates LIGHTS_PER_DISPATCH of.
     let stride = shape.light_interleave.max(1);
     let chunk = LIGHTS_PER_DISPATCH.saturating_mul(stride);
-    let chunks: Vec<(u32, u32)> = match shape.uses_lights {
-        true if shape.light_count > 0 => (0..shape.light_count)
-            .step_by(chunk as usize)
-            .map(|k| (k, k.saturating_add(chunk).min(shape.light_count)))
-            .collect(),
-        _ => vec![(0, 0)],
-    };
+    let chunks: Vec<(u32, u32)> = (0..light_chunks(shape))
+        .map(|c| match shape.uses_lights && shape.light_count > 0 {
+            true => (
+                c * chunk,
+                (c * chunk).saturating_add(chunk).min(shape.light_count),
+            ),
+            false => (0, 0),
+        })
+        .collect();
     let lights = match shape.uses_lights {
         true => lights_per_sample(chunk.min(shape.light_count), stride) as u64,
         false => 0,

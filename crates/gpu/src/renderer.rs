@@ -5,6 +5,9 @@
 //! [`crate::display`], host-side packing in [`crate::pack`], read-back in
 //! [`crate::readback`].
 
+use std::borrow::Cow;
+
+use bytemuck::Zeroable;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler, EnvTransform};
 use mediancut_core::image::Image;
@@ -17,9 +20,7 @@ use crate::kernels::{RenderKernels, STORAGE_BINDINGS};
 use crate::layout::*;
 use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, pack_lights};
 pub use crate::plan::Mode;
-use crate::plan::{
-    Dispatch, FrameShape, LIGHTS_PER_DISPATCH, RAYS_PER_DISPATCH, lights_per_sample, plan,
-};
+use crate::plan::{Dispatch, FrameShape, RAYS_PER_DISPATCH, light_chunks, plan};
 use crate::readback::{RayCounter, read_buffer, shadow_rays_of};
 
 /// The largest image side the renderer accepts.
@@ -236,20 +237,18 @@ impl Renderer {
             });
         }
         // Bindings may not be empty, nor smaller than one element.
-        let padded;
         let contents = if (bytes.len() as u64) < MIN_BINDING_BYTES {
             let mut v = bytes.to_vec();
             v.resize(MIN_BINDING_BYTES as usize, 0);
-            padded = v;
-            &padded[..]
+            Cow::Owned(v)
         } else {
-            bytes
+            Cow::Borrowed(bytes)
         };
         Ok(self
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(what),
-                contents,
+                contents: &contents,
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             }))
     }
@@ -399,7 +398,12 @@ impl Renderer {
 
     /// The dispatches that add `samples` samples per pixel to the frame.
     fn plan(&self, settings: &RenderSettings, samples: u32) -> Vec<Dispatch> {
-        let shape = FrameShape {
+        plan(&self.frame_shape(settings), self.samples_done, samples)
+    }
+
+    /// What dispatch planning needs of the frame.
+    fn frame_shape(&self, settings: &RenderSettings) -> FrameShape {
+        FrameShape {
             mode: settings.mode,
             width: settings.width,
             height: settings.height,
@@ -408,8 +412,7 @@ impl Renderer {
             mis: settings.mis && settings.mode == Mode::Environment,
             light_interleave: settings.light_interleave,
             dispatch_rays: self.dispatch_rays,
-        };
-        plan(&shape, self.samples_done, samples)
+        }
     }
 
     /// The parameters every dispatch of the frame shares.
@@ -666,12 +669,7 @@ impl Renderer {
         let pixels = sums.iter().map(|p| p.map(|c| c * inv)).collect();
         let primary_rays =
             settings.width as u64 * settings.height as u64 * self.samples_done as u64;
-        let retraces = match self.uses_lights(settings.mode) {
-            true => lights_per_sample(self.light_count, settings.light_interleave)
-                .div_ceil(LIGHTS_PER_DISPATCH)
-                .max(1) as u64,
-            false => 1,
-        };
+        let retraces = light_chunks(&self.frame_shape(&settings)) as u64;
         Ok(RenderOutput {
             image: Image::from_pixels(settings.width, settings.height, pixels),
             samples: self.samples_done,
@@ -737,5 +735,3 @@ fn bind_group(
         entries: &entries,
     })
 }
-
-use bytemuck::Zeroable;

@@ -4,40 +4,13 @@
 
 mod common;
 
-use common::{Job, context, look_at, render};
+use common::{Job, context, look_at, one_light, render};
 use glam::{DVec3, Vec3};
 use mediancut_core::EnvMap;
 use mediancut_core::brdf;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::lights::{DirectionalLight, LightSet, MapInfo, Placement};
-use mediancut_core::partition::{Method, Region};
 use mediancut_core::scene::{Material, MetallicRoughness, Scene, shapes};
 use mediancut_gpu::Mode;
-
-fn one_light(direction: DVec3, irradiance: f64) -> LightSet {
-    LightSet {
-        map: MapInfo {
-            path: "test".into(),
-            width: 2,
-            height: 1,
-            integral: [irradiance; 3],
-        },
-        method: Method::MedianCut,
-        placement: Placement::Centroid,
-        lights: vec![DirectionalLight {
-            direction: direction.normalize().to_array(),
-            uv: [0.0, 0.0],
-            irradiance: [irradiance; 3],
-            region: Region {
-                x0: 0,
-                y0: 0,
-                x1: 2,
-                y1: 1,
-            },
-            angle_deg: 0.0,
-        }],
-    }
-}
 
 /// World (y up) to the BRDF's shading frame (z up); isotropic, so any
 /// frame with the normal on z will do.
@@ -79,7 +52,7 @@ fn the_gpu_brdf_is_the_cpu_twin() {
             }],
             ..Default::default()
         };
-        let set = one_light(l, 2.0);
+        let set = one_light(l.as_vec3(), 2.0);
         let out = render(
             &ctx,
             &Job {

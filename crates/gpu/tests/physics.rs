@@ -3,14 +3,12 @@
 
 mod common;
 
-use common::{Job, context, lights, look_at, mean_over_covered, render, white_scene};
+use common::{Job, context, lights, look_at, mean_over_covered, one_light, render, white_scene};
 use glam::Vec3;
 use mediancut_core::EnvMap;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::lights::Placement;
-use mediancut_core::lights::{DirectionalLight, LightSet, MapInfo};
-use mediancut_core::partition::{Method, Region};
+use mediancut_core::lights::LightSet;
 use mediancut_core::scene::{Scene, shapes};
 use mediancut_gpu::Mode;
 
@@ -82,32 +80,6 @@ fn floor_and_box() -> Scene {
         0,
     ));
     white_scene(triangles, 0.5)
-}
-
-fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
-    let d = direction.normalize().as_dvec3();
-    LightSet {
-        map: MapInfo {
-            path: "test".into(),
-            width: 2,
-            height: 1,
-            integral: [irradiance; 3],
-        },
-        method: Method::MedianCut,
-        placement: Placement::Centroid,
-        lights: vec![DirectionalLight {
-            direction: d.to_array(),
-            uv: [0.0, 0.0],
-            irradiance: [irradiance; 3],
-            region: Region {
-                x0: 0,
-                y0: 0,
-                x1: 2,
-                y1: 1,
-            },
-            angle_deg: 0.0,
-        }],
-    }
 }
 
 #[test]

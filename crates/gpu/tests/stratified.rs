@@ -151,19 +151,23 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     out
 }
 
-#[test]
-fn unbiased_modes_converge_to_the_environment_on_a_synthetic_sky() {
+/// The built-in scene from its camera under `map`, checked as above.
+fn check_built_in_scene_under(map: &EnvMap) {
     let scene = default_scene();
-    // At 256 wide the sun is one texel and one region carrying most of the
-    // light: the strata list it as often as its share (PackedStrata).
-    let map = default_sky(256);
     let frame = Frame {
         scene: &scene,
-        map: &map,
+        map,
         camera: scene.cameras[0],
         size: (48, 36),
     };
     println!("{:?}", check_against_reference(&frame));
+}
+
+#[test]
+fn unbiased_modes_converge_to_the_environment_on_a_synthetic_sky() {
+    // At 256 wide the sun is one texel and one region carrying most of the
+    // light: the strata list it as often as its share (PackedStrata).
+    check_built_in_scene_under(&default_sky(256));
 }
 
 #[test]
@@ -173,15 +177,7 @@ fn unbiased_modes_converge_to_the_environment_on_a_real_map() {
         std::env::var("MEDIANCUT_ASSETS")
             .expect("MEDIANCUT_ASSETS is not set: point it at ../shared/assets"),
     );
-    let map = EnvMap::load(dir.join("env/studio_small_03_1k.hdr")).unwrap();
-    let scene = default_scene();
-    let frame = Frame {
-        scene: &scene,
-        map: &map,
-        camera: scene.cameras[0],
-        size: (48, 36),
-    };
-    println!("{:?}", check_against_reference(&frame));
+    check_built_in_scene_under(&EnvMap::load(dir.join("env/studio_small_03_1k.hdr")).unwrap());
 }
 
 #[test]

@@ -58,6 +58,14 @@ struct Split {
     difference: bool,
 }
 
+/// What [`ViewerApp::upload`] sends to every lane: a scene, or the app's
+/// own map (with its sampler), or lights (strata of the app's map).
+enum Send<'a> {
+    Scene(&'a Scene, &'a Bvh),
+    Map,
+    Lights(&'a LightSet),
+}
+
 enum Dialog {
     OpenScene,
     OpenMap,
@@ -334,10 +342,29 @@ impl ViewerApp {
     }
 
     /// Send the same data to every lane; the first error is shown.
-    fn upload(&mut self, what: &Upload) {
+    fn upload(&mut self, what: Send) {
+        // The map and its sampler are borrowed beside the lanes (other fields).
+        let (map, sampler) = (&self.map, &self.sampler);
+        let upload = match what {
+            Send::Scene(scene, bvh) => Upload {
+                scene: Some((scene, bvh)),
+                map: None,
+                lights: None,
+            },
+            Send::Map => Upload {
+                scene: None,
+                map: Some((map, sampler)),
+                lights: None,
+            },
+            Send::Lights(set) => Upload {
+                scene: None,
+                map: None,
+                lights: Some((set, map, sampler)),
+            },
+        };
         let mut error = None;
-        for lane in self.lanes_mut() {
-            if let Err(e) = lane.upload(what) {
+        for lane in std::iter::once(&mut self.main).chain(self.other.as_mut()) {
+            if let Err(e) = lane.upload(&upload) {
                 error.get_or_insert(e.to_string());
             }
         }
@@ -380,13 +407,7 @@ impl ViewerApp {
         ) {
             Ok(set) => {
                 self.median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
-                let (map, sampler) = self.take_map();
-                self.upload(&Upload {
-                    scene: None,
-                    map: None,
-                    lights: Some((&set, &map, &sampler)),
-                });
-                (self.map, self.sampler) = (map, sampler);
+                self.upload(Send::Lights(&set));
                 self.lights = set;
             }
             Err(e) => self.error = Some(format!("{}: {e}", self.map.name)),
@@ -397,24 +418,7 @@ impl ViewerApp {
 
     fn upload_map(&mut self) {
         self.sampler = EnvSampler::new(&self.map);
-        let (map, sampler) = self.take_map();
-        self.upload(&Upload {
-            scene: None,
-            map: Some((&map, &sampler)),
-            lights: None,
-        });
-        (self.map, self.sampler) = (map, sampler);
-    }
-
-    /// The map and its sampler, out of the app for the length of an upload
-    /// to its lanes (which borrows the app mutably).
-    fn take_map(&mut self) -> (EnvMap, EnvSampler) {
-        let placeholder = EnvMap::uniform(1, 1, [0.0; 3]);
-        let sampler = EnvSampler::new(&placeholder);
-        (
-            std::mem::replace(&mut self.map, placeholder),
-            std::mem::replace(&mut self.sampler, sampler),
-        )
+        self.upload(Send::Map);
     }
 
     /// Open a scene or a map by its extension; on failure keep what we had.
@@ -469,11 +473,7 @@ impl ViewerApp {
 
     fn upload_scene(&mut self) {
         let (scene, bvh) = self.shown_scene();
-        self.upload(&Upload {
-            scene: Some((&scene, &bvh)),
-            map: None,
-            lights: None,
-        });
+        self.upload(Send::Scene(&scene, &bvh));
         self.scene_dirty = false;
     }
 

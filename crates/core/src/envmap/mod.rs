@@ -256,6 +256,14 @@ pub fn uv_to_direction_f64(u: f64, v: f64) -> [f64; 3] {
     ]
 }
 
+/// A map-space unit direction to texture coordinates, in double precision
+/// (`u = atan2(x, -z) / 2pi` wrapped into [0, 1), `v = acos(y) / pi`).
+pub fn direction_to_uv_f64(d: [f64; 3]) -> [f64; 2] {
+    let u = d[0].atan2(-d[2]) / (2.0 * PI);
+    let u = if u < 0.0 { u + 1.0 } else { u };
+    [u.min(1.0 - f64::EPSILON), d[1].clamp(-1.0, 1.0).acos() / PI]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

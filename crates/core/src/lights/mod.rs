@@ -20,7 +20,9 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::color::luminance;
-use crate::envmap::{EnvMap, EnvTransform, row_solid_angle, uv_to_direction_f64};
+use crate::envmap::{
+    EnvMap, EnvTransform, direction_to_uv_f64, row_solid_angle, uv_to_direction_f64,
+};
 use crate::partition::{Method, PartitionError, Region, partition_map};
 
 pub use figure::{auto_exposure, regions_figure};
@@ -255,7 +257,7 @@ pub fn lights_from_regions(
                 .sum();
             DirectionalLight {
                 direction: d_world.to_array(),
-                uv: direction_to_uv_f64(d_map),
+                uv: direction_to_uv_f64(d_map.to_array()),
                 irradiance: rgb.map(|c| c * scale),
                 region: *r,
                 angle_deg: cone_diameter_deg(solid_angle),
@@ -299,14 +301,6 @@ impl RowGeometry {
             cos_theta,
         }
     }
-}
-
-/// A map-space unit direction to texture coordinates, in double precision
-/// (DESIGN.md: `u = atan2(x, -z) / 2pi` wrapped into [0, 1), `v = acos(y) / pi`).
-fn direction_to_uv_f64(d: DVec3) -> [f64; 2] {
-    let u = d.x.atan2(-d.z) / (2.0 * PI);
-    let u = if u < 0.0 { u + 1.0 } else { u };
-    [u.min(1.0 - f64::EPSILON), d.y.clamp(-1.0, 1.0).acos() / PI]
 }
 
 /// The angular diameter (degrees) of the cone that subtends `solid_angle`:

@@ -13,13 +13,13 @@
 //! of that times dOmega over the region, its direction the centroid of
 //! that energy over the sphere, its size the region's cone.
 
-use std::f64::consts::PI;
-
 use glam::DVec3;
 
 use super::{CutOptions, DirectionalLight, LightSet, MapInfo, cone_diameter_deg, cut_lights};
 use crate::color::luminance_f64;
-use crate::envmap::{EnvMap, EnvTransform, row_solid_angle, uv_to_direction_f64};
+use crate::envmap::{
+    EnvMap, EnvTransform, direction_to_uv_f64, row_solid_angle, uv_to_direction_f64,
+};
 use crate::partition::{PartitionError, Region};
 
 /// The lights taken out of a map and what is left of it.
@@ -47,20 +47,24 @@ pub fn split_sun(
     let cut = cut_lights(map, &EnvTransform::default(), options)?;
     // Median cut's regions carry equal energy: the sun's are the small,
     // dense ones. Rank by mean radiance (energy over solid angle).
-    let density = |l: &DirectionalLight| {
-        let r = l.region;
-        let omega: f64 = (r.y0..r.y1)
-            .map(|y| row_solid_angle(map.width(), map.height(), y) * r.width() as f64)
-            .sum();
-        luminance_f64(l.irradiance) / omega
-    };
+    let density: Vec<f64> = cut
+        .lights
+        .iter()
+        .map(|l| {
+            let r = l.region;
+            let omega: f64 = (r.y0..r.y1)
+                .map(|y| row_solid_angle(map.width(), map.height(), y) * r.width() as f64)
+                .sum();
+            luminance_f64(l.irradiance) / omega
+        })
+        .collect();
     let mut order: Vec<usize> = (0..cut.lights.len()).collect();
-    order.sort_by(|&a, &b| density(&cut.lights[b]).total_cmp(&density(&cut.lights[a])));
+    order.sort_by(|&a, &b| density[b].total_cmp(&density[a]));
     let k = k.unwrap_or_else(|| {
-        let median = density(&cut.lights[order[order.len() / 2]]);
+        let median = density[order[order.len() / 2]];
         order
             .iter()
-            .take_while(|&&i| density(&cut.lights[i]) >= SUN_DENSITY_RATIO * median)
+            .take_while(|&&i| density[i] >= SUN_DENSITY_RATIO * median)
             .count()
             .clamp(1, (order.len() / 2).max(1))
     });
@@ -141,10 +145,9 @@ pub fn split_sun(
             0.5 * (r.y0 + r.y1) as f64 / h as f64,
         ));
         let d_map = centroid.try_normalize().unwrap_or(centre);
-        let u = (d_map.x.atan2(-d_map.z) / (2.0 * PI)).rem_euclid(1.0);
         lights.push(DirectionalLight {
             direction: (world_from_map * d_map).normalize().to_array(),
-            uv: [u, d_map.y.clamp(-1.0, 1.0).acos() / PI],
+            uv: direction_to_uv_f64(d_map.to_array()),
             irradiance: irradiance.map(|c| c * scale),
             region: *r,
             angle_deg: cone_diameter_deg(solid_angle),

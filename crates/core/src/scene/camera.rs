@@ -87,6 +87,22 @@ pub struct CameraRequest {
     pub yfov_deg: f32,
 }
 
+impl CameraRequest {
+    /// What can be checked without the scene: the field of view, and an
+    /// explicit eye apart from its target.
+    pub fn check(&self) -> Result<(), CameraError> {
+        if !(self.yfov_deg > 0.0 && self.yfov_deg < 180.0) {
+            return Err(CameraError::BadFieldOfView(self.yfov_deg));
+        }
+        match self.look {
+            Some((eye, target)) if (target - eye).length_squared() == 0.0 => {
+                Err(CameraError::SameEyeAndTarget)
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 impl Default for CameraRequest {
     fn default() -> Self {
         CameraRequest {
@@ -120,14 +136,9 @@ impl Scene {
     /// scene's camera (`request.index`, or its first), else an automatic
     /// framing of the bounds for an image of the given aspect ratio.
     pub fn camera(&self, request: &CameraRequest, aspect: f32) -> Result<Camera, CameraError> {
+        request.check()?;
         let yfov_deg = request.yfov_deg;
-        if !(yfov_deg > 0.0 && yfov_deg < 180.0) {
-            return Err(CameraError::BadFieldOfView(yfov_deg));
-        }
         if let Some((eye, target)) = request.look {
-            if (target - eye).length_squared() == 0.0 {
-                return Err(CameraError::SameEyeAndTarget);
-            }
             return Ok(Camera {
                 eye: eye.to_array(),
                 target: target.to_array(),

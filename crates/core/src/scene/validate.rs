@@ -558,6 +558,8 @@ impl Validator<'_> {
     /// Each image's dimensions from its header, before anything decodes it.
     fn images(&mut self, sources: &BufferSources) {
         let r = self.root;
+        // External and data-URI buffers, read once however many images they hold.
+        let mut buffers: Vec<Option<Option<Vec<u8>>>> = vec![None; r.buffers.len()];
         for (i, im) in r.images.iter().enumerate() {
             let bytes: Option<Vec<u8>> = match (&im.uri, im.buffer_view) {
                 (Some(uri), _) if uri.starts_with("data:") => data_uri_bytes(uri),
@@ -566,16 +568,17 @@ impl Validator<'_> {
                     let buffer = r.buffers.get(view.buffer.value())?;
                     let start = view.byte_offset.map_or(0, |o| o.0) as usize;
                     let end = start.checked_add(view.byte_length.0 as usize)?;
-                    match &buffer.uri {
-                        None => sources.blob?.get(start..end).map(<[u8]>::to_vec),
-                        Some(uri) if uri.starts_with("data:") => {
-                            data_uri_bytes(uri)?.get(start..end).map(<[u8]>::to_vec)
-                        }
-                        Some(uri) => {
-                            let data = std::fs::read(resolve_uri(sources.dir, uri)?).ok()?;
-                            data.get(start..end).map(<[u8]>::to_vec)
-                        }
-                    }
+                    let data = match &buffer.uri {
+                        None => return sources.blob?.get(start..end).map(<[u8]>::to_vec),
+                        Some(uri) => buffers[view.buffer.value()].get_or_insert_with(|| {
+                            if uri.starts_with("data:") {
+                                data_uri_bytes(uri)
+                            } else {
+                                std::fs::read(resolve_uri(sources.dir, uri)?).ok()
+                            }
+                        }),
+                    };
+                    data.as_ref()?.get(start..end).map(<[u8]>::to_vec)
                 }),
                 _ => None,
             };

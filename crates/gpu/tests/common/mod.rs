@@ -124,3 +124,32 @@ pub fn mean_over_covered(image: &Image) -> ([f64; 3], usize) {
     }
     (sum.map(|s| s / n.max(1) as f64), n)
 }
+
+/// One directional light toward `direction` with the same irradiance in every channel.
+pub fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
+    use mediancut_core::lights::{DirectionalLight, MapInfo};
+    use mediancut_core::partition::{Method, Region};
+    let d = direction.normalize().as_dvec3();
+    LightSet {
+        map: MapInfo {
+            path: "test".into(),
+            width: 2,
+            height: 1,
+            integral: [irradiance; 3],
+        },
+        method: Method::MedianCut,
+        placement: Placement::Centroid,
+        lights: vec![DirectionalLight {
+            direction: d.to_array(),
+            uv: [0.0, 0.0],
+            irradiance: [irradiance; 3],
+            region: Region {
+                x0: 0,
+                y0: 0,
+                x1: 2,
+                y1: 1,
+            },
+            angle_deg: 0.0,
+        }],
+    }
+}
