@@ -170,6 +170,8 @@ fn render_writes_png_exr_and_stats() {
     }
     assert_eq!(stats["mode"], "median-cut");
     assert_eq!(stats["lights"], 16);
+    // --tracer auto keeps the BVH on a CPU adapter (README, Performance).
+    assert_eq!(stats["tracer"], "bvh");
     for key in ["eye", "target", "up", "yfov_deg"] {
         assert!(
             !stats["camera"][key].is_null(),
@@ -191,6 +193,37 @@ fn render_writes_png_exr_and_stats() {
     }
     assert_eq!(stats["rays"]["primary"], 64 * 48 * 2);
     assert!(stats["rays"]["shadow"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn the_ray_query_tracer_renders_what_the_bvh_does() {
+    let dir = scratch("render-tracers");
+    let mut means = Vec::new();
+    for tracer in ["bvh", "ray-query"] {
+        let (png, exr, stats) = (
+            format!("{tracer}.png"),
+            format!("{tracer}.exr"),
+            format!("{tracer}.json"),
+        );
+        let out = mediancut(
+            &dir,
+            &[
+                "render", "--size", "48x36", "--spp", "2", "--tracer", tracer, "-o", &png, "--exr",
+                &exr, "--stats", &stats,
+            ],
+        );
+        assert!(out.status.success(), "{tracer}: {}", stderr(&out));
+        let stats: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join(&stats)).unwrap()).unwrap();
+        assert_eq!(stats["tracer"], tracer);
+        let image = mediancut_core::image::Image::read_exr(&dir.join(&exr)).unwrap();
+        let sum: f64 = image.pixels().iter().map(|p| p[1] as f64).sum();
+        means.push(sum / image.pixels().len() as f64);
+    }
+    assert!(
+        means[0] > 0.0 && (means[0] - means[1]).abs() <= 1e-3 * means[0],
+        "{means:?}"
+    );
 }
 
 #[test]

@@ -10,7 +10,7 @@ use mediancut_core::envmap::EnvTransform;
 use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 /// The tolerance, in one place: mean absolute difference of 8-bit sRGB
 /// values, and the fraction of values allowed to differ by more than `LARGE`.
@@ -18,8 +18,25 @@ const MEAN_ABS: f64 = 1.5;
 const LARGE: u8 = 24;
 const LARGE_FRACTION: f64 = 0.005;
 
+/// Each golden holds for both tracers: the BVH, and ray queries where the
+/// driver has them (CI's Mesa 25 does; `MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1`
+/// skips them out loud on a driver known to lack them).
 fn golden(mode: Mode, spp: u32, name: &str) {
     let ctx = GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
+    golden_with(&ctx, Tracer::Bvh, mode, spp, name);
+    if mediancut_gpu::tracer::has_ray_queries(&ctx.device) {
+        golden_with(&ctx, Tracer::RayQuery, mode, spp, name);
+    } else {
+        assert!(
+            std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1"),
+            "no ray queries on '{}': the ray-query tracer goes untested (install lavapipe from Mesa 24+, or set MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1)",
+            ctx.adapter_name()
+        );
+        eprintln!("SKIPPED: {name} with ray queries (none on this adapter)");
+    }
+}
+
+fn golden_with(ctx: &GpuContext, tracer: Tracer, mode: Mode, spp: u32, name: &str) {
     let scene = default_scene();
     let map = default_sky(512);
     let transform = EnvTransform::default();
@@ -33,7 +50,7 @@ fn golden(mode: Mode, spp: u32, name: &str) {
         },
     )
     .unwrap();
-    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
     r.upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
@@ -56,7 +73,7 @@ fn golden(mode: Mode, spp: u32, name: &str) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden")
         .join(name);
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+    if std::env::var_os("UPDATE_GOLDEN").is_some() && tracer == Tracer::Bvh {
         image.write_png(&path, 0.0).unwrap();
         return;
     }
@@ -79,10 +96,10 @@ fn golden(mode: Mode, spp: u32, name: &str) {
     let mean = sum as f64 / n as f64;
     let large_fraction = large as f64 / n as f64;
     if mean > MEAN_ABS || large_fraction > LARGE_FRACTION {
-        let failed = std::env::temp_dir().join(format!("actual-{name}"));
+        let failed = std::env::temp_dir().join(format!("actual-{tracer}-{name}"));
         image.write_png(&failed, 0.0).unwrap();
         panic!(
-            "{name}: mean difference {mean:.3} (max {MEAN_ABS}), {:.3} % of values off by more than {LARGE} (max {} %); this render is in {}",
+            "{name} ({tracer} tracer): mean difference {mean:.3} (max {MEAN_ABS}), {:.3} % of values off by more than {LARGE} (max {} %); this render is in {}",
             100.0 * large_fraction,
             100.0 * LARGE_FRACTION,
             failed.display()

@@ -41,6 +41,9 @@ pub struct ViewArgs {
     /// Use the first adapter whose name contains NAME.
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// How rays are traced (as for render).
+    #[arg(long, value_enum, default_value_t = crate::inputs::TracerArg::Auto)]
+    pub tracer: crate::inputs::TracerArg,
     /// Render resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_view_size)]
     pub size: (u32, u32),
@@ -68,6 +71,7 @@ pub fn run() -> Result<()> {
             scene: args.scene,
             env: args.env,
             adapter: args.adapter,
+            tracer: args.tracer,
             prefer_cpu: false,
             size: Some(args.size),
         }),

@@ -14,8 +14,38 @@ use mediancut_core::partition::Method;
 use mediancut_core::scene::{Camera, CameraRequest, Scene, SceneError, default_scene};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::renderer::MAX_IMAGE_SIDE;
+use mediancut_gpu::{Tracer, TracerChoice, wgpu};
 
 use crate::error::{AppError, Result, io, usage};
+
+/// `--tracer`: which tracer to build (see [`mediancut_gpu::tracer`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum TracerArg {
+    /// Ray queries where the adapter has them and is a GPU, else the BVH
+    /// (on lavapipe the BVH is the faster: README, Performance).
+    #[default]
+    Auto,
+    /// Our BVH, traversed in the compute shaders: any adapter.
+    Bvh,
+    /// The driver's acceleration structure through ray queries.
+    RayQuery,
+}
+
+impl TracerArg {
+    pub fn choice(self) -> TracerChoice {
+        match self {
+            TracerArg::Auto => TracerChoice::Auto,
+            TracerArg::Bvh => TracerChoice::Bvh,
+            TracerArg::RayQuery => TracerChoice::RayQuery,
+        }
+    }
+
+    /// The tracer for this device; a clear error for `ray-query` where
+    /// the adapter has none.
+    pub fn resolve(self, device: &wgpu::Device, adapter: &wgpu::Adapter) -> Result<Tracer> {
+        Ok(self.choice().resolve(device, &adapter.get_info())?)
+    }
+}
 
 /// Width of the built-in sky when no map is given.
 pub const DEFAULT_SKY_WIDTH: u32 = 1024;
@@ -144,6 +174,10 @@ pub struct GpuArgs {
     /// Use the first adapter whose name contains NAME (e.g. llvmpipe).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// How rays are traced: our BVH, or the driver's ray queries
+    /// (VK_KHR_ray_query); auto takes ray queries on a GPU that has them.
+    #[arg(long, value_enum, default_value_t = TracerArg::Auto)]
+    pub tracer: TracerArg,
     /// Seed of the random numbers (compare's reference uses another, independent one).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,

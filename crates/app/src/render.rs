@@ -142,7 +142,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let context = GpuContext::new(args.gpu.adapter.as_deref())?;
     let adapter = context.adapter_name();
     let t = Instant::now();
-    let mut renderer = Renderer::new(&context.device, &context.queue)?;
+    let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
+    let mut renderer = Renderer::new(&context.device, &context.queue, tracer)?;
     let pipelines_ms = ms(t);
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
@@ -210,6 +211,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
             "adapter": adapter,
+            "tracer": tracer.name(),
             "mode": mode.name(),
             "lights": if mode.uses_lights() { renderer.light_count() as usize } else { 0 },
             "lights_requested": args.cut.lights,
@@ -251,7 +253,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         write_json(path, &stats)?;
     }
     println!(
-        "{}: {} triangles, {}x{} at {} spp, {} lighting{} on {adapter}",
+        "{}: {} triangles, {}x{} at {} spp, {} lighting{} on {adapter} ({tracer} tracer)",
         scene.name,
         scene.triangles.len(),
         width,

@@ -292,3 +292,31 @@ fn toggling_back_resumes_the_accumulation() {
     h.step();
     assert!(h.state().samples() <= 1);
 }
+
+#[test]
+fn the_viewer_renders_with_ray_queries_and_says_so() {
+    // Needs a driver with ray queries, as CI installs (Mesa 24+);
+    // MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1 skips it where none are.
+    if std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1") {
+        eprintln!("SKIPPED: the viewer with ray queries");
+        return;
+    }
+    let options = ViewerOptions {
+        prefer_cpu: true,
+        size: Some((64, 48)),
+        tracer: mediancut_app::inputs::TracerArg::RayQuery,
+        ..Default::default()
+    };
+    let mut h = Harness::builder()
+        .with_size(eframe::egui::vec2(1100.0, 720.0))
+        .wgpu_setup(wgpu_setup(None, true))
+        .build_eframe(move |cc| ViewerApp::new(cc, &options).unwrap());
+    run_until_samples(&mut h, 2);
+    h.get_by_label("tracer: ray-query");
+    // The A/B split's second lane traces the same way.
+    h.get_by_label("A/B split (drag the divider)").click();
+    h.step();
+    run_until_samples(&mut h, 1);
+    h.get_by_label("tracer: ray-query");
+    assert!(h.query_by_label_contains("error").is_none());
+}

@@ -177,19 +177,63 @@ pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     }
 }
 
-/// A device and queue from an adapter, with [`required_limits`].
+/// Whether the adapter offers ray queries (`VK_KHR_ray_query`).
+pub fn adapter_has_ray_queries(adapter: &wgpu::Adapter) -> bool {
+    adapter
+        .features()
+        .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY)
+}
+
+/// The device the renderer asks for: [`required_limits`], plus ray queries
+/// and the adapter's acceleration-structure limits when `ray_queries`
+/// (only where [`adapter_has_ray_queries`]), so that either tracer can run.
+pub fn device_descriptor(
+    adapter: &wgpu::Adapter,
+    label: &'static str,
+    ray_queries: bool,
+) -> wgpu::DeviceDescriptor<'static> {
+    let limits = required_limits(adapter);
+    let (required_features, experimental_features, required_limits) =
+        match ray_queries && adapter_has_ray_queries(adapter) {
+            true => (
+                wgpu::Features::EXPERIMENTAL_RAY_QUERY,
+                // SAFETY: wgpu marks ray queries experimental (its
+                // implementation may still have bugs); we use them only
+                // through the safe API: opaque triangle geometry, built
+                // once per scene, queried from compute shaders.
+                unsafe { wgpu::ExperimentalFeatures::enabled() },
+                limits.using_acceleration_structure_values(adapter.limits()),
+            ),
+            false => (
+                wgpu::Features::empty(),
+                wgpu::ExperimentalFeatures::disabled(),
+                limits,
+            ),
+        };
+    wgpu::DeviceDescriptor {
+        label: Some(label),
+        required_features,
+        required_limits,
+        experimental_features,
+        memory_hints: wgpu::MemoryHints::Performance,
+        trace: wgpu::Trace::Off,
+    }
+}
+
+/// A device and queue from an adapter, with ray queries where it has them
+/// (and without, should the driver refuse the device with them).
 pub fn request_device(
     adapter: &wgpu::Adapter,
 ) -> Result<(wgpu::Device, wgpu::Queue), ContextError> {
-    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("mediancut"),
-        required_features: wgpu::Features::empty(),
-        required_limits: required_limits(adapter),
-        experimental_features: wgpu::ExperimentalFeatures::disabled(),
-        memory_hints: wgpu::MemoryHints::Performance,
-        trace: wgpu::Trace::Off,
-    }))
-    .map_err(|e| ContextError::Device {
+    let with_rays = device_descriptor(adapter, "mediancut", true);
+    let attempt = pollster::block_on(adapter.request_device(&with_rays));
+    let attempt = match attempt {
+        Err(_) if adapter_has_ray_queries(adapter) => pollster::block_on(
+            adapter.request_device(&device_descriptor(adapter, "mediancut", false)),
+        ),
+        other => other,
+    };
+    attempt.map_err(|e| ContextError::Device {
         adapter: adapter.get_info().name,
         message: e.to_string(),
     })

@@ -4,16 +4,22 @@
 use crate::layout::GpuParams;
 use crate::plan::Mode;
 use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, STRATIFIED_KERNEL};
+use crate::tracer::Tracer;
 
 /// Bindings of the lighting kernels, in the order of common.wgsl and
 /// shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1-7 the
 /// scene, map and lights (read-only storage), 8 the accumulator, 9 the
-/// strata of stratified mode.
+/// strata of stratified mode; with ray queries, 10 the acceleration
+/// structure (ray_query.wgsl; binding 1, the BVH's nodes, stays in the
+/// layout unused).
 pub const STORAGE_BINDINGS: u32 = 9;
+/// The acceleration structure's binding (ray-query tracer only).
+pub const ACCEL_BINDING: u32 = 10;
 /// The one storage binding the kernels write.
 const ACCUMULATOR_BINDING: u32 = 8;
 
 pub struct RenderKernels {
+    pub tracer: Tracer,
     pub layout: wgpu::BindGroupLayout,
     median_cut: wgpu::ComputePipeline,
     environment: wgpu::ComputePipeline,
@@ -21,7 +27,7 @@ pub struct RenderKernels {
 }
 
 impl RenderKernels {
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub fn new(device: &wgpu::Device, tracer: Tracer) -> Self {
         let storage = |binding: u32| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -45,6 +51,16 @@ impl RenderKernels {
             count: None,
         }];
         entries.extend((1..=STORAGE_BINDINGS).map(storage));
+        if tracer == Tracer::RayQuery {
+            entries.push(wgpu::BindGroupLayoutEntry {
+                binding: ACCEL_BINDING,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::AccelerationStructure {
+                    vertex_return: false,
+                },
+                count: None,
+            });
+        }
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("render bindings"),
             entries: &entries,
@@ -57,7 +73,7 @@ impl RenderKernels {
         let pipeline = |kernel: &Kernel| {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(kernel.name),
-                source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
+                source: wgpu::ShaderSource::Wgsl(kernel.source_for(tracer).into()),
             });
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(kernel.name),
@@ -72,6 +88,7 @@ impl RenderKernels {
             })
         };
         RenderKernels {
+            tracer,
             median_cut: pipeline(&MEDIAN_CUT_KERNEL),
             environment: pipeline(&ENVIRONMENT_KERNEL),
             stratified: pipeline(&STRATIFIED_KERNEL),

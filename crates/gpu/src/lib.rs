@@ -13,6 +13,7 @@
 //! - [`renderer`]: buffers, dispatch, progressive accumulation.
 //! - [`readback`]: blocking and non-blocking reads of GPU buffers.
 //! - [`shaders`], [`trace`]: WGSL sources, and a ray-by-ray trace kernel for tests.
+//! - [`tracer`]: our BVH or the driver's ray queries, and the acceleration structure.
 
 pub mod context;
 pub mod display;
@@ -24,8 +25,10 @@ pub mod readback;
 pub mod renderer;
 pub mod shaders;
 pub mod trace;
+pub mod tracer;
 
 pub use context::{ContextError, GpuContext};
 pub use renderer::{Mode, RenderError, RenderSettings, Renderer};
+pub use tracer::{Tracer, TracerChoice};
 /// The one wgpu of the workspace, re-exported for callers.
 pub use wgpu;

@@ -22,6 +22,7 @@ use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, pack_lights};
 pub use crate::plan::Mode;
 use crate::plan::{Dispatch, FrameShape, RAYS_PER_DISPATCH, light_chunks, plan};
 use crate::readback::{RayCounter, read_buffer, shadow_rays_of};
+use crate::tracer::{SceneAccel, Tracer, has_ray_queries};
 
 /// The largest image side the renderer accepts.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -42,6 +43,14 @@ pub enum RenderError {
         "this device allows {available} storage buffers per shader stage; the renderer binds {needed} (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
     )]
     TooFewBindings { available: u32, needed: u32 },
+    #[error(
+        "--tracer ray-query: the adapter '{adapter}' ({driver}) has no ray queries (VK_KHR_ray_query); use --tracer bvh or auto, or a driver that has them (lavapipe from Mesa 24 or later, or a GPU with ray tracing)"
+    )]
+    NoRayQueries { adapter: String, driver: String },
+    #[error(
+        "the scene has {triangles} triangles, above this adapter's limit of {limit} per acceleration structure; use --tracer bvh"
+    )]
+    TooManyTriangles { triangles: usize, limit: usize },
     #[error("nothing to render: {0}")]
     NotReady(&'static str),
     #[error("the image size {width}x{height} is not usable (each side from 1 to {MAX_IMAGE_SIDE})")]
@@ -100,6 +109,8 @@ struct SceneBuffers {
     lights: wgpu::Buffer,
     accumulator: wgpu::Buffer,
     strata: wgpu::Buffer,
+    /// The ray-query tracer's acceleration structure (binding 10).
+    accel: Option<SceneAccel>,
 }
 
 /// The progressive sample in flight: its dispatches, how many are
@@ -135,9 +146,22 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Compile both kernels and run each once on empty work, so that the
-    /// driver's pipeline compilation is not counted in render times.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
+    /// Compile the kernels for `tracer` and run each once on empty work, so
+    /// that the driver's pipeline compilation is not counted in render
+    /// times. Ray queries need a device created with them
+    /// ([`crate::context::device_descriptor`]; see also
+    /// [`crate::TracerChoice::resolve`]).
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tracer: Tracer,
+    ) -> Result<Self, RenderError> {
+        if tracer == Tracer::RayQuery && !has_ray_queries(device) {
+            return Err(RenderError::NoRayQueries {
+                adapter: "this device".into(),
+                driver: "created without ray queries".into(),
+            });
+        }
         let available = device.limits().max_storage_buffers_per_shader_stage;
         if available < STORAGE_BINDINGS {
             return Err(RenderError::TooFewBindings {
@@ -156,7 +180,7 @@ impl Renderer {
         let none = wgpu::BufferUsages::empty();
         let (kernels, display, params, buffers) = validated(device, || {
             Ok((
-                RenderKernels::new(device),
+                RenderKernels::new(device, tracer),
                 DisplayKernels::new(device),
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("params"),
@@ -174,6 +198,10 @@ impl Renderer {
                     lights: placeholder("lights", none),
                     accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
                     strata: placeholder("strata", none),
+                    accel: match tracer {
+                        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[])?),
+                        Tracer::Bvh => None,
+                    },
                 },
             ))
         })?;
@@ -264,9 +292,21 @@ impl Renderer {
         self.samples_done = 0;
     }
 
-    /// Send a scene (and its BVH) to the GPU.
+    /// The tracer the kernels were built with.
+    pub fn tracer(&self) -> Tracer {
+        self.kernels.tracer
+    }
+
+    /// Send a scene (and its BVH) to the GPU; with ray queries, build its
+    /// acceleration structure from the BVH's triangle order.
     pub fn upload_scene(&mut self, scene: &Scene, bvh: &Bvh) -> Result<(), RenderError> {
         let prepared = PreparedScene::new(scene, bvh);
+        if self.tracer() == Tracer::RayQuery {
+            let accel = validated(&self.device, || {
+                SceneAccel::build(&self.device, &self.queue, &bvh.triangles)
+            })?;
+            self.buffers.accel = Some(accel);
+        }
         self.buffers.nodes = self.storage_buffer("BVH", bytemuck::cast_slice(&prepared.nodes))?;
         self.buffers.triangles =
             self.storage_buffer("triangle list", bytemuck::cast_slice(&prepared.triangles))?;
@@ -729,6 +769,12 @@ fn bind_group(
                 resource: buffer.as_entire_binding(),
             }),
     );
+    if let Some(accel) = &b.accel {
+        entries.push(wgpu::BindGroupEntry {
+            binding: crate::kernels::ACCEL_BINDING,
+            resource: accel.tlas.as_binding(),
+        });
+    }
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("render"),
         layout,

@@ -1,6 +1,8 @@
 //! WGSL sources. WGSL has no includes, so each kernel's module is its
 //! include files followed by the kernel file, concatenated in order.
 
+use crate::tracer::Tracer;
+
 /// A shader file of `shaders/`, embedded at build time.
 pub struct ShaderFile {
     pub name: &'static str,
@@ -18,6 +20,8 @@ macro_rules! shader_file {
 
 pub const COMMON: ShaderFile = shader_file!("common.wgsl");
 pub const BVH: ShaderFile = shader_file!("bvh.wgsl");
+/// Stands in for [`BVH`] in every kernel built for [`Tracer::RayQuery`].
+pub const RAY_QUERY: ShaderFile = shader_file!("ray_query.wgsl");
 pub const SHADING: ShaderFile = shader_file!("shading.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
@@ -27,10 +31,11 @@ pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 
 /// Every file in `shaders/` (a test checks that none is missing).
-pub const ALL_FILES: [&ShaderFile; 9] = [
+pub const ALL_FILES: [&ShaderFile; 10] = [
     &LIGHTING,
     &COMMON,
     &BVH,
+    &RAY_QUERY,
     &SHADING,
     &MEDIAN_CUT,
     &ENVIRONMENT,
@@ -49,15 +54,37 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// The module's WGSL: the files in order.
+    /// The module's WGSL for the BVH tracer: the files in order.
     pub fn source(&self) -> String {
-        let mut s = String::new();
+        self.source_for(Tracer::Bvh)
+    }
+
+    /// The module's WGSL for `tracer`: the files in order, ray_query.wgsl
+    /// in place of bvh.wgsl for ray queries, and every `enable` directive
+    /// moved to the top (WGSL wants them before any declaration).
+    pub fn source_for(&self, tracer: Tracer) -> String {
+        let (mut head, mut body) = (String::new(), String::new());
         for f in self.files {
-            s.push_str(&format!("// ---- {} ----\n", f.name));
-            s.push_str(f.source);
-            s.push('\n');
+            let f = match (tracer, f.name == BVH.name) {
+                (Tracer::RayQuery, true) => &RAY_QUERY,
+                _ => *f,
+            };
+            body.push_str(&format!("// ---- {} ----\n", f.name));
+            for line in f.source.lines() {
+                let target = match line.trim_start().starts_with("enable ") {
+                    true => &mut head,
+                    false => &mut body,
+                };
+                target.push_str(line);
+                target.push('\n');
+            }
         }
-        s
+        head + &body
+    }
+
+    /// Whether the kernel traces rays (and so has a ray-query form).
+    pub fn traces(&self) -> bool {
+        self.files.iter().any(|f| f.name == BVH.name)
     }
 }
 

@@ -7,16 +7,24 @@ use wgpu::util::DeviceExt;
 use crate::layout::{GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle};
 use crate::renderer::RenderError;
 use crate::shaders::TRACE_KERNEL;
+use crate::tracer::{SceneAccel, Tracer};
 
-/// Trace `rays` against `bvh`: closest hits, or (with `any_hit`) whether
-/// each ray is blocked (`triangle != u32::MAX`).
+/// Trace `rays` against `bvh` with `tracer`: closest hits, or (with
+/// `any_hit`) whether each ray is blocked (`triangle != u32::MAX`).
 pub fn trace_rays(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     bvh: &Bvh,
     rays: &[GpuRay],
     any_hit: bool,
+    tracer: Tracer,
 ) -> Result<Vec<GpuHit>, RenderError> {
+    if tracer == Tracer::RayQuery && !crate::tracer::has_ray_queries(device) {
+        return Err(RenderError::NoRayQueries {
+            adapter: "this device".into(),
+            driver: "created without ray queries".into(),
+        });
+    }
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let nodes: Vec<GpuNode> = bvh.nodes.iter().map(GpuNode::from).collect();
     let mut triangles: Vec<GpuTriangle> = bvh
@@ -29,7 +37,7 @@ pub fn trace_rays(
     }
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("trace"),
-        source: wgpu::ShaderSource::Wgsl(TRACE_KERNEL.source().into()),
+        source: wgpu::ShaderSource::Wgsl(TRACE_KERNEL.source_for(tracer).into()),
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("trace"),
@@ -71,14 +79,33 @@ pub fn trace_rays(
         usage: storage | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("trace"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: params_buffer.as_entire_binding(),
-            },
+    let accel = match tracer {
+        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &bvh.triangles)?),
+        Tracer::Bvh => None,
+    };
+    // Each tracer's module declares only the bindings it uses: the nodes
+    // and triangles (1, 2) for the BVH, the acceleration structure (10)
+    // for ray queries.
+    let mut entries = vec![
+        wgpu::BindGroupEntry {
+            binding: 0,
+            resource: params_buffer.as_entire_binding(),
+        },
+        wgpu::BindGroupEntry {
+            binding: 3,
+            resource: rays_buffer.as_entire_binding(),
+        },
+        wgpu::BindGroupEntry {
+            binding: 4,
+            resource: hits_buffer.as_entire_binding(),
+        },
+    ];
+    match &accel {
+        Some(a) => entries.push(wgpu::BindGroupEntry {
+            binding: crate::kernels::ACCEL_BINDING,
+            resource: a.tlas.as_binding(),
+        }),
+        None => entries.extend([
             wgpu::BindGroupEntry {
                 binding: 1,
                 resource: nodes_buffer.as_entire_binding(),
@@ -87,15 +114,12 @@ pub fn trace_rays(
                 binding: 2,
                 resource: triangles_buffer.as_entire_binding(),
             },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: rays_buffer.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 4,
-                resource: hits_buffer.as_entire_binding(),
-            },
-        ],
+        ]),
+    }
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("trace"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
     });
     let mut encoder = device.create_command_encoder(&Default::default());
     {

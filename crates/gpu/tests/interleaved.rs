@@ -15,7 +15,7 @@ use mediancut_core::lights::LightSet;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::plan::interleave_for;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 struct Frame<'a> {
     scene: &'a Scene,
@@ -26,7 +26,7 @@ struct Frame<'a> {
 }
 
 fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (Image, u64) {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
     r.upload_environment(frame.map, &EnvSampler::new(frame.map))

@@ -4,7 +4,7 @@
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::scene::{Material, Scene, shapes};
-use mediancut_gpu::{RenderError, Renderer};
+use mediancut_gpu::{RenderError, Renderer, Tracer};
 
 #[test]
 fn a_scene_above_the_binding_limit_is_a_clear_error() {
@@ -28,7 +28,7 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
         ..Default::default()
     };
     assert!(scene.triangles.len() * 48 > 1 << 16);
-    let mut r = Renderer::new(&device, &queue).unwrap();
+    let mut r = Renderer::new(&device, &queue, Tracer::Bvh).unwrap();
     let err = r
         .upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap_err();

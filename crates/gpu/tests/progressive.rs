@@ -9,7 +9,7 @@ use mediancut_core::envmap::EnvSampler;
 use mediancut_core::envmap::EnvTransform;
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::{Mode, RenderSettings, Renderer};
+use mediancut_gpu::{Mode, RenderSettings, Renderer, Tracer};
 
 fn read_texture(
     ctx: &mediancut_gpu::GpuContext,
@@ -72,7 +72,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             light_interleave: 1,
             mis: false,
         };
-        let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))
             .unwrap();
         r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();

@@ -2,18 +2,24 @@
 //! that includes it), all errors collected and reported at once; every GPU
 //! struct's size and field offsets checked against naga's reflection.
 
+use mediancut_gpu::Tracer;
 use mediancut_gpu::layout::mirrored_structs;
-use mediancut_gpu::shaders::{ALL_FILES, ALL_KERNELS};
+use mediancut_gpu::shaders::{ALL_FILES, ALL_KERNELS, BVH, RAY_QUERY};
 
 fn parse_and_validate(name: &str, source: &str) -> Result<naga::Module, String> {
+    validate_with(name, source, naga::valid::Capabilities::default())
+}
+
+fn validate_with(
+    name: &str,
+    source: &str,
+    capabilities: naga::valid::Capabilities,
+) -> Result<naga::Module, String> {
     let module = naga::front::wgsl::parse_str(source)
         .map_err(|e| format!("{name}: {}", e.emit_to_string(source)))?;
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    )
-    .validate(&module)
-    .map_err(|e| format!("{name}: {}", e.emit_to_string(source)))?;
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .map_err(|e| format!("{name}: {}", e.emit_to_string(source)))?;
     Ok(module)
 }
 
@@ -23,6 +29,18 @@ fn every_kernel_parses_and_validates() {
     for kernel in ALL_KERNELS {
         if let Err(e) = parse_and_validate(kernel.name, &kernel.source()) {
             errors.push(e);
+        }
+        // The ray-query form of every kernel that traces, with only the
+        // capability it adds.
+        if kernel.traces() {
+            let name = format!("{} (ray-query)", kernel.name);
+            let source = kernel.source_for(Tracer::RayQuery);
+            assert!(source.starts_with("enable wgpu_ray_query;"), "{name}");
+            assert!(!source.contains("fn slab("), "{name} still has the BVH");
+            let with = naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY;
+            if let Err(e) = validate_with(&name, &source, with) {
+                errors.push(e);
+            }
         }
     }
     // common.wgsl stands alone too: it declares no bindings and needs nothing.
@@ -48,10 +66,15 @@ fn every_file_in_shaders_is_part_of_a_kernel() {
         "shaders/ and mediancut_gpu::shaders::ALL_FILES disagree"
     );
     for file in ALL_FILES {
+        // ray_query.wgsl stands in for bvh.wgsl (Kernel::source_for).
+        let stands_for = match file.name == RAY_QUERY.name {
+            true => BVH.name,
+            false => file.name,
+        };
         assert!(
             ALL_KERNELS
                 .iter()
-                .any(|k| k.files.iter().any(|f| f.name == file.name)),
+                .any(|k| k.files.iter().any(|f| f.name == stands_for)),
             "{} is in no kernel, so naga never validates it",
             file.name
         );

@@ -15,7 +15,7 @@ use mediancut_core::image::Image;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::plan::interleave_for;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 struct Frame<'a> {
     scene: &'a Scene,
@@ -34,7 +34,7 @@ fn render(
     spp: u32,
     mis: bool,
 ) -> (Image, u64) {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
@@ -196,7 +196,7 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
     };
     let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 1024, false);
     // The residual map, importance-sampled, plus the sun as delta lights.
-    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     r.upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(&split.residual, &EnvSampler::new(&split.residual))

@@ -5,6 +5,7 @@ mod common;
 use glam::{Vec2, Vec3};
 use mediancut_core::bvh::Bvh;
 use mediancut_core::scene::{Triangle, default_scene, shapes};
+use mediancut_gpu::Tracer;
 use mediancut_gpu::layout::GpuRay;
 use mediancut_gpu::trace::trace_rays;
 
@@ -34,9 +35,28 @@ fn tri(p: [Vec3; 3]) -> Triangle {
     }
 }
 
-/// Random rays through the scene's bounds, traced on both sides.
+/// Random rays through the scene's bounds, traced on the CPU and by each
+/// GPU tracer.
 fn compare(name: &str, triangles: &[Triangle], count: usize) {
     let ctx = common::context();
+    for tracer in common::tracers(&ctx) {
+        compare_with(
+            &ctx,
+            &format!("{name} ({tracer})"),
+            triangles,
+            count,
+            tracer,
+        );
+    }
+}
+
+fn compare_with(
+    ctx: &mediancut_gpu::GpuContext,
+    name: &str,
+    triangles: &[Triangle],
+    count: usize,
+    tracer: Tracer,
+) {
     let bvh = Bvh::build(triangles);
     bvh.validate().unwrap();
     let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -51,6 +71,9 @@ fn compare(name: &str, triangles: &[Triangle], count: usize) {
     }
     let centre = 0.5 * (min + max);
     let radius = (0.5 * (max - min).length()).max(f32::MIN_POSITIVE);
+    // Distances carry rounding of the order of the coordinates' magnitude,
+    // whatever their own size (ray queries compute them their own way).
+    let scale = radius + centre.length();
     let mut rng = Rng(0x1234_5678_9abc_def0 ^ count as u64);
     let rays: Vec<GpuRay> = (0..count)
         .map(|i| {
@@ -69,8 +92,8 @@ fn compare(name: &str, triangles: &[Triangle], count: usize) {
             }
         })
         .collect();
-    let closest = trace_rays(&ctx.device, &ctx.queue, &bvh, &rays, false).unwrap();
-    let any = trace_rays(&ctx.device, &ctx.queue, &bvh, &rays, true).unwrap();
+    let closest = trace_rays(&ctx.device, &ctx.queue, &bvh, &rays, false, tracer).unwrap();
+    let any = trace_rays(&ctx.device, &ctx.queue, &bvh, &rays, true, tracer).unwrap();
     let (mut hits, mut mismatches) = (0usize, Vec::new());
     for (i, r) in rays.iter().enumerate() {
         let (o, d) = (Vec3::from(r.origin), Vec3::from(r.direction));
@@ -82,8 +105,14 @@ fn compare(name: &str, triangles: &[Triangle], count: usize) {
                 // The same triangle at the same distance; a different triangle
                 // only where two lie at the same distance (shared edges,
                 // coplanar overlaps), where rounding may pick either.
+                // On the same triangle, the same point: barycentrics of
+                // vertices 1 and 2 within rounding (ray queries report
+                // them from the driver's own intersection test).
+                let same_point = gpu.triangle != h.bvh_triangle
+                    || ((gpu.b1 - h.b1).abs() <= 1e-4 && (gpu.b2 - h.b2).abs() <= 1e-4);
                 gpu.triangle != u32::MAX
-                    && (gpu.t - h.t).abs() <= 1e-5 * h.t.abs().max(radius * 1e-6)
+                    && same_point
+                    && (gpu.t - h.t).abs() <= 1e-5 * h.t.abs() + 1e-6 * scale
                     && (gpu.triangle == h.bvh_triangle || (gpu.t - h.t).abs() <= 1e-5 * h.t.abs())
             }
             None => gpu.triangle == u32::MAX,

@@ -161,7 +161,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
 
     let context = GpuContext::new(args.gpu.adapter.as_deref())?;
     let adapter = context.adapter_name();
-    let mut renderer = Renderer::new(&context.device, &context.queue)?;
+    let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
+    let mut renderer = Renderer::new(&context.device, &context.queue, tracer)?;
     renderer.upload_scene(&scene, &bvh)?;
     let t = Instant::now();
     let sampler = EnvSampler::new(&map);
@@ -352,6 +353,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         .collect();
     let summary = json!({
         "adapter": adapter,
+        "tracer": tracer.name(),
         "scene": base_settings.scene,
         "map": map.name,
         "width": width,

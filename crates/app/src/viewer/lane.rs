@@ -11,7 +11,7 @@ use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::LightSet;
 use mediancut_core::scene::Scene;
 use mediancut_gpu::wgpu;
-use mediancut_gpu::{RenderError, RenderSettings, Renderer};
+use mediancut_gpu::{RenderError, RenderSettings, Renderer, Tracer};
 
 pub type EguiRenderer = Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>;
 
@@ -39,8 +39,9 @@ impl Lane {
         egui_renderer: &EguiRenderer,
         size: (u32, u32),
         dispatch_rays: u64,
+        tracer: Tracer,
     ) -> Result<Self, RenderError> {
-        let mut renderer = Renderer::new(device, queue)?;
+        let mut renderer = Renderer::new(device, queue, tracer)?;
         renderer.set_dispatch_rays(dispatch_rays);
         let (texture, view) = make_texture(device, size);
         let texture_id =

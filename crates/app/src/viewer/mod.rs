@@ -146,6 +146,11 @@ impl ViewerApp {
         let device = state.device.clone();
         let queue = state.queue.clone();
         let adapter = state.adapter.get_info().name;
+        let tracer = options
+            .tracer
+            .choice()
+            .resolve(&device, &state.adapter.get_info())
+            .map_err(|e| e.to_string())?;
         let mut log = Vec::new();
         // Start from the files given, falling back to the built-ins with
         // every error shown: the app always opens.
@@ -177,6 +182,7 @@ impl ViewerApp {
             &state.renderer,
             size,
             INITIAL_FRAME_RAYS / 4,
+            tracer,
         )
         .map_err(|e| e.to_string())?;
         let home = home_orbit(&scene, size);
@@ -313,6 +319,7 @@ impl ViewerApp {
             &self.egui_renderer,
             self.size,
             INITIAL_FRAME_RAYS / 4,
+            self.main.renderer.tracer(),
         )
         .and_then(|mut lane| {
             // Everything the front lane has, without disturbing its frame.

@@ -175,6 +175,7 @@ impl ViewerApp {
 
         ui.heading("Statistics");
         ui.label(format!("adapter: {}", self.adapter));
+        ui.label(format!("tracer: {}", self.main.renderer.tracer()));
         ui.label(format!(
             "scene: {} ({} triangles)",
             self.scene.name,

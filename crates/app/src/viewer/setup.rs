@@ -17,6 +17,7 @@ pub struct ViewerOptions {
     pub scene: Option<PathBuf>,
     pub env: Option<PathBuf>,
     pub adapter: Option<String>,
+    pub tracer: crate::inputs::TracerArg,
     /// Prefer a CPU adapter (tests).
     pub prefer_cpu: bool,
     /// Render resolution.
@@ -24,7 +25,8 @@ pub struct ViewerOptions {
 }
 
 /// The wgpu setup the app asks eframe for: Vulkan (or `WGPU_BACKEND`), the
-/// adapter named by `--adapter` or else the best kind, with the renderer's limits.
+/// adapter named by `--adapter` or else the best kind, with the renderer's
+/// limits and ray queries where the adapter has them.
 pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     setup.instance_descriptor.backends = mediancut_gpu::context::backends();
@@ -33,13 +35,11 @@ pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuS
         mediancut_gpu::context::choose_adapter(adapters, wanted.as_deref(), prefer_cpu)
             .map_err(|e| e.to_string())
     }));
-    setup.device_descriptor = Arc::new(|adapter| wgpu::DeviceDescriptor {
-        label: Some("mediancut viewer"),
-        required_limits: wgpu::Limits {
-            max_texture_dimension_2d: MAX_TEXTURE_SIDE,
-            ..mediancut_gpu::context::required_limits(adapter)
-        },
-        ..Default::default()
+    setup.device_descriptor = Arc::new(|adapter| {
+        let mut descriptor =
+            mediancut_gpu::context::device_descriptor(adapter, "mediancut viewer", true);
+        descriptor.required_limits.max_texture_dimension_2d = MAX_TEXTURE_SIDE;
+        descriptor
     });
     egui_wgpu::WgpuSetup::CreateNew(setup)
 }

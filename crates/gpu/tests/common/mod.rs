@@ -11,12 +11,30 @@ use mediancut_core::lights::LightSet;
 use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::scene::{Camera, Material, Scene, Triangle};
 use mediancut_gpu::renderer::RenderOutput;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 /// A fresh device per test, on the CPU adapter when there is one. Errors
 /// that escape every error scope are collected and fail the test.
 pub fn context() -> GpuContext {
     GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The tracers to test: both, where the device has ray queries (lavapipe
+/// from Mesa 24 on, as CI installs). Without them the ray-query half fails,
+/// unless `MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1` says the driver is known
+/// to lack them (Mesa 22.3), which skips it out loud.
+pub fn tracers(ctx: &GpuContext) -> Vec<Tracer> {
+    if mediancut_gpu::tracer::has_ray_queries(&ctx.device) {
+        return vec![Tracer::Bvh, Tracer::RayQuery];
+    }
+    let allowed = std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1");
+    assert!(
+        allowed,
+        "the adapter '{}' has no ray queries, so the ray-query tracer goes untested; install lavapipe from Mesa 24 or later, or set MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1",
+        ctx.adapter_name()
+    );
+    eprintln!("SKIPPED: the ray-query tracer (no ray queries on this adapter)");
+    vec![Tracer::Bvh]
 }
 
 pub struct Job<'a> {
@@ -31,9 +49,13 @@ pub struct Job<'a> {
 }
 
 pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
+    render_with(ctx, job, Tracer::Bvh)
+}
+
+pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput {
     let bvh = Bvh::build(&job.scene.triangles);
     bvh.validate().unwrap();
-    let mut r = Renderer::new(&ctx.device, &ctx.queue).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
     r.upload_scene(job.scene, &bvh).unwrap();
     r.upload_environment(job.map, &EnvSampler::new(job.map))
         .unwrap();

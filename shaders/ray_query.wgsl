@@ -1,0 +1,44 @@
+// Ray-query traversal (tracer `ray-query`): the driver's acceleration
+// structure in place of bvh.wgsl, with the same two functions and the same
+// Hit. The BLAS holds the triangles in the BVH's order (tracer.rs), so a
+// hit's primitive index is the index into `triangles`, and its
+// barycentrics are those of the second and third vertices, as
+// Moller-Trumbore's b1 and b2.
+//
+// Kernel::source moves this `enable` to the top of the joined module.
+enable wgpu_ray_query;
+
+@group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(10) var scene_accel: acceleration_structure;
+
+struct Hit {
+    t: f32,
+    // Index into `triangles`, NO_HIT on a miss.
+    triangle: u32,
+    b1: f32,
+    b2: f32,
+}
+
+// Every triangle is opaque (tracer.rs), so one proceed commits the
+// closest; the loop stays correct should candidates ever need a look.
+fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
+    var rq: ray_query;
+    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_FORCE_OPAQUE, 0xffu, t_min, t_max, origin, direction));
+    while (rayQueryProceed(&rq)) {
+    }
+    let c = rayQueryGetCommittedIntersection(&rq);
+    if (c.kind == RAY_QUERY_INTERSECTION_NONE) {
+        return Hit(t_max, NO_HIT, 0.0, 0.0);
+    }
+    return Hit(c.t, c.primitive_index, c.barycentrics.x, c.barycentrics.y);
+}
+
+// Any hit: the traversal stops at the first triangle it finds.
+fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
+    var rq: ray_query;
+    let flags = RAY_FLAG_FORCE_OPAQUE | RAY_FLAG_TERMINATE_ON_FIRST_HIT;
+    rayQueryInitialize(&rq, scene_accel, RayDesc(flags, 0xffu, t_min, t_max, origin, direction));
+    while (rayQueryProceed(&rq)) {
+    }
+    return rayQueryGetCommittedIntersection(&rq).kind != RAY_QUERY_INTERSECTION_NONE;
+}
