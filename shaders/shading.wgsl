@@ -42,9 +42,11 @@ struct Params {
     env_layout: EnvLayout,
     // Environment mode: 1 adds cosine sampling, combined with the map's by MIS.
     mis: u32,
+    // The side of the map's sampling cells in texels (EnvSampler): the
+    // tables and the strata count cells of env_cell x env_cell texels.
+    env_cell: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
@@ -102,7 +104,8 @@ struct Light {
     // (luminance x sin theta), the probability that sample_environment
     // lands in it.
     mass: f32,
-    // The region: x0, y0, x1, y1 in map pixels.
+    // The region: x0, y0, x1, y1 in sampling cells (map texels when
+    // env_cell is 1).
     region: vec4u,
 }
 
@@ -118,9 +121,11 @@ struct Accumulator {
 // For texture t: texture_info[4t .. 4t+4] = (texel offset, width, height,
 // wrap_s | wrap_t << 16); the texels (packed sRGB RGBA8) follow.
 @group(0) @binding(5) var<storage, read> textures: array<u32>;
-// The map's texels as RGBA f32, then the sampling tables at the offsets
-// of params.env_layout.
+// The map's sampling tables, at the offsets of params.env_layout.
 @group(0) @binding(6) var<storage, read> env: array<f32>;
+// The map's texels, RGBA f32 (a texture: an 8K map is 512 MiB, more than
+// one storage binding holds on many adapters).
+@group(0) @binding(11) var env_texels: texture_2d<f32>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
 // Stratified mode: for each region, from lights[k].rows_cdf, the CDF over
@@ -152,8 +157,7 @@ fn map_from_world(d: vec3f) -> vec3f {
 }
 
 fn env_texel(x: u32, y: u32) -> vec3f {
-    let i = 4u * (y * params.env_width + x);
-    return vec3f(env[i], env[i + 1u], env[i + 2u]) * params.env_scale;
+    return textureLoad(env_texels, vec2u(x, y), 0).rgb * params.env_scale;
 }
 
 // The radiance a ray leaving the scene sees (nearest texel: the piecewise
@@ -253,8 +257,8 @@ struct EnvSample {
 // Draw a direction from the luminance x sin(theta) distribution over the
 // map (pbrt's PiecewiseConstant2D, tables built by mediancut_core).
 fn sample_environment(u: vec2f) -> EnvSample {
-    let w = params.env_width;
-    let h = params.env_height;
+    let w = params.env_width / params.env_cell;
+    let h = params.env_height / params.env_cell;
     let tables = params.env_layout;
 
     let row_sample = sample_piece(TABLES_ENV, tables.marginal_cdf, h, u.y);
@@ -275,19 +279,22 @@ fn environment_pdf(direction_world: vec3f) -> f32 {
     if (sin_theta <= 0.0) {
         return 0.0;
     }
-    return map_pdf_uv(t.y, t.x) / (2.0 * PI * PI * sin_theta);
+    return map_pdf_uv(t.y / params.env_cell, t.x / params.env_cell) / (2.0 * PI * PI * sin_theta);
 }
 
-// The (u, v) density of sample_environment at texel (row, col).
+// The (u, v) density of sample_environment in sampling cell (row, col).
 fn map_pdf_uv(row: u32, col: u32) -> f32 {
     if (params.env_integral > 0.0) {
-        return env[params.env_layout.conditional_func + row * params.env_width + col] / params.env_integral;
+        let columns = params.env_width / params.env_cell;
+        return env[params.env_layout.conditional_func + row * columns + col] / params.env_integral;
     }
     return 1.0;
 }
 
-// A sample at map coordinates (uu, v) in texel (row, col) with (u, v)
-// density pdf_uv: the one change of coordinates, dOmega = 2 pi^2 sin(theta) du dv.
+// A sample at map coordinates (uu, v) in sampling cell (row, col) with
+// (u, v) density pdf_uv: the one change of coordinates, dOmega = 2 pi^2
+// sin(theta) du dv. Its radiance is the texel at (uu, v), kept inside the
+// cell against rounding (with cells of one texel, the texel (col, row)).
 fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
     let sin_theta = sin(PI * v);
     var pdf = 0.0;
@@ -295,7 +302,10 @@ fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
         pdf = pdf_uv / (2.0 * PI * PI * sin_theta);
     }
     let direction = world_from_map(uv_to_direction(vec2f(uu, v)));
-    return EnvSample(direction, pdf, env_texel(col, row));
+    let k = params.env_cell;
+    let x = clamp(u32(uu * f32(params.env_width)), col * k, col * k + k - 1u);
+    let y = clamp(u32(v * f32(params.env_height)), row * k, row * k + k - 1u);
+    return EnvSample(direction, pdf, env_texel(x, y));
 }
 
 // Draw a direction inside a light's region from the map's distribution
@@ -305,8 +315,8 @@ fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
 // texel's probability is then weight / region weight, so pdf_uv =
 // map_pdf_uv / light.mass.
 fn sample_region(light: Light, u: vec2f) -> EnvSample {
-    let w = params.env_width;
-    let h = params.env_height;
+    let w = params.env_width / params.env_cell;
+    let h = params.env_height / params.env_cell;
     let r = light.region;
     let rows = r.w - r.y;
     let columns = r.z - r.x;

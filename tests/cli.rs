@@ -172,6 +172,13 @@ fn render_writes_png_exr_and_stats() {
     assert_eq!(stats["lights"], 16);
     // --tracer auto keeps the BVH on a CPU adapter (README, Performance).
     assert_eq!(stats["tracer"], "bvh");
+    // The built-in sky's GPU memory: RGBA f32 texels, tables per texel.
+    let gpu = &stats["map_gpu"];
+    let texels = gpu["width"].as_u64().unwrap() * gpu["height"].as_u64().unwrap();
+    assert_eq!(gpu["sampling_cell"], 1);
+    assert_eq!(gpu["texture_bytes"].as_u64().unwrap(), 16 * texels);
+    assert!(gpu["table_bytes"].as_u64().unwrap() >= 8 * texels);
+    assert!(stats["ms"]["upload_map"].as_f64().is_some());
     for key in ["eye", "target", "up", "yfov_deg"] {
         assert!(
             !stats["camera"][key].is_null(),

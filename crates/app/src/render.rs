@@ -147,7 +147,9 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let pipelines_ms = ms(t);
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
+    let t_env = Instant::now();
     renderer.upload_environment(&map, &sampler)?;
+    let upload_map_ms = ms(t_env);
     // Stratified mode needs the regions as strata of the map; median cut
     // only the lights.
     match (mode, &rig) {
@@ -208,6 +210,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     // Rays per second count the work done: camera rays as traced.
     let rays = output.primary_rays_traced + output.shadow_rays;
     let rays_per_second = rays as f64 / (render_ms / 1e3);
+    let env_memory = renderer.env_memory();
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
             "adapter": adapter,
@@ -232,6 +235,13 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "exposure_auto": args.look.exposure.is_none(),
             "camera": camera,
             "bvh": bvh.stats,
+            "map_gpu": {
+                "width": map.width(),
+                "height": map.height(),
+                "sampling_cell": env_memory.cell,
+                "texture_bytes": env_memory.texture_bytes,
+                "table_bytes": env_memory.table_bytes,
+            },
             "ms": {
                 "load_scene": load_scene_ms,
                 "load_map": load_map_ms,
@@ -240,6 +250,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 "env_table": env_table_ms,
                 "pipelines": pipelines_ms,
                 "upload": upload_ms,
+                "upload_map": upload_map_ms,
                 "render": render_ms,
                 "total": total_ms,
             },

@@ -133,3 +133,43 @@ fn a_black_map_samples_without_dividing_by_zero() {
         assert!(uv.is_finite() && pdf.is_finite() && pdf >= 0.0);
     }
 }
+
+#[test]
+fn large_maps_are_sampled_on_cells_that_fit() {
+    use mediancut_core::envmap::sampler::sampling_cell;
+    assert_eq!(sampling_cell(1024, 512), 1);
+    assert_eq!(sampling_cell(4096, 2048), 1);
+    assert_eq!(sampling_cell(8192, 4096), 2);
+    assert_eq!(sampling_cell(16384, 8192), 4);
+    // Sides that do not divide keep the finest cells they allow.
+    assert_eq!(sampling_cell(8191, 4096), 1);
+    assert_eq!(sampling_cell(8200, 4100), 4);
+    assert_eq!(sampling_cell(8196, 4098), 2);
+}
+
+#[test]
+fn sampling_on_coarse_cells_stays_unbiased() {
+    // The spiky map on 4x4-texel cells: the density is constant within a
+    // cell while the radiance is not, and the estimate still converges to
+    // the map's integral; the density still integrates to one.
+    let map = spiky_map();
+    let sampler = EnvSampler::with_cell(&map, 4);
+    assert_eq!(sampler.cell(), 4);
+    assert_eq!(sampler.distribution().marginal().len(), 8);
+    let (w, h) = (map.width(), map.height());
+    let mut total = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            total += sampler.pdf(uv) as f64 * map.row_solid_angle(y);
+        }
+    }
+    assert!((total - 1.0).abs() < 5e-3, "{total}");
+    let exact = mediancut_core::color::luminance_f64(map.integral());
+    let mut rng = Pcg::new(11);
+    let est = estimate(&map, &sampler, 2_000_000, &mut rng);
+    assert!(
+        (est / exact - 1.0).abs() < 0.01,
+        "estimate {est} against {exact}"
+    );
+}

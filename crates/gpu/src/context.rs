@@ -161,8 +161,8 @@ fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
 }
 
 /// The limits the renderer asks for: WebGPU's defaults, with the adapter's
-/// own buffer size limits so that large scenes fit where the hardware
-/// allows, and the storage buffers the kernels bind (one more than
+/// own buffer size and texture side limits so that large scenes and maps
+/// fit where the hardware allows, and the storage buffers the kernels bind (one more than
 /// WebGPU's default of 8; every desktop adapter has far more).
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let available = adapter.limits();
@@ -170,6 +170,8 @@ pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     wgpu::Limits {
         max_storage_buffer_binding_size: available.max_storage_buffer_binding_size,
         max_buffer_size: available.max_buffer_size,
+        // The map is a texture: 16K maps where the adapter allows them.
+        max_texture_dimension_2d: available.max_texture_dimension_2d,
         max_storage_buffers_per_shader_stage: crate::kernels::STORAGE_BINDINGS
             .min(available.max_storage_buffers_per_shader_stage)
             .max(defaults.max_storage_buffers_per_shader_stage),

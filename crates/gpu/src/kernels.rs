@@ -9,12 +9,15 @@ use crate::tracer::Tracer;
 /// Bindings of the lighting kernels, in the order of common.wgsl and
 /// shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1-7 the
 /// scene, map and lights (read-only storage), 8 the accumulator, 9 the
-/// strata of stratified mode; with ray queries, 10 the acceleration
+/// strata of stratified mode; 11 the map's texels (a texture); with ray
+/// queries, 10 the acceleration
 /// structure (ray_query.wgsl; binding 1, the BVH's nodes, stays in the
 /// layout unused).
 pub const STORAGE_BINDINGS: u32 = 9;
 /// The acceleration structure's binding (ray-query tracer only).
 pub const ACCEL_BINDING: u32 = 10;
+/// The map's texels, a texture (shading.wgsl).
+pub const ENV_TEXELS_BINDING: u32 = 11;
 /// The one storage binding the kernels write.
 const ACCUMULATOR_BINDING: u32 = 8;
 
@@ -51,6 +54,16 @@ impl RenderKernels {
             count: None,
         }];
         entries.extend((1..=STORAGE_BINDINGS).map(storage));
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: ENV_TEXELS_BINDING,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        });
         if tracer == Tracer::RayQuery {
             entries.push(wgpu::BindGroupLayoutEntry {
                 binding: ACCEL_BINDING,

@@ -98,7 +98,8 @@ pub struct GpuLight {
     pub irradiance: [f32; 3],
     /// Stratified mode: the region's share of the map's sampling weight.
     pub mass: f32,
-    /// The region, `[x0, y0, x1, y1]` in map pixels.
+    /// The region, `[x0, y0, x1, y1]` in sampling cells (map texels when
+    /// the cells are single texels).
     pub region: [u32; 4],
 }
 
@@ -133,7 +134,9 @@ pub struct GpuParams {
     pub env_layout: GpuEnvLayout,
     /// Environment mode: 1 adds cosine sampling, combined by MIS.
     pub mis: u32,
-    pub _pad: [u32; 3],
+    /// The side of the map's sampling cells, in texels.
+    pub env_cell: u32,
+    pub _pad: [u32; 2],
 }
 
 /// `EnvLayout` in shading.wgsl: where the sampling tables start in the

@@ -6,6 +6,7 @@ use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::{DirectionalLight, LightSet};
+use mediancut_core::partition::Region;
 use mediancut_core::scene::Scene;
 
 use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
@@ -93,10 +94,13 @@ impl PreparedScene {
 /// The map and its sampling tables as one f32 array (`env` in
 /// shading.wgsl): the texels as RGBA, then the tables where `layout` says.
 pub struct PackedEnvironment {
+    /// The sampling tables (the texels go to a texture: [`env_texels_rgba`]).
     pub data: Vec<f32>,
     pub layout: GpuEnvLayout,
     pub width: u32,
     pub height: u32,
+    /// The side of the sampling cells, in texels.
+    pub cell: u32,
     /// Integral of the sampling weights (luminance x sin theta) over [0,1]^2.
     pub integral: f32,
 }
@@ -104,11 +108,9 @@ pub struct PackedEnvironment {
 impl PackedEnvironment {
     pub fn new(map: &EnvMap, sampler: &EnvSampler) -> Self {
         let dist = sampler.distribution();
-        let (w, h) = (map.width() as usize, map.height() as usize);
-        let mut data = Vec::with_capacity(4 * w * h + 2 * h + 1 + h * (w + 1) + h * w);
-        for t in map.texels() {
-            data.extend_from_slice(&[t[0], t[1], t[2], 0.0]);
-        }
+        let k = sampler.cell() as usize;
+        let (w, h) = (map.width() as usize / k, map.height() as usize / k);
+        let mut data = Vec::with_capacity(2 * h + 1 + h * (w + 1) + h * w);
         let offset = |data: &Vec<f32>| data.len() as u32;
         let marginal_cdf = offset(&data);
         data.extend_from_slice(dist.marginal().cdf());
@@ -132,9 +134,19 @@ impl PackedEnvironment {
             },
             width: map.width(),
             height: map.height(),
+            cell: sampler.cell(),
             integral: dist.integral(),
         }
     }
+}
+
+/// Rows `rows` of the map's texels as RGBA f32, the texture's format.
+pub fn env_texels_rgba(map: &EnvMap, rows: std::ops::Range<u32>) -> Vec<[f32; 4]> {
+    let w = map.width() as usize;
+    map.texels()[rows.start as usize * w..rows.end as usize * w]
+        .iter()
+        .map(|t| [t[0], t[1], t[2], 0.0])
+        .collect()
 }
 
 /// The lights that carry energy, in GPU layout (without strata: median cut only).
@@ -197,8 +209,17 @@ impl PackedStrata {
     /// a 1/m part of its irradiance and mass, so that it gets its share of
     /// the samples. Sums over the list (median cut's irradiance, stratified
     /// mode's estimate) are unchanged.
+    ///
+    /// With sampling cells of more than one texel, each region's bounds are
+    /// rounded to the nearest cell boundary, the same rounding for the
+    /// neighbours that share an edge, so the rounded regions still tile the
+    /// map and the estimate stays unbiased; a region that rounds to nothing
+    /// keeps its light (median cut still sums it) with zero mass, and
+    /// stratified mode skips it.
     pub fn new(set: &LightSet, map: &EnvMap, sampler: &EnvSampler) -> Self {
         let dist = sampler.distribution();
+        let k = sampler.cell();
+        let to_cell = |texel: u32| (texel + k / 2) / k;
         let total: f64 = dist
             .conditionals()
             .iter()
@@ -211,8 +232,20 @@ impl PackedStrata {
             set.lights.iter().filter(|l| carries_energy(l)).collect();
         let n = regions.len() as f64;
         for (mut light, l) in pack_lights(set).into_iter().zip(regions) {
-            let r = l.region;
-            debug_assert!(r.x1 <= map.width() && r.y1 <= map.height());
+            let t = l.region;
+            debug_assert!(t.x1 <= map.width() && t.y1 <= map.height());
+            let r = Region {
+                x0: to_cell(t.x0),
+                y0: to_cell(t.y0),
+                x1: to_cell(t.x1),
+                y1: to_cell(t.y1),
+            };
+            light.region = [r.x0, r.y0, r.x1, r.y1];
+            if r.x1 <= r.x0 || r.y1 <= r.y0 {
+                light.mass = 0.0;
+                lights.push(light);
+                continue;
+            }
             // The region's sampling weights, row by row.
             let weights: Vec<Vec<f64>> = (r.y0..r.y1)
                 .map(|y| {
@@ -297,6 +330,54 @@ mod tests {
     }
 
     #[test]
+    fn strata_on_coarse_cells_still_tile_the_map() {
+        // A map sampled on 4x4-texel cells: regions rounded to cells.
+        let mut map = EnvMap::uniform(64, 32, [0.2; 3]);
+        *map.texel_mut(41, 13) = [900.0; 3];
+        let sampler = EnvSampler::with_cell(&map, 4);
+        let set = cut_lights(
+            &map,
+            &Default::default(),
+            &CutOptions {
+                lights: 64,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let strata = PackedStrata::new(&set, &map, &sampler);
+        // Every light kept (median cut sums them all), irradiance intact.
+        let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
+        assert!((irradiance / set.total_irradiance()[0] - 1.0).abs() < 1e-5);
+        let mass: f32 = strata.lights.iter().map(|l| l.mass).sum();
+        assert!((mass - 1.0).abs() < 1e-5, "masses sum to {mass}");
+        // The regions with mass cover each of the 16x8 cells exactly once
+        // (copies of one region count once).
+        let mut cover = vec![0u32; 16 * 8];
+        let mut seen = std::collections::HashSet::new();
+        let mut empty = 0;
+        for l in &strata.lights {
+            let [x0, y0, x1, y1] = l.region;
+            assert!(x1 <= 16 && y1 <= 8, "{:?} outside the cells", l.region);
+            if l.mass == 0.0 {
+                empty += 1;
+                assert!(x1 <= x0 || y1 <= y0, "a region with cells but no mass");
+                continue;
+            }
+            if !seen.insert(l.region) {
+                continue;
+            }
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    cover[(y * 16 + x) as usize] += 1;
+                }
+            }
+        }
+        assert!(cover.iter().all(|&c| c == 1), "{cover:?}");
+        // 64 regions on 128 cells: some round to nothing.
+        assert!(empty > 0);
+    }
+
+    #[test]
     fn environment_tables_sit_where_the_layout_says() {
         let texels = (0..6 * 3).map(|i| [i as f32, 0.5, 2.0]).collect();
         let map = EnvMap::from_texels("ramp", 6, 3, texels);
@@ -305,7 +386,7 @@ mod tests {
         let dist = sampler.distribution();
         let l = packed.layout;
         let at = |start: u32, len: usize| &packed.data[start as usize..start as usize + len];
-        assert_eq!(l.marginal_cdf, 4 * 6 * 3);
+        assert_eq!(l.marginal_cdf, 0);
         assert_eq!(at(l.marginal_cdf, 4), dist.marginal().cdf());
         assert_eq!(at(l.marginal_func, 3), dist.marginal().func());
         for (row, c) in dist.conditionals().iter().enumerate() {
@@ -313,6 +394,7 @@ mod tests {
             assert_eq!(at(l.conditional_func + row as u32 * 6, 6), c.func());
         }
         assert_eq!(packed.data.len(), l.conditional_func as usize + 6 * 3);
-        assert_eq!(&packed.data[4 * 7..4 * 7 + 4], &[7.0, 0.5, 2.0, 0.0]);
+        assert_eq!(packed.cell, 1);
+        assert_eq!(env_texels_rgba(&map, 1..2)[1], [7.0, 0.5, 2.0, 0.0]);
     }
 }

@@ -18,7 +18,7 @@ use wgpu::util::DeviceExt;
 use crate::display::{DisplayKernels, DisplayKind, FrameView};
 use crate::kernels::{RenderKernels, STORAGE_BINDINGS};
 use crate::layout::*;
-use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, pack_lights};
+use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, env_texels_rgba, pack_lights};
 pub use crate::plan::Mode;
 use crate::plan::{Dispatch, FrameShape, RAYS_PER_DISPATCH, light_chunks, plan};
 use crate::readback::{RayCounter, read_buffer, shadow_rays_of};
@@ -51,6 +51,10 @@ pub enum RenderError {
         "the scene has {triangles} triangles, above this adapter's limit of {limit} per acceleration structure; use --tracer bvh"
     )]
     TooManyTriangles { triangles: usize, limit: usize },
+    #[error(
+        "the map is {width}x{height}, above this adapter's texture limit of {limit} texels a side; downsample it"
+    )]
+    MapTooLarge { width: u32, height: u32, limit: u32 },
     #[error("nothing to render: {0}")]
     NotReady(&'static str),
     #[error("the image size {width}x{height} is not usable (each side from 1 to {MAX_IMAGE_SIDE})")]
@@ -106,12 +110,39 @@ struct SceneBuffers {
     materials: wgpu::Buffer,
     textures: wgpu::Buffer,
     env: wgpu::Buffer,
+    /// The map's texels (binding 11).
+    env_texels: wgpu::TextureView,
     lights: wgpu::Buffer,
     accumulator: wgpu::Buffer,
     strata: wgpu::Buffer,
     /// The ray-query tracer's acceleration structure (binding 10).
     accel: Option<SceneAccel>,
 }
+
+/// What the kernels need to know of the uploaded map.
+#[derive(Debug, Clone, Copy)]
+struct UploadedEnvironment {
+    width: u32,
+    height: u32,
+    cell: u32,
+    integral: f32,
+    layout: GpuEnvLayout,
+}
+
+/// The GPU memory a map takes, for `--stats`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EnvMemory {
+    /// The texels' texture (RGBA f32).
+    pub texture_bytes: u64,
+    /// The sampling tables.
+    pub table_bytes: u64,
+    /// The side of the sampling cells, in texels.
+    pub cell: u32,
+}
+
+/// Rows of the map written to its texture per upload call, so that no
+/// second copy of an 8K map is ever held whole.
+const TEXEL_ROWS_PER_WRITE: u32 = 256;
 
 /// The progressive sample in flight: its dispatches, how many are
 /// submitted, and the rows that already have it.
@@ -132,7 +163,7 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     has_scene: bool,
     ray_epsilon: f32,
-    env: Option<(u32, u32, f32, GpuEnvLayout)>,
+    env: Option<UploadedEnvironment>,
     light_count: u32,
     /// Whether the lights uploaded carry their strata (stratified mode).
     has_strata: bool,
@@ -195,6 +226,7 @@ impl Renderer {
                     materials: placeholder("materials", none),
                     textures: placeholder("textures", none),
                     env: placeholder("environment", none),
+                    env_texels: env_texture(device, 1, 1).create_view(&Default::default()),
                     lights: placeholder("lights", none),
                     accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
                     strata: placeholder("strata", none),
@@ -292,6 +324,18 @@ impl Renderer {
         self.samples_done = 0;
     }
 
+    /// The GPU memory the uploaded map takes (zero before one is).
+    pub fn env_memory(&self) -> EnvMemory {
+        match self.env {
+            Some(env) => EnvMemory {
+                texture_bytes: env.width as u64 * env.height as u64 * 16,
+                table_bytes: self.buffers.env.size(),
+                cell: env.cell,
+            },
+            None => EnvMemory::default(),
+        }
+    }
+
     /// The tracer the kernels were built with.
     pub fn tracer(&self) -> Tracer {
         self.kernels.tracer
@@ -329,9 +373,57 @@ impl Renderer {
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
         let packed = PackedEnvironment::new(map, sampler);
-        self.buffers.env =
-            self.storage_buffer("environment map", bytemuck::cast_slice(&packed.data))?;
-        self.env = Some((packed.width, packed.height, packed.integral, packed.layout));
+        let side = self.device.limits().max_texture_dimension_2d;
+        if packed.width > side || packed.height > side {
+            return Err(RenderError::MapTooLarge {
+                width: packed.width,
+                height: packed.height,
+                limit: side,
+            });
+        }
+        self.buffers.env = self.storage_buffer(
+            "environment map's sampling tables",
+            bytemuck::cast_slice(&packed.data),
+        )?;
+        let texture = validated(&self.device, || {
+            let texture = env_texture(&self.device, packed.width, packed.height);
+            for y0 in (0..packed.height).step_by(TEXEL_ROWS_PER_WRITE as usize) {
+                let y1 = (y0 + TEXEL_ROWS_PER_WRITE).min(packed.height);
+                let rows = env_texels_rgba(map, y0..y1);
+                self.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x: 0, y: y0, z: 0 },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytemuck::cast_slice(&rows),
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(packed.width * 16),
+                        rows_per_image: Some(y1 - y0),
+                    },
+                    wgpu::Extent3d {
+                        width: packed.width,
+                        height: y1 - y0,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+            Ok(texture)
+        })?;
+        self.buffers.env_texels = texture.create_view(&Default::default());
+        // Finish the copies now, so that they count as the upload's time
+        // (an 8K map's 512 MiB), not the first frame's.
+        self.queue.submit([]);
+        self.wait()?;
+        self.env = Some(UploadedEnvironment {
+            width: packed.width,
+            height: packed.height,
+            cell: packed.cell,
+            integral: packed.integral,
+            layout: packed.layout,
+        });
         self.buffers_changed();
         Ok(())
     }
@@ -460,7 +552,7 @@ impl Renderer {
         if !self.has_scene {
             return Err(RenderError::NotReady("no scene uploaded"));
         }
-        let Some((env_width, env_height, env_integral, env_layout)) = self.env else {
+        let Some(env) = self.env else {
             return Err(RenderError::NotReady("no environment map uploaded"));
         };
         if settings.mode == Mode::Stratified && !self.has_strata {
@@ -485,8 +577,8 @@ impl Renderer {
             world_from_map_x: rot.x_axis.extend(0.0).to_array(),
             world_from_map_y: rot.y_axis.extend(0.0).to_array(),
             world_from_map_z: rot.z_axis.extend(0.0).to_array(),
-            env_width,
-            env_height,
+            env_width: env.width,
+            env_height: env.height,
             light_count: if self.uses_lights(settings.mode) {
                 self.light_count
             } else {
@@ -494,16 +586,17 @@ impl Renderer {
             },
             rows: 0,
             env_scale: settings.env_transform.scale,
-            env_integral,
+            env_integral: env.integral,
             ray_epsilon: self.ray_epsilon,
             samples: 0,
             seed: settings.seed,
             light_offset: 0,
             light_end: 0,
             light_interleave: settings.light_interleave.max(1),
-            env_layout,
+            env_layout: env.layout,
             mis: settings.mis as u32,
-            _pad: [0; 3],
+            env_cell: env.cell,
+            _pad: [0; 2],
         })
     }
 
@@ -720,6 +813,24 @@ impl Renderer {
     }
 }
 
+/// A texture for a map's texels: RGBA f32, read with textureLoad.
+fn env_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("environment map texels"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    })
+}
+
 /// Run `f` inside a validation error scope: any wgpu validation error it
 /// causes becomes [`RenderError::Gpu`] (the one place scopes are pushed
 /// and popped).
@@ -769,6 +880,10 @@ fn bind_group(
                 resource: buffer.as_entire_binding(),
             }),
     );
+    entries.push(wgpu::BindGroupEntry {
+        binding: crate::kernels::ENV_TEXELS_BINDING,
+        resource: wgpu::BindingResource::TextureView(&b.env_texels),
+    });
     if let Some(accel) = &b.accel {
         entries.push(wgpu::BindGroupEntry {
             binding: crate::kernels::ACCEL_BINDING,

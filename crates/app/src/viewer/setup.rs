@@ -38,7 +38,10 @@ pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuS
     setup.device_descriptor = Arc::new(|adapter| {
         let mut descriptor =
             mediancut_gpu::context::device_descriptor(adapter, "mediancut viewer", true);
-        descriptor.required_limits.max_texture_dimension_2d = MAX_TEXTURE_SIDE;
+        // The adapter's own limit (the map is a texture), at least what
+        // the viewer's images need.
+        let side = &mut descriptor.required_limits.max_texture_dimension_2d;
+        *side = (*side).max(MAX_TEXTURE_SIDE);
         descriptor
     });
     egui_wgpu::WgpuSetup::CreateNew(setup)

@@ -1,6 +1,14 @@
 //! Importance sampling of an equirectangular map: the piecewise-constant
 //! distribution over (u, v) that follows luminance x sin(theta), and the one
 //! change of coordinates to a solid-angle density.
+//!
+//! Maps above [`MAX_SAMPLING_CELLS`] texels (8K and 16K probes) are sampled
+//! on a coarser grid: cells of `cell x cell` texels, each weighted by the
+//! mean of its texels' weights, a direction drawn uniformly within its
+//! cell. The density is then constant over each cell while the radiance
+//! varies within it, which costs some variance but no bias: the density is
+//! positive wherever any texel of the cell has light. The tables shrink by
+//! `cell^2` and fit a GPU binding.
 
 use glam::Vec2;
 
@@ -14,27 +22,78 @@ use crate::distribution::PiecewiseConstant2D;
 #[derive(Debug, Clone)]
 pub struct EnvSampler {
     distribution: PiecewiseConstant2D,
+    cell: u32,
+}
+
+/// The most sampling cells a map gets (4096 x 2048): larger maps are
+/// sampled on cells of 2x2, 4x4, ... texels.
+pub const MAX_SAMPLING_CELLS: u64 = 4096 * 2048;
+
+/// The side of the sampling cells of a `width x height` map: the smallest
+/// power of two that divides both and brings the cells within
+/// [`MAX_SAMPLING_CELLS`] (1 for every map up to 4096 x 2048). A map whose
+/// sides are not divisible far enough keeps the finest cells they allow.
+pub fn sampling_cell(width: u32, height: u32) -> u32 {
+    let mut cell = 1u32;
+    while (width as u64 / cell as u64) * (height as u64 / cell as u64) > MAX_SAMPLING_CELLS
+        && width.is_multiple_of(2 * cell)
+        && height.is_multiple_of(2 * cell)
+    {
+        cell *= 2;
+    }
+    cell
 }
 
 impl EnvSampler {
+    /// The distribution of `map`, on the cells [`sampling_cell`] chooses.
     pub fn new(map: &EnvMap) -> Self {
+        Self::with_cell(map, sampling_cell(map.width(), map.height()))
+    }
+
+    /// The distribution on cells of `cell x cell` texels.
+    ///
+    /// # Panics
+    /// If `cell` does not divide both sides of the map.
+    pub fn with_cell(map: &EnvMap, cell: u32) -> Self {
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let mut func = Vec::with_capacity(w * h);
-        for y in 0..h {
-            let sin_theta = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin();
-            func.extend(
-                map.texels()[y * w..(y + 1) * w]
-                    .iter()
-                    .map(|&t| luminance(t) * sin_theta),
-            );
+        let k = cell as usize;
+        assert!(
+            k >= 1 && w.is_multiple_of(k) && h.is_multiple_of(k),
+            "cells of {k} texels do not tile a {w}x{h} map"
+        );
+        let (cw, ch) = (w / k, h / k);
+        let mut func = vec![0.0f32; cw * ch];
+        let mut row = vec![0.0f64; cw];
+        for cy in 0..ch {
+            row.fill(0.0);
+            for y in cy * k..(cy + 1) * k {
+                // Each texel's weight in f32 as for cells of one texel
+                // (which are then exactly these), summed in f64.
+                let sin_theta = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin();
+                for (x, &t) in map.texels()[y * w..(y + 1) * w].iter().enumerate() {
+                    row[x / k] += (luminance(t) * sin_theta) as f64;
+                }
+            }
+            let texels = (k * k) as f64;
+            for (f, &sum) in func[cy * cw..(cy + 1) * cw].iter_mut().zip(&row) {
+                *f = (sum / texels) as f32;
+            }
         }
         EnvSampler {
-            distribution: PiecewiseConstant2D::new(&func, w, h),
+            distribution: PiecewiseConstant2D::new(&func, cw, ch),
+            cell,
         }
     }
 
+    /// The distribution over the cells: `width / cell` columns, `height /
+    /// cell` rows.
     pub fn distribution(&self) -> &PiecewiseConstant2D {
         &self.distribution
+    }
+
+    /// The side of a sampling cell, in texels (1: one cell per texel).
+    pub fn cell(&self) -> u32 {
+        self.cell
     }
 
     /// Sample texture coordinates; returns `(uv, pdf over solid angle)`.
