@@ -120,32 +120,60 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
     return hit;
 }
 
+// Any hit, in the shape of trace_closest: both children's boxes are tested
+// at their parent, the traversal descends into the nearer one it hits and
+// pushes the other only if that one is hit too (at most one push a node,
+// where pushing both and testing them after the pop costs lavapipe twice
+// the scattered stack writes), and it stops at the first triangle hit.
 fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
     if (tree_is_empty()) {
         return false;
     }
     let inv = safe_inverse(direction);
-    stack[0] = 0u;
-    var sp = 1u;
+    if (slab(nodes[0], origin, inv, t_min, t_max) >= T_INF) {
+        return false;
+    }
+    var sp = 0u;
+    var node = 0u;
     var blocked = false;
-    // No return inside the loops: one exit, so that every lane of a SIMD
+    // No return inside the loop: one exit, so that every lane of a SIMD
     // group leaves the same way.
-    while (sp > 0u && !blocked) {
-        sp -= 1u;
-        let n = nodes[stack[sp]];
-        if (slab(n, origin, inv, t_min, t_max) < T_INF) {
-            if (n.count > 0u) {
-                for (var i = n.first; i < n.first + n.count; i++) {
-                    if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
-                        blocked = true;
-                        break;
-                    }
+    loop {
+        let n = nodes[node];
+        var descended = false;
+        if (n.count > 0u) {
+            for (var i = n.first; i < n.first + n.count; i++) {
+                if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
+                    blocked = true;
+                    break;
                 }
-            } else if (sp + 2u <= STACK_SIZE) {
-                stack[sp] = n.first;
-                stack[sp + 1u] = n.first + 1u;
-                sp += 2u;
             }
+        } else {
+            let a = n.first;
+            let b = n.first + 1u;
+            let ta = slab(nodes[a], origin, inv, t_min, t_max);
+            let tb = slab(nodes[b], origin, inv, t_min, t_max);
+            let a_first = ta <= tb;
+            let near = select(b, a, a_first);
+            let far = select(a, b, a_first);
+            if (min(ta, tb) < T_INF) {
+                if (max(ta, tb) < T_INF && sp < STACK_SIZE) {
+                    stack[sp] = far;
+                    sp += 1u;
+                }
+                node = near;
+                descended = true;
+            }
+        }
+        if (blocked) {
+            break;
+        }
+        if (!descended) {
+            if (sp == 0u) {
+                break;
+            }
+            sp -= 1u;
+            node = stack[sp];
         }
     }
     return blocked;

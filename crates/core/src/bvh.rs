@@ -342,14 +342,17 @@ impl Bvh {
             return false;
         }
         let inv = safe_inverse(direction);
+        if slab(&self.nodes[0], origin, inv, t_min, t_max) == f32::INFINITY {
+            return false;
+        }
+        // As bvh.wgsl: children tested at their parent, the nearer hit one
+        // visited next, the other pushed only if hit too.
         let mut stack = [0u32; STACK_SIZE];
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            let n = &self.nodes[stack[sp] as usize];
-            if slab(n, origin, inv, t_min, t_max) == f32::INFINITY {
-                continue;
-            }
+        let mut sp = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
+            let mut descended = false;
             if n.count > 0 {
                 for i in n.first..n.first + n.count {
                     if intersect_triangle(
@@ -365,12 +368,27 @@ impl Bvh {
                     }
                 }
             } else {
-                stack[sp] = n.first;
-                stack[sp + 1] = n.first + 1;
-                sp += 2;
+                let (a, b) = (n.first, n.first + 1);
+                let ta = slab(&self.nodes[a as usize], origin, inv, t_min, t_max);
+                let tb = slab(&self.nodes[b as usize], origin, inv, t_min, t_max);
+                let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
+                if ta.min(tb) < f32::INFINITY {
+                    if ta.max(tb) < f32::INFINITY && sp < STACK_SIZE {
+                        stack[sp] = far;
+                        sp += 1;
+                    }
+                    node = near;
+                    descended = true;
+                }
+            }
+            if !descended {
+                if sp == 0 {
+                    return false;
+                }
+                sp -= 1;
+                node = stack[sp];
             }
         }
-        false
     }
 }
 
