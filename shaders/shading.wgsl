@@ -71,6 +71,10 @@ struct Shading {
     uv1: vec2f,
     uv2: vec2f,
     _pad2: vec2f,
+    // Tangents, w the bitangent's sign (B = cross(N, T) w); zero for none.
+    t0: vec4f,
+    t1: vec4f,
+    t2: vec4f,
 }
 
 struct Material {
@@ -85,8 +89,9 @@ struct Material {
     metallic_roughness_texture: u32,
     // The emissive texture (sRGB), NO_HIT for none.
     emissive_texture: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // The normal texture (linear, tangent space), NO_HIT for none, and its scale.
+    normal_texture: u32,
+    normal_scale: f32,
     // Emitted radiance, linear RGB.
     emissive: vec4f,
 }
@@ -409,10 +414,10 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     let sh = shading[hit.triangle];
     let b0 = 1.0 - hit.b1 - hit.b2;
     let p = tri.v0 + hit.b1 * tri.e1 + hit.b2 * tri.e2;
-    var ng = normalize(cross(tri.e1, tri.e2));
-    if (dot(ng, incoming) > 0.0) {
-        ng = -ng;
-    }
+    let ng_file = normalize(cross(tri.e1, tri.e2));
+    // Whether the ray sees the triangle's back face.
+    let back = dot(ng_file, incoming) > 0.0;
+    let ng = select(ng_file, -ng_file, back);
     var ns = ng;
     if (sh.flat_shaded == 0u) {
         let n = b0 * sh.n0 + hit.b1 * sh.n1 + hit.b2 * sh.n2;
@@ -425,6 +430,9 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     }
     let m = materials[tri.material];
     let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
+    if (m.normal_texture != NO_HIT && dot(sh.t0.xyz, sh.t0.xyz) > 0.0) {
+        ns = normal_mapped(sh, vec3f(b0, hit.b1, hit.b2), m, uv, ng_file, back, incoming, ng);
+    }
     var albedo = m.base_color.rgb;
     if (m.texture != NO_HIT) {
         albedo *= sample_texture(m.texture, uv).rgb;
@@ -443,6 +451,38 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
     let offset = params.ray_epsilon + 4e-7 * scale;
     return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission);
+}
+
+// The shading normal from a material's normal texture (glTF: tangent-space
+// normal = (2 texel - 1) x (scale, scale, 1), in the frame of the
+// interpolated normal N, tangent T (made orthogonal to N) and bitangent
+// cross(N, T) w), on the side the ray came from. A mapped normal that
+// faces away from the viewer would shade black: the geometric normal
+// `fallback` is used there instead.
+fn normal_mapped(sh: Shading, b: vec3f, m: Material, uv: vec2f, ng_file: vec3f, back: bool, incoming: vec3f, fallback: vec3f) -> vec3f {
+    var n = ng_file;
+    if (sh.flat_shaded == 0u) {
+        let v = b.x * sh.n0 + b.y * sh.n1 + b.z * sh.n2;
+        if (dot(v, v) > 0.0) {
+            n = normalize(v);
+        }
+    }
+    let t4 = b.x * sh.t0 + b.y * sh.t1 + b.z * sh.t2;
+    var t = t4.xyz - n * dot(n, t4.xyz);
+    if (dot(t, t) <= 1e-12) {
+        return fallback;
+    }
+    t = normalize(t);
+    let bitangent = cross(n, t) * select(-1.0, 1.0, sh.t0.w >= 0.0);
+    let c = sample_texture(m.normal_texture, uv).xyz * 2.0 - 1.0;
+    var mapped = normalize(t * (c.x * m.normal_scale) + bitangent * (c.y * m.normal_scale) + n * c.z);
+    if (back) {
+        mapped = -mapped;
+    }
+    if (dot(mapped, incoming) >= 0.0) {
+        return fallback;
+    }
+    return mapped;
 }
 
 // -- The glTF metallic-roughness BRDF: the WGSL twin of mediancut_core::brdf

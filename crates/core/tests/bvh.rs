@@ -14,6 +14,7 @@ fn tri(p: [Vec3; 3]) -> Triangle {
         normals: None,
         uvs: [Vec2::ZERO; 3],
         material: 0,
+        tangents: None,
     }
 }
 

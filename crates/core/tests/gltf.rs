@@ -2,6 +2,8 @@
 //! buffers, strips and fans, every index type, shared meshes, negative
 //! determinants, skipped primitives and cameras under scaled parents.
 
+mod common;
+
 use std::path::PathBuf;
 
 use glam::Vec3;
@@ -213,4 +215,78 @@ fn cameras_come_in_the_order_of_their_nodes() {
     // Node 3 (under the scaled node 2) comes before node 4, whatever the hierarchy.
     assert!((Vec3::from(scene.cameras[0].eye) - Vec3::new(0.0, 2.0, 8.0)).length() < 1e-5);
     assert!((Vec3::from(scene.cameras[1].eye) - Vec3::new(0.0, 0.0, 10.0)).length() < 1e-5);
+}
+
+/// The share of corners whose tangent is a unit vector orthogonal to the
+/// normal and points along increasing u (dP/du of its triangle).
+fn tangents_follow_u(scene: &mediancut_core::scene::Scene) -> f64 {
+    let (mut good, mut all) = (0usize, 0usize);
+    for t in &scene.triangles {
+        let tangents = t
+            .tangents
+            .expect("a normal-mapped triangle without tangents");
+        let (e1, e2) = (
+            t.positions[1] - t.positions[0],
+            t.positions[2] - t.positions[0],
+        );
+        let (d1, d2) = (t.uvs[1] - t.uvs[0], t.uvs[2] - t.uvs[0]);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if det.abs() < 1e-12 {
+            continue;
+        }
+        let dp_du = ((e1 * d2.y - e2 * d1.y) / det).normalize_or_zero();
+        let normals = t.normals.unwrap_or([t.geometric_normal().normalize(); 3]);
+        for (tangent, n) in tangents.iter().zip(normals) {
+            all += 1;
+            let xyz = tangent.truncate();
+            good += ((xyz.length() - 1.0).abs() < 1e-3
+                && xyz.dot(n).abs() < 0.05
+                && xyz.dot(dp_du) > 0.5
+                && tangent.w.abs() == 1.0) as usize;
+        }
+    }
+    good as f64 / all.max(1) as f64
+}
+
+#[test]
+#[ignore = "needs MEDIANCUT_ASSETS"]
+fn normal_mapped_models_get_tangents_from_the_file_or_mikktspace() {
+    use mediancut_core::scene::generate_tangents;
+    let models = common::assets().join("models");
+    // NormalTangentTest has no TANGENT: generated (MikkTSpace).
+    let generated =
+        Scene::load_gltf(&models.join("NormalTangentTest/NormalTangentTest.gltf")).unwrap();
+    assert!(generated.materials[0].normal_texture.is_some());
+    let share = tangents_follow_u(&generated);
+    assert!(
+        share > 0.99,
+        "NormalTangentTest: {share} of generated tangents follow u"
+    );
+    // WaterBottle has TANGENT: read, in world space; MikkTSpace on the
+    // same triangles gives (nearly) the same frames, as glTF expects.
+    let file = Scene::load_gltf(&models.join("WaterBottle/WaterBottle.gltf")).unwrap();
+    let share = tangents_follow_u(&file);
+    assert!(
+        share > 0.95,
+        "WaterBottle: {share} of the file's tangents follow u"
+    );
+    let mut ours = file.triangles.clone();
+    for t in &mut ours {
+        t.tangents = None;
+    }
+    generate_tangents(&mut ours).unwrap();
+    let (mut agree, mut all) = (0usize, 0usize);
+    for (a, b) in file.triangles.iter().zip(&ours) {
+        for (ta, tb) in a.tangents.unwrap().iter().zip(b.tangents.unwrap()) {
+            all += 1;
+            agree += (ta.truncate().dot(tb.truncate()) > 0.9 && ta.w == tb.w) as usize;
+        }
+    }
+    assert!(
+        agree as f64 > 0.9 * all as f64,
+        "WaterBottle: only {agree} of {all} file tangents match MikkTSpace's"
+    );
+    // Models without a normal texture carry no tangents.
+    let plain = Scene::load_gltf(&models.join("BoxTextured/BoxTextured.gltf")).unwrap();
+    assert!(plain.triangles.iter().all(|t| t.tangents.is_none()));
 }

@@ -67,6 +67,10 @@ pub struct GpuShading {
     pub uv1: [f32; 2],
     pub uv2: [f32; 2],
     pub _pad2: [f32; 2],
+    /// Tangents (w: the bitangent's sign), all zero for none.
+    pub t0: [f32; 4],
+    pub t1: [f32; 4],
+    pub t2: [f32; 4],
 }
 
 /// `Material` in shading.wgsl.
@@ -83,7 +87,9 @@ pub struct GpuMaterial {
     pub metallic_roughness_texture: u32,
     /// The emissive texture, `u32::MAX` for none.
     pub emissive_texture: u32,
-    pub _pad: [u32; 2],
+    /// The normal texture (linear), `u32::MAX` for none, and its scale.
+    pub normal_texture: u32,
+    pub normal_scale: f32,
     /// Emitted radiance (linear RGB), and a pad.
     pub emissive: [f32; 4],
 }
@@ -203,7 +209,7 @@ pub const ACCUMULATOR_HEADER_BYTES: u64 = 16;
 const _: () = {
     assert!(size_of::<GpuNode>() == 32);
     assert!(size_of::<GpuTriangle>() == 48);
-    assert!(size_of::<GpuShading>() == 80);
+    assert!(size_of::<GpuShading>() == 128);
     assert!(size_of::<GpuMaterial>() == 64);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 192);
@@ -237,12 +243,12 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Shading",
             size_of::<GpuShading>(),
-            fields!(GpuShading; n0, flat_shaded, n1, _pad0, n2, _pad1, uv0, uv1, uv2, _pad2),
+            fields!(GpuShading; n0, flat_shaded, n1, _pad0, n2, _pad1, uv0, uv1, uv2, _pad2, t0, t1, t2),
         ),
         (
             "Material",
             size_of::<GpuMaterial>(),
-            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, emissive),
+            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, normal_texture, normal_scale, emissive),
         ),
         (
             "Light",

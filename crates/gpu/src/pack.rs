@@ -36,6 +36,7 @@ impl PreparedScene {
             let p = bvh.triangles[i];
             triangles.push(GpuTriangle::new(&p, t.material));
             let n = t.normals.unwrap_or([Vec3::ZERO; 3]);
+            let tangent = t.tangents.unwrap_or_default();
             shading.push(GpuShading {
                 n0: n[0].to_array(),
                 flat_shaded: t.normals.is_none() as u32,
@@ -47,6 +48,9 @@ impl PreparedScene {
                 uv1: t.uvs[1].to_array(),
                 uv2: t.uvs[2].to_array(),
                 _pad2: [0.0; 2],
+                t0: tangent[0].to_array(),
+                t1: tangent[1].to_array(),
+                t2: tangent[2].to_array(),
             });
         }
         let materials = scene
@@ -63,7 +67,8 @@ impl PreparedScene {
                     .and_then(|p| p.texture)
                     .map_or(u32::MAX, |t| t as u32),
                 emissive_texture: m.emissive_texture.map_or(u32::MAX, |t| t as u32),
-                _pad: [0; 2],
+                normal_texture: m.normal_texture.map_or(u32::MAX, |(t, _)| t as u32),
+                normal_scale: m.normal_texture.map_or(1.0, |(_, s)| s),
                 emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
             })
             .collect();

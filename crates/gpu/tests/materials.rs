@@ -136,3 +136,98 @@ fn emission_is_seen_by_the_camera_and_lights_nothing() {
         );
     }
 }
+
+#[test]
+fn normal_maps_tilt_the_shading_normal_in_the_tangent_frame() {
+    use glam::{Vec2, Vec4};
+    use mediancut_core::scene::{Texture, Wrap};
+    let ctx = context();
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let eye = Vec3::new(0.0, 3.0, 0.5);
+    // One texel: a tangent-space normal tilted 30 degrees toward +x (its
+    // tangent) or +y (its bitangent), as 8-bit (n + 1) / 2.
+    let texel = |n: Vec3| {
+        let c = ((n + Vec3::ONE) * 0.5 * 255.0).round();
+        c.x as u32 | (c.y as u32) << 8 | (c.z as u32) << 16 | 255 << 24
+    };
+    let tilt = 30f32.to_radians();
+    let cases = [
+        // (tangent-space normal, scale, bitangent sign, expected world normal)
+        (Vec3::new(tilt.sin(), 0.0, tilt.cos()), 1.0, 1.0, None),
+        (Vec3::new(0.0, tilt.sin(), tilt.cos()), 1.0, 1.0, None),
+        (Vec3::new(0.0, tilt.sin(), tilt.cos()), 1.0, -1.0, None),
+        (
+            Vec3::new(tilt.sin(), 0.0, tilt.cos()),
+            0.0,
+            1.0,
+            Some(Vec3::Y),
+        ),
+    ];
+    for (case, (n_ts, scale, w, expected_normal)) in cases.into_iter().enumerate() {
+        let mut triangles = shapes::ground(10.0, 0.0, 0);
+        for t in &mut triangles {
+            t.normals = Some([Vec3::Y; 3]);
+            t.uvs = [Vec2::splat(0.5); 3];
+            t.tangents = Some([Vec4::new(1.0, 0.0, 0.0, w); 3]);
+        }
+        let scene = Scene {
+            name: "bumped plane".into(),
+            triangles,
+            materials: vec![Material {
+                name: "bumped".into(),
+                normal_texture: Some((0, scale)),
+                ..Default::default()
+            }],
+            textures: vec![Texture {
+                width: 1,
+                height: 1,
+                texels: vec![texel(n_ts)],
+                wrap_s: Wrap::Repeat,
+                wrap_t: Wrap::Repeat,
+                srgb: false,
+            }],
+            ..Default::default()
+        };
+        // The normal the GPU should shade with, from the decoded texel:
+        // T = +x, N = +y, B = cross(N, T) w = -z w.
+        let decoded = Vec3::new(
+            (texel(n_ts) & 255) as f32,
+            (texel(n_ts) >> 8 & 255) as f32,
+            (texel(n_ts) >> 16 & 255) as f32,
+        ) / 255.0
+            * 2.0
+            - Vec3::ONE;
+        let normal = expected_normal.unwrap_or_else(|| {
+            (Vec3::X * decoded.x * scale
+                + Vec3::NEG_Z * w * decoded.y * scale
+                + Vec3::Y * decoded.z)
+                .normalize()
+        });
+        // A light 30 degrees off the vertical toward +x, and one toward -z.
+        for l in [
+            Vec3::new(tilt.sin(), tilt.cos(), 0.0),
+            Vec3::new(0.0, tilt.cos(), -tilt.sin()),
+        ] {
+            let set = one_light(l, 2.0);
+            let out = render(
+                &ctx,
+                &Job {
+                    scene: &scene,
+                    map: &map,
+                    lights: Some(&set),
+                    mode: Mode::MedianCut,
+                    camera: look_at(eye, Vec3::ZERO, 0.5),
+                    size: (8, 8),
+                    spp: 4,
+                    transform: EnvTransform::default(),
+                },
+            );
+            let expected = 2.0 / std::f32::consts::PI * normal.dot(l).max(0.0);
+            let got = out.image.pixel(4, 4)[1];
+            assert!(
+                (got - expected).abs() <= 2e-3 * expected + 1e-5,
+                "case {case}, light {l}: {got} against {expected} (normal {normal})"
+            );
+        }
+    }
+}

@@ -18,7 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use super::{Camera, Material, Scene, SceneError, Texture, Triangle, Wrap};
 
@@ -110,23 +110,7 @@ impl Scene {
                         info.tex_coord()
                     ));
                 }
-                let tex = info.texture();
-                let sampler = tex.sampler();
-                let wrap = |w: gltf::texture::WrappingMode| match w {
-                    gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
-                    gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
-                    gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
-                };
-                let image = &images[tex.source().index()];
-                scene.textures.push(Texture {
-                    width: image.width,
-                    height: image.height,
-                    texels: pack_image(image, srgb),
-                    wrap_s: wrap(sampler.wrap_s()),
-                    wrap_t: wrap(sampler.wrap_t()),
-                    srgb,
-                });
-                scene.textures.len() - 1
+                push_texture(&mut scene, &images, &info.texture(), srgb)
             };
             let texture = pbr
                 .base_color_texture()
@@ -137,6 +121,19 @@ impl Scene {
             let emissive_texture = m
                 .emissive_texture()
                 .map(|info| texture_of(info, true, "emission"));
+            let normal_texture = m.normal_texture().map(|n| {
+                let tex = n.texture();
+                let scale = n.scale();
+                // A NormalTexture is not a texture::Info; read it the same way.
+                if n.tex_coord() != 0 {
+                    scene.warnings.push(format!(
+                        "material '{}' uses TEXCOORD_{} for its normal map; TEXCOORD_0 is used",
+                        m.name().unwrap_or("unnamed"),
+                        n.tex_coord()
+                    ));
+                }
+                (push_texture(&mut scene, &images, &tex, false), scale)
+            });
             let strength = m.emissive_strength().unwrap_or(1.0);
             scene.materials.push(Material {
                 name: m.name().unwrap_or("unnamed").to_string(),
@@ -149,6 +146,7 @@ impl Scene {
                 }),
                 emissive: m.emissive_factor().map(|c| c * strength),
                 emissive_texture,
+                normal_texture,
             });
         }
         // Primitives without a material: glTF's default material.
@@ -243,6 +241,31 @@ fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
     buffers.chain(images).filter_map(resolve).collect()
 }
 
+/// Add a glTF texture to the scene's list (as packed RGBA8, sRGB or linear).
+fn push_texture(
+    scene: &mut Scene,
+    images: &[gltf::image::Data],
+    tex: &gltf::Texture,
+    srgb: bool,
+) -> usize {
+    let sampler = tex.sampler();
+    let wrap = |w: gltf::texture::WrappingMode| match w {
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+    };
+    let image = &images[tex.source().index()];
+    scene.textures.push(Texture {
+        width: image.width,
+        height: image.height,
+        texels: pack_image(image, srgb),
+        wrap_s: wrap(sampler.wrap_s()),
+        wrap_t: wrap(sampler.wrap_t()),
+        srgb,
+    });
+    scene.textures.len() - 1
+}
+
 fn add_primitive(
     scene: &mut Scene,
     prim: &gltf::Primitive,
@@ -278,6 +301,18 @@ fn add_primitive(
     let uvs: Option<Vec<Vec2>> = reader
         .read_tex_coords(0)
         .map(|t| t.into_f32().map(Vec2::from).collect());
+    // Tangents transform with the model matrix; a mirroring transform flips
+    // the bitangent's handedness.
+    let model = Mat3::from_mat4(world);
+    let handedness = model.determinant().signum();
+    let tangents: Option<Vec<Vec4>> = reader.read_tangents().map(|ts| {
+        ts.map(|t| {
+            let xyz = (model * Vec3::new(t[0], t[1], t[2])).normalize_or_zero();
+            xyz.extend(if t[3] < 0.0 { -handedness } else { handedness })
+        })
+        .collect()
+    });
+    let normal_mapped = prim.material().normal_texture().is_some();
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None => (0..positions.len() as u32).collect(),
@@ -311,6 +346,7 @@ fn add_primitive(
         _ => unreachable!("filtered above"),
     }
     let mut out_of_range = 0usize;
+    let first = scene.triangles.len();
     for c in corners {
         if c.iter().any(|&i| i as usize >= positions.len()) {
             out_of_range += 1;
@@ -331,8 +367,28 @@ fn add_primitive(
                 c.map(|i| u.get(i as usize).copied().unwrap_or(Vec2::ZERO))
             }),
             material,
+            tangents: match normal_mapped {
+                true => tangents
+                    .as_ref()
+                    .map(|t| c.map(|i| t.get(i as usize).copied().unwrap_or(Vec4::ZERO))),
+                false => None,
+            },
         };
         scene.triangles.push(tri);
+    }
+    // A normal-mapped primitive without TANGENT: MikkTSpace, as glTF asks.
+    if normal_mapped && tangents.is_none() {
+        if uvs.is_none() {
+            scene.warnings.push(
+                "a normal-mapped primitive has no TEXCOORD_0: its normal map is not applied".into(),
+            );
+        } else {
+            if let Err(e) = generate_tangents(&mut scene.triangles[first..]) {
+                scene.warnings.push(format!(
+                    "tangents could not be generated ({e}): a normal map is not applied"
+                ));
+            }
+        }
     }
     if out_of_range > 0 {
         scene.warnings.push(format!(
@@ -387,4 +443,45 @@ fn pack_image(image: &gltf::image::Data, srgb: bool) -> Vec<u32> {
             ),
         })
         .collect()
+}
+
+/// MikkTSpace tangents for triangles (unwelded: three corners each), from
+/// their positions, normals (the geometric one where a triangle has none)
+/// and TEXCOORD_0; a corner the algorithm cannot give one keeps none.
+pub fn generate_tangents(triangles: &mut [Triangle]) -> Result<(), String> {
+    struct Soup<'a>(&'a mut [Triangle]);
+    impl bevy_mikktspace::Geometry for Soup<'_> {
+        fn num_faces(&self) -> usize {
+            self.0.len()
+        }
+        fn num_vertices_of_face(&self, _face: usize) -> usize {
+            3
+        }
+        fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+            self.0[face].positions[vert].to_array()
+        }
+        fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+            let t = &self.0[face];
+            t.normals
+                .map_or_else(|| t.geometric_normal().normalize_or_zero(), |n| n[vert])
+                .to_array()
+        }
+        // MikkTSpace works with v up; glTF's v points down the image, so
+        // it is flipped here, as glTF's exporters do, which gives the
+        // bitangent sign glTF's files carry.
+        fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+            let uv = self.0[face].uvs[vert];
+            [uv.x, 1.0 - uv.y]
+        }
+        fn set_tangent(
+            &mut self,
+            tangent_space: Option<bevy_mikktspace::TangentSpace>,
+            face: usize,
+            vert: usize,
+        ) {
+            let t = tangent_space.map_or(Vec4::ZERO, |s| Vec4::from(s.tangent_encoded()));
+            self.0[face].tangents.get_or_insert([Vec4::ZERO; 3])[vert] = t;
+        }
+    }
+    bevy_mikktspace::generate_tangents(&mut Soup(triangles)).map_err(|e| e.to_string())
 }

@@ -131,6 +131,9 @@ pub struct Material {
     pub emissive: [f32; 3],
     /// Index into [`Scene::textures`] (sRGB), multiplying `emissive`.
     pub emissive_texture: Option<usize>,
+    /// glTF's normalTexture (linear, tangent space) and its scale; used on
+    /// triangles that have tangents.
+    pub normal_texture: Option<(usize, f32)>,
 }
 
 /// The metallic-roughness inputs of a material (glTF `pbrMetallicRoughness`).
@@ -161,6 +164,7 @@ impl Default for Material {
             pbr: None,
             emissive: [0.0; 3],
             emissive_texture: None,
+            normal_texture: None,
         }
     }
 }
@@ -173,6 +177,10 @@ pub struct Triangle {
     pub normals: Option<[Vec3; 3]>,
     pub uvs: [Vec2; 3],
     pub material: u32,
+    /// World-space tangents with glTF's bitangent sign in w (`B = cross(N,
+    /// T) w`), from the file's TANGENT or generated (MikkTSpace) where the
+    /// material has a normal texture; `None` otherwise.
+    pub tangents: Option<[Vec4; 3]>,
 }
 
 impl Triangle {
@@ -219,6 +227,7 @@ impl Scene {
             pbr: None,
             emissive: [0.0; 3],
             emissive_texture: None,
+            normal_texture: None,
         }];
         self.textures.clear();
         for t in &mut self.triangles {
@@ -240,7 +249,7 @@ impl Scene {
 }
 
 pub use camera::{Camera, CameraError, CameraRequest};
-pub use import::referenced_files;
+pub use import::{generate_tangents, referenced_files};
 pub use shapes::default_scene;
 
 #[cfg(test)]

@@ -41,6 +41,7 @@ pub fn sphere(
                     normals: Some([n[a], n[b], n[c]]),
                     uvs: [Vec2::ZERO; 3],
                     material,
+                    tangents: None,
                 })
             };
             if j != 0 {
@@ -106,6 +107,7 @@ fn quad_triangle(p: [Vec3; 3], material: u32) -> Triangle {
         normals: None,
         uvs: [Vec2::ZERO; 3],
         material,
+        tangents: None,
     }
 }
 
@@ -119,6 +121,7 @@ pub fn default_scene() -> Scene {
         pbr: None,
         emissive: [0.0; 3],
         emissive_texture: None,
+        normal_texture: None,
     };
     let materials = vec![
         material("ground", [0.55, 0.55, 0.52]),
