@@ -1,4 +1,6 @@
 // BVH traversal: closest hit for camera rays, any hit for shadow rays.
+// Each triangle hit is shown to accept_hit (shading.wgsl: alpha modes and
+// single-sided materials; trace.wgsl: always), which may let the ray on.
 // The CPU twin is mediancut_core::bvh (same slab test, same Moller-Trumbore,
 // same visiting order), and a test compares the two ray by ray.
 
@@ -86,7 +88,7 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 let r = intersect_triangle(triangles[i], origin, direction, t_min, hit.t);
-                if (r.w > 0.0) {
+                if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, true)) {
                     hit = Hit(r.x, i, r.y, r.z);
                 }
             }
@@ -143,7 +145,8 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
         var descended = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                if (intersect_triangle(triangles[i], origin, direction, t_min, t_max).w > 0.0) {
+                let r = intersect_triangle(triangles[i], origin, direction, t_min, t_max);
+                if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, false)) {
                     blocked = true;
                     break;
                 }

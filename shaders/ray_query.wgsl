@@ -19,12 +19,16 @@ struct Hit {
     b2: f32,
 }
 
-// Every triangle is opaque (tracer.rs), so one proceed commits the
-// closest; the loop stays correct should candidates ever need a look.
+// Triangles are opaque unless some material needs a look at each hit
+// (tracer.rs); then each candidate is committed only if accept_hit says so.
 fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
     var rq: ray_query;
-    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_FORCE_OPAQUE, 0xffu, t_min, t_max, origin, direction));
+    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_NONE, 0xffu, t_min, t_max, origin, direction));
     while (rayQueryProceed(&rq)) {
+        let c = rayQueryGetCandidateIntersection(&rq);
+        if (accept_hit(c.primitive_index, c.barycentrics.x, c.barycentrics.y, direction, true)) {
+            rayQueryConfirmIntersection(&rq);
+        }
     }
     let c = rayQueryGetCommittedIntersection(&rq);
     if (c.kind == RAY_QUERY_INTERSECTION_NONE) {
@@ -36,9 +40,12 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
 // Any hit: the traversal stops at the first triangle it finds.
 fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
     var rq: ray_query;
-    let flags = RAY_FLAG_FORCE_OPAQUE | RAY_FLAG_TERMINATE_ON_FIRST_HIT;
-    rayQueryInitialize(&rq, scene_accel, RayDesc(flags, 0xffu, t_min, t_max, origin, direction));
+    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_TERMINATE_ON_FIRST_HIT, 0xffu, t_min, t_max, origin, direction));
     while (rayQueryProceed(&rq)) {
+        let c = rayQueryGetCandidateIntersection(&rq);
+        if (accept_hit(c.primitive_index, c.barycentrics.x, c.barycentrics.y, direction, false)) {
+            rayQueryConfirmIntersection(&rq);
+        }
     }
     return rayQueryGetCommittedIntersection(&rq).kind != RAY_QUERY_INTERSECTION_NONE;
 }

@@ -45,8 +45,9 @@ struct Params {
     // The side of the map's sampling cells in texels (EnvSampler): the
     // tables and the strata count cells of env_cell x env_cell texels.
     env_cell: u32,
+    // 1 when some material needs a look at each ray hit (accept_hit).
+    surface_tests: u32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
@@ -94,7 +95,17 @@ struct Material {
     normal_scale: f32,
     // Emitted radiance, linear RGB.
     emissive: vec4f,
+    // ALPHA_OPAQUE, ALPHA_MASK (at alpha_cutoff) or ALPHA_BLEND.
+    alpha_mode: u32,
+    alpha_cutoff: f32,
+    // 0: camera rays pass through back faces (glTF's back-face culling).
+    double_sided: u32,
+    _pad2: u32,
 }
+
+const ALPHA_OPAQUE: u32 = 0u;
+const ALPHA_MASK: u32 = 1u;
+const ALPHA_BLEND: u32 = 2u;
 
 const MODEL_LAMBERTIAN: u32 = 0u;
 const MODEL_METALLIC_ROUGHNESS: u32 = 1u;
@@ -453,6 +464,41 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission);
 }
 
+// The random stream of BLEND's stochastic opacity: set for each camera
+// sample, so that its camera ray and shadow rays draw afresh each sample.
+var<private> opacity_salt: u32;
+
+// Whether a ray stops at a hit on `triangle` (barycentrics b1, b2) going
+// along `direction`, called by the traversal (bvh.wgsl, ray_query.wgsl) for
+// each hit it finds: a MASK material's cut-outs (alpha = factor x texture
+// below the cutoff) let every ray through; a BLEND material stops a ray
+// with probability alpha (so that samples average to its coverage and
+// shadows pass 1 - alpha of the light); a single-sided material's back
+// face lets camera rays through (it still casts shadows).
+fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -> bool {
+    if (params.surface_tests == 0u) {
+        return true;
+    }
+    let tri = triangles[triangle];
+    let m = materials[tri.material];
+    if (camera && m.double_sided == 0u && dot(cross(tri.e1, tri.e2), direction) > 0.0) {
+        return false;
+    }
+    if (m.alpha_mode == ALPHA_OPAQUE) {
+        return true;
+    }
+    let sh = shading[triangle];
+    var alpha = m.base_color.a;
+    if (m.texture != NO_HIT) {
+        alpha *= sample_texture(m.texture, (1.0 - b1 - b2) * sh.uv0 + b1 * sh.uv1 + b2 * sh.uv2).a;
+    }
+    if (m.alpha_mode == ALPHA_MASK) {
+        return alpha >= m.alpha_cutoff;
+    }
+    let u = f32(pcg_hash(opacity_salt ^ pcg_hash(triangle ^ pcg_hash(bitcast<u32>(b1)))) >> 8u) * (1.0 / 16777216.0);
+    return u < alpha;
+}
+
 // The shading normal from a material's normal texture (glTF: tangent-space
 // normal = (2 texel - 1) x (scale, scale, 1), in the frame of the
 // interpolated normal N, tangent T (made orthogonal to N) and bitangent
@@ -561,6 +607,7 @@ struct CameraSample {
 // so a dispatch over another chunk of lights retraces the same ray.
 fn trace_camera(pixel: u32, gid: vec3u, sample: u32) -> CameraSample {
     var rng = rng_seed(pixel, sample, params.seed);
+    opacity_salt = pcg_hash(rng ^ 0x5bd1e995u);
     let ray = camera_ray(gid.x, gid.y + params.row_offset, &rng);
     let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
     return CameraSample(ray.direction, hit, rng);

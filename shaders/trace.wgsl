@@ -20,6 +20,11 @@ struct TraceRay {
 @group(0) @binding(3) var<storage, read> rays: array<TraceRay>;
 @group(0) @binding(4) var<storage, read_write> hits: array<Hit>;
 
+// The traversal's hook: this kernel knows no materials, every hit stops a ray.
+fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -> bool {
+    return true;
+}
+
 @compute @workgroup_size(64, 1, 1)
 fn trace(@builtin(global_invocation_id) gid: vec3u) {
     let i = gid.x;

@@ -92,6 +92,12 @@ pub struct GpuMaterial {
     pub normal_scale: f32,
     /// Emitted radiance (linear RGB), and a pad.
     pub emissive: [f32; 4],
+    /// 0 opaque, 1 mask (at `alpha_cutoff`), 2 blend (stochastic opacity).
+    pub alpha_mode: u32,
+    pub alpha_cutoff: f32,
+    /// 0: camera rays pass through its back faces.
+    pub double_sided: u32,
+    pub _pad: u32,
 }
 
 /// `Light` in shading.wgsl.
@@ -142,7 +148,9 @@ pub struct GpuParams {
     pub mis: u32,
     /// The side of the map's sampling cells, in texels.
     pub env_cell: u32,
-    pub _pad: [u32; 2],
+    /// 1 when some material needs a look at each hit (alpha, single-sided).
+    pub surface_tests: u32,
+    pub _pad: u32,
 }
 
 /// `EnvLayout` in shading.wgsl: where the sampling tables start in the
@@ -210,7 +218,7 @@ const _: () = {
     assert!(size_of::<GpuNode>() == 32);
     assert!(size_of::<GpuTriangle>() == 48);
     assert!(size_of::<GpuShading>() == 128);
-    assert!(size_of::<GpuMaterial>() == 64);
+    assert!(size_of::<GpuMaterial>() == 80);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 192);
     assert!(size_of::<GpuEnvLayout>() == 16);
@@ -248,7 +256,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Material",
             size_of::<GpuMaterial>(),
-            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, normal_texture, normal_scale, emissive),
+            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, normal_texture, normal_scale, emissive, alpha_mode, alpha_cutoff, double_sided),
         ),
         (
             "Light",

@@ -7,7 +7,7 @@ use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
-use mediancut_core::scene::Scene;
+use mediancut_core::scene::{AlphaMode, Scene};
 
 use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
 
@@ -24,6 +24,9 @@ pub struct PreparedScene {
     pub textures: Vec<u32>,
     /// Shadow-ray offset along the geometric normal.
     pub ray_epsilon: f32,
+    /// Whether some material needs a look at each ray hit (alpha modes,
+    /// single-sided): the traversal then calls accept_hit (shading.wgsl).
+    pub surface_tests: bool,
 }
 
 impl PreparedScene {
@@ -70,8 +73,31 @@ impl PreparedScene {
                 normal_texture: m.normal_texture.map_or(u32::MAX, |(t, _)| t as u32),
                 normal_scale: m.normal_texture.map_or(1.0, |(_, s)| s),
                 emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
+                alpha_mode: match m.alpha {
+                    AlphaMode::Opaque => 0,
+                    AlphaMode::Mask(_) => 1,
+                    AlphaMode::Blend => 2,
+                },
+                alpha_cutoff: match m.alpha {
+                    AlphaMode::Mask(cutoff) => cutoff,
+                    _ => 0.0,
+                },
+                double_sided: m.double_sided as u32,
+                _pad: 0,
             })
-            .collect();
+            .collect::<Vec<_>>();
+        // Whether any triangle's material needs a look at each hit.
+        let mut used = vec![false; scene.materials.len()];
+        for t in &scene.triangles {
+            if let Some(u) = used.get_mut(t.material as usize) {
+                *u = true;
+            }
+        }
+        let surface_tests = scene
+            .materials
+            .iter()
+            .zip(&used)
+            .any(|(m, &u)| u && (m.alpha != AlphaMode::Opaque || !m.double_sided));
         let mut textures = vec![0u32; 4 * scene.textures.len()];
         for (i, t) in scene.textures.iter().enumerate() {
             textures[4 * i] = 0; // patched below, once the header's size is known
@@ -92,6 +118,7 @@ impl PreparedScene {
             materials,
             textures,
             ray_epsilon: 1e-5 * diagonal,
+            surface_tests,
         }
     }
 }

@@ -163,6 +163,7 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     has_scene: bool,
     ray_epsilon: f32,
+    surface_tests: bool,
     env: Option<UploadedEnvironment>,
     light_count: u32,
     /// Whether the lights uploaded carry their strata (stratified mode).
@@ -231,7 +232,7 @@ impl Renderer {
                     accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
                     strata: placeholder("strata", none),
                     accel: match tracer {
-                        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[])?),
+                        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[], false)?),
                         Tracer::Bvh => None,
                     },
                 },
@@ -248,6 +249,7 @@ impl Renderer {
             bind_group,
             has_scene: false,
             ray_epsilon: 0.0,
+            surface_tests: false,
             env: None,
             light_count: 0,
             has_strata: false,
@@ -347,7 +349,12 @@ impl Renderer {
         let prepared = PreparedScene::new(scene, bvh);
         if self.tracer() == Tracer::RayQuery {
             let accel = validated(&self.device, || {
-                SceneAccel::build(&self.device, &self.queue, &bvh.triangles)
+                SceneAccel::build(
+                    &self.device,
+                    &self.queue,
+                    &bvh.triangles,
+                    prepared.surface_tests,
+                )
             })?;
             self.buffers.accel = Some(accel);
         }
@@ -361,6 +368,7 @@ impl Renderer {
         self.buffers.textures =
             self.storage_buffer("texture set", bytemuck::cast_slice(&prepared.textures))?;
         self.ray_epsilon = prepared.ray_epsilon;
+        self.surface_tests = prepared.surface_tests;
         self.has_scene = true;
         self.buffers_changed();
         Ok(())
@@ -596,7 +604,8 @@ impl Renderer {
             env_layout: env.layout,
             mis: settings.mis as u32,
             env_cell: env.cell,
-            _pad: [0; 2],
+            surface_tests: self.surface_tests as u32,
+            _pad: 0,
         })
     }
 

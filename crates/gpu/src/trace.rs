@@ -80,7 +80,7 @@ pub fn trace_rays(
         mapped_at_creation: false,
     });
     let accel = match tracer {
-        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &bvh.triangles)?),
+        Tracer::RayQuery => Some(SceneAccel::build(device, queue, &bvh.triangles, false)?),
         Tracer::Bvh => None,
     };
     // Each tracer's module declares only the bindings it uses: the nodes

@@ -97,11 +97,15 @@ pub struct SceneAccel {
 const IDENTITY: [f32; 12] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
 
 impl SceneAccel {
-    /// Build it on the GPU (the build is submitted here).
+    /// Build it on the GPU (the build is submitted here). With
+    /// `surface_tests` the triangles are not opaque: each candidate hit is
+    /// shown to accept_hit (alpha modes, single-sided materials) before it
+    /// is committed.
     pub fn build(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         triangles: &[TrianglePositions],
+        surface_tests: bool,
     ) -> Result<Self, RenderError> {
         let limit = device.limits().max_blas_primitive_count as usize;
         if triangles.len() > limit {
@@ -136,8 +140,11 @@ impl SceneAccel {
                 vertex_count: positions.len() as u32,
                 index_format: None,
                 index_count: None,
-                // Opaque: no any-hit stage to call, every candidate commits.
-                flags: wgpu::AccelerationStructureGeometryFlags::OPAQUE,
+                // Opaque: every candidate commits without a look.
+                flags: match surface_tests {
+                    true => wgpu::AccelerationStructureGeometryFlags::empty(),
+                    false => wgpu::AccelerationStructureGeometryFlags::OPAQUE,
+                },
             };
             let blas = device.create_blas(
                 &wgpu::CreateBlasDescriptor {

@@ -231,3 +231,137 @@ fn normal_maps_tilt_the_shading_normal_in_the_tangent_frame() {
         }
     }
 }
+
+/// A 2x2 quad at height 1 over a white floor, facing down (its geometric
+/// normal is -y), with u along x.
+fn quad_over_floor(quad: Material, textures: Vec<mediancut_core::scene::Texture>) -> Scene {
+    use glam::Vec2;
+    use mediancut_core::scene::Triangle;
+    let p = |x: f32, z: f32| Vec3::new(x, 1.0, z);
+    let uv = |x: f32, z: f32| Vec2::new((x + 1.0) / 2.0, (z + 1.0) / 2.0);
+    let corner = |c: [(f32, f32); 3]| Triangle {
+        positions: c.map(|(x, z)| p(x, z)),
+        normals: None,
+        uvs: c.map(|(x, z)| uv(x, z)),
+        material: 1,
+        tangents: None,
+    };
+    let mut triangles = shapes::ground(20.0, 0.0, 0);
+    triangles.push(corner([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)]));
+    triangles.push(corner([(-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]));
+    Scene {
+        name: "quad over a floor".into(),
+        triangles,
+        materials: vec![Material::default(), quad],
+        textures,
+        ..Default::default()
+    }
+}
+
+/// Render `scene` from above under one light straight overhead (E = 2),
+/// with each tracer; the mean green over columns `x0..x1` of the middle rows.
+fn from_above(scene: &Scene, spp: u32, columns: [(u32, u32); 2]) -> Vec<[f64; 2]> {
+    let ctx = context();
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let set = one_light(Vec3::Y, 2.0);
+    common::tracers(&ctx)
+        .into_iter()
+        .map(|tracer| {
+            let out = common::render_with(
+                &ctx,
+                &Job {
+                    scene,
+                    map: &map,
+                    lights: Some(&set),
+                    mode: Mode::MedianCut,
+                    camera: look_at(Vec3::new(0.0, 6.0, 0.5), Vec3::ZERO, 14.0),
+                    size: (32, 32),
+                    spp,
+                    transform: EnvTransform::default(),
+                },
+                tracer,
+            );
+            columns.map(|(x0, x1)| {
+                let mut sum = 0.0;
+                for y in 12..20 {
+                    for x in x0..x1 {
+                        sum += out.image.pixel(x, y)[1] as f64;
+                    }
+                }
+                sum / (8 * (x1 - x0)) as f64
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn alpha_mask_cut_outs_let_camera_and_shadow_rays_through() {
+    use mediancut_core::scene::{AlphaMode, Texture, Wrap};
+    // Alpha 0 on the quad's left half, 1 on its right; the quad is black.
+    let quad = Material {
+        name: "mask".into(),
+        base_color: [0.0, 0.0, 0.0, 1.0],
+        texture: Some(0),
+        alpha: AlphaMode::Mask(0.5),
+        ..Default::default()
+    };
+    let texture = Texture {
+        width: 2,
+        height: 1,
+        texels: vec![0x00ff_ffff, 0xffff_ffff],
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        srgb: true,
+    };
+    let lit_floor = 2.0 / std::f64::consts::PI;
+    for [left, right] in from_above(
+        &quad_over_floor(quad, vec![texture]),
+        4,
+        [(4, 10), (22, 28)],
+    ) {
+        // Left: through the cut-out to a floor the cut-out lets the light reach.
+        assert!((left - lit_floor).abs() < 1e-3 * lit_floor, "left {left}");
+        // Right: the quad's black top.
+        assert!(right.abs() < 1e-6, "right {right}");
+    }
+}
+
+#[test]
+fn alpha_blend_is_stochastic_opacity_for_camera_and_shadow_rays() {
+    use mediancut_core::scene::AlphaMode;
+    let quad = Material {
+        name: "blend".into(),
+        base_color: [0.0, 0.0, 0.0, 0.25],
+        alpha: AlphaMode::Blend,
+        ..Default::default()
+    };
+    // The camera sees the floor through the quad 3/4 of the time, and the
+    // floor there gets 3/4 of the light: 0.75 x 0.75 x 2 / pi.
+    let expected = 0.5625 * 2.0 / std::f64::consts::PI;
+    for [middle, _] in from_above(&quad_over_floor(quad, vec![]), 512, [(10, 22), (0, 1)]) {
+        assert!(
+            (middle - expected).abs() < 0.02 * expected,
+            "{middle} against {expected}"
+        );
+    }
+}
+
+#[test]
+fn single_sided_back_faces_are_unseen_but_cast_shadows() {
+    // The quad faces down, the camera looks at its back from above.
+    for (double_sided, expected) in [(true, 2.0 / std::f64::consts::PI), (false, 0.0)] {
+        let quad = Material {
+            name: "sided".into(),
+            double_sided,
+            ..Default::default()
+        };
+        for [middle, _] in from_above(&quad_over_floor(quad, vec![]), 4, [(10, 22), (0, 1)]) {
+            // Double-sided: its lit white back; single-sided: through it,
+            // the floor in its shadow.
+            assert!(
+                (middle - expected).abs() < 1e-3,
+                "double-sided {double_sided}: {middle} against {expected}"
+            );
+        }
+    }
+}

@@ -147,6 +147,14 @@ impl Scene {
                 emissive: m.emissive_factor().map(|c| c * strength),
                 emissive_texture,
                 normal_texture,
+                alpha: match m.alpha_mode() {
+                    gltf::material::AlphaMode::Opaque => super::AlphaMode::Opaque,
+                    gltf::material::AlphaMode::Mask => {
+                        super::AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5))
+                    }
+                    gltf::material::AlphaMode::Blend => super::AlphaMode::Blend,
+                },
+                double_sided: m.double_sided(),
             });
         }
         // Primitives without a material: glTF's default material.
@@ -154,6 +162,7 @@ impl Scene {
         scene.materials.push(Material {
             name: "glTF default".into(),
             pbr: Some(super::MetallicRoughness::GLTF_DEFAULT),
+            double_sided: false,
             ..Material::default()
         });
 

@@ -134,6 +134,25 @@ pub struct Material {
     /// glTF's normalTexture (linear, tangent space) and its scale; used on
     /// triangles that have tangents.
     pub normal_texture: Option<(usize, f32)>,
+    /// How the base colour's alpha (factor x texture) covers the surface.
+    pub alpha: AlphaMode,
+    /// Whether the back face is seen; when not, camera rays pass through
+    /// it (glTF's back-face culling), while it still casts shadows.
+    pub double_sided: bool,
+}
+
+/// glTF's alphaMode.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Alpha is ignored.
+    #[default]
+    Opaque,
+    /// Covered where alpha >= the cutoff, absent elsewhere (camera and shadow rays).
+    Mask(f32),
+    /// Stochastic opacity: a ray stops at the surface with probability
+    /// alpha, so that samples average to alpha over the surface and 1 -
+    /// alpha through it, and shadows are that fraction transmitted.
+    Blend,
 }
 
 /// The metallic-roughness inputs of a material (glTF `pbrMetallicRoughness`).
@@ -165,6 +184,8 @@ impl Default for Material {
             emissive: [0.0; 3],
             emissive_texture: None,
             normal_texture: None,
+            alpha: AlphaMode::Opaque,
+            double_sided: true,
         }
     }
 }
@@ -228,6 +249,10 @@ impl Scene {
             emissive: [0.0; 3],
             emissive_texture: None,
             normal_texture: None,
+            // Opaque and seen from both sides: geometry alone, as external
+            // renderers given the same triangles see it.
+            alpha: AlphaMode::Opaque,
+            double_sided: true,
         }];
         self.textures.clear();
         for t in &mut self.triangles {

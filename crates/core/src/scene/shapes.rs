@@ -122,6 +122,7 @@ pub fn default_scene() -> Scene {
         emissive: [0.0; 3],
         emissive_texture: None,
         normal_texture: None,
+        ..Material::default()
     };
     let materials = vec![
         material("ground", [0.55, 0.55, 0.52]),
