@@ -134,9 +134,12 @@ struct Accumulator {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(3) var<storage, read> shading: array<Shading>;
 @group(0) @binding(4) var<storage, read> materials: array<Material>;
-// For texture t: texture_info[4t .. 4t+4] = (texel offset, width, height,
-// wrap_s | wrap_t << 16); the texels (packed sRGB RGBA8) follow.
+// For texture t, a header of TEXTURE_HEADER_WORDS words at 10t: texel
+// offset, width, height, wrap_s | wrap_t << 16 (| linear << 31), then its
+// KHR_texture_transform as six f32 bits (row-major 2x3); the texels
+// (packed RGBA8) follow the headers.
 @group(0) @binding(5) var<storage, read> textures: array<u32>;
+const TEXTURE_HEADER_WORDS: u32 = 10u;
 // The map's sampling tables, at the offsets of params.env_layout.
 @group(0) @binding(6) var<storage, read> env: array<f32>;
 // The map's texels, RGBA f32 (a texture: an 8K map is 512 MiB, more than
@@ -378,12 +381,16 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
 
 // Bilinear lookup of linear colour, as mediancut_core::scene::Texture::sample.
 fn sample_texture(t: u32, uv: vec2f) -> vec4f {
-    let offset = textures[4u * t];
-    let w = textures[4u * t + 1u];
-    let h = textures[4u * t + 2u];
-    let wrap = textures[4u * t + 3u];
-    let x = uv.x * f32(w) - 0.5;
-    let y = uv.y * f32(h) - 0.5;
+    let header = TEXTURE_HEADER_WORDS * t;
+    let offset = textures[header];
+    let w = textures[header + 1u];
+    let h = textures[header + 2u];
+    let wrap = textures[header + 3u];
+    let m0 = bitcast<vec3f>(vec3u(textures[header + 4u], textures[header + 5u], textures[header + 6u]));
+    let m1 = bitcast<vec3f>(vec3u(textures[header + 7u], textures[header + 8u], textures[header + 9u]));
+    let st = vec2f(dot(m0, vec3f(uv, 1.0)), dot(m1, vec3f(uv, 1.0)));
+    let x = st.x * f32(w) - 0.5;
+    let y = st.y * f32(h) - 0.5;
     let x0 = floor(x);
     let y0 = floor(y);
     let fx = x - x0;

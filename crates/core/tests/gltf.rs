@@ -290,3 +290,48 @@ fn normal_mapped_models_get_tangents_from_the_file_or_mikktspace() {
     let plain = Scene::load_gltf(&models.join("BoxTextured/BoxTextured.gltf")).unwrap();
     assert!(plain.triangles.iter().all(|t| t.tangents.is_none()));
 }
+
+#[test]
+fn khr_texture_transform_is_read_and_applied() {
+    use mediancut_core::scene::texture_transform;
+    // A 2x1 image: black, white.
+    let mut png = Vec::new();
+    image::RgbaImage::from_raw(2, 1, vec![0, 0, 0, 255, 255, 255, 255, 255])
+        .unwrap()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut doc = test_document();
+    doc["extensionsUsed"] = json!(["KHR_texture_transform"]);
+    doc["images"] = json!([{ "uri": format!("data:image/png;base64,{}", base64(&png)) }]);
+    doc["textures"] = json!([{ "source": 0 }]);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({
+        "index": 0,
+        "extensions": { "KHR_texture_transform": { "offset": [0.5, 0.0], "rotation": 0.0, "scale": [0.5, 1.0] } }
+    });
+    let scene =
+        Scene::load_gltf(&write("transformed.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .all(|w| !w.contains("KHR_texture_transform")),
+        "{:?}",
+        scene.warnings
+    );
+    let texture = &scene.textures[scene.materials[0].texture.unwrap()];
+    assert_eq!(
+        texture.transform,
+        texture_transform([0.5, 0.0], 0.0, [0.5, 1.0])
+    );
+    // u = 0.25 lands on 0.5 x 0.25 + 0.5 = 0.625: inside the white texel's half.
+    let at = |u: f32| texture.sample(glam::Vec2::new(u, 0.5)).x;
+    assert!(at(0.25) > 0.7, "{}", at(0.25));
+    let mut plain = texture.clone();
+    plain.transform = mediancut_core::scene::IDENTITY_UV;
+    assert!(plain.sample(glam::Vec2::new(0.25, 0.5)).x < 0.01);
+    // The extension's rotation matrix (its GLSL is column-major): (1, 0)
+    // goes to (cos, sin), (0, 1) to (-sin, cos).
+    let r = texture_transform([0.0, 0.0], std::f32::consts::FRAC_PI_2, [1.0, 1.0]);
+    assert!(r[0].abs() < 1e-6 && (r[3] - 1.0).abs() < 1e-6, "{r:?}");
+    assert!((r[1] + 1.0).abs() < 1e-6 && r[4].abs() < 1e-6, "{r:?}");
+}

@@ -13,6 +13,9 @@ use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, Gp
 
 /// The bit of a texture's wrap word that marks linear (not sRGB) texels.
 pub const LINEAR_TEXTURE_BIT: u32 = 31;
+/// Words of a texture's header: texel offset, width, height, wraps, and
+/// its KHR_texture_transform (six f32, row-major 2x3).
+pub const TEXTURE_HEADER_WORDS: usize = 10;
 
 /// The scene in GPU layout: what [`Renderer::upload_scene`] sends.
 pub struct PreparedScene {
@@ -98,16 +101,20 @@ impl PreparedScene {
             .iter()
             .zip(&used)
             .any(|(m, &u)| u && (m.alpha != AlphaMode::Opaque || !m.double_sided));
-        let mut textures = vec![0u32; 4 * scene.textures.len()];
+        let h = TEXTURE_HEADER_WORDS;
+        let mut textures = vec![0u32; h * scene.textures.len()];
         for (i, t) in scene.textures.iter().enumerate() {
-            textures[4 * i] = 0; // patched below, once the header's size is known
-            textures[4 * i + 1] = t.width;
-            textures[4 * i + 2] = t.height;
-            textures[4 * i + 3] =
+            textures[h * i] = 0; // patched below, once the header's size is known
+            textures[h * i + 1] = t.width;
+            textures[h * i + 2] = t.height;
+            textures[h * i + 3] =
                 t.wrap_s as u32 | (t.wrap_t as u32) << 16 | (!t.srgb as u32) << LINEAR_TEXTURE_BIT;
+            for (k, m) in t.transform.iter().enumerate() {
+                textures[h * i + 4 + k] = m.to_bits();
+            }
         }
         for (i, t) in scene.textures.iter().enumerate() {
-            textures[4 * i] = textures.len() as u32;
+            textures[h * i] = textures.len() as u32;
             textures.extend_from_slice(&t.texels);
         }
         let diagonal = mediancut_core::bvh::diagonal(bvh) as f32;

@@ -185,6 +185,7 @@ fn normal_maps_tilt_the_shading_normal_in_the_tangent_frame() {
                 wrap_s: Wrap::Repeat,
                 wrap_t: Wrap::Repeat,
                 srgb: false,
+                transform: mediancut_core::scene::IDENTITY_UV,
             }],
             ..Default::default()
         };
@@ -312,6 +313,7 @@ fn alpha_mask_cut_outs_let_camera_and_shadow_rays_through() {
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::ClampToEdge,
         srgb: true,
+        transform: mediancut_core::scene::IDENTITY_UV,
     };
     let lit_floor = 2.0 / std::f64::consts::PI;
     for [left, right] in from_above(
@@ -364,4 +366,74 @@ fn single_sided_back_faces_are_unseen_but_cast_shadows() {
             );
         }
     }
+}
+
+#[test]
+fn texture_transforms_sample_where_the_cpu_twin_does() {
+    use glam::Vec2;
+    use mediancut_core::scene::{Texture, Wrap, texture_transform};
+    let ctx = context();
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    // A 4x4 texture of distinct greys, repeated.
+    let texels: Vec<u32> = (0..16u32)
+        .map(|i| {
+            let g = 15 * i + 10;
+            g | g << 8 | g << 16 | 255 << 24
+        })
+        .collect();
+    let texture = Texture {
+        width: 4,
+        height: 4,
+        texels,
+        wrap_s: Wrap::Repeat,
+        wrap_t: Wrap::MirroredRepeat,
+        srgb: false,
+        transform: texture_transform([0.1, -0.3], 0.7, [1.5, 0.8]),
+    };
+    let uv = Vec2::new(0.3, 0.7);
+    let mut triangles = shapes::ground(10.0, 0.0, 0);
+    for t in &mut triangles {
+        t.uvs = [uv; 3];
+    }
+    let scene = Scene {
+        name: "transformed".into(),
+        triangles,
+        materials: vec![Material {
+            name: "textured".into(),
+            texture: Some(0),
+            ..Default::default()
+        }],
+        textures: vec![texture.clone()],
+        ..Default::default()
+    };
+    let set = one_light(Vec3::Y, 2.0);
+    let out = render(
+        &ctx,
+        &Job {
+            scene: &scene,
+            map: &map,
+            lights: Some(&set),
+            mode: Mode::MedianCut,
+            camera: look_at(Vec3::new(0.0, 3.0, 0.5), Vec3::ZERO, 0.5),
+            size: (8, 8),
+            spp: 4,
+            transform: EnvTransform::default(),
+        },
+    );
+    let expected = 2.0 / std::f32::consts::PI * texture.sample(uv).x;
+    let untransformed = Texture {
+        transform: mediancut_core::scene::IDENTITY_UV,
+        ..texture.clone()
+    }
+    .sample(uv)
+    .x;
+    assert!(
+        (texture.sample(uv).x - untransformed).abs() > 0.05,
+        "the transform must matter here"
+    );
+    let got = out.image.pixel(4, 4)[0];
+    assert!(
+        (got - expected).abs() < 1e-3 * expected,
+        "{got} against {expected}"
+    );
 }

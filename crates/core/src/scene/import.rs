@@ -20,7 +20,9 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
-use super::{Camera, Material, Scene, SceneError, Texture, Triangle, Wrap};
+use super::{
+    Camera, IDENTITY_UV, Material, Scene, SceneError, Texture, Triangle, Wrap, texture_transform,
+};
 
 /// Extensions that change nothing for us, or that we read.
 const KNOWN_EXTENSIONS: &[&str] = &[
@@ -89,9 +91,7 @@ impl Scene {
         };
         for extension in document.extensions_used() {
             match extension {
-                "KHR_texture_transform" => scene.warnings.push(
-                    "KHR_texture_transform is ignored: textures are applied untransformed".into(),
-                ),
+                "KHR_texture_transform" => {} // read for every texture but normal maps
                 "KHR_materials_pbrSpecularGlossiness" => scene.warnings.push(
                     "KHR_materials_pbrSpecularGlossiness is ignored: materials use their metallic-roughness base colour (white if absent)".into(),
                 ),
@@ -110,7 +110,19 @@ impl Scene {
                         info.tex_coord()
                     ));
                 }
-                push_texture(&mut scene, &images, &info.texture(), srgb)
+                let transform = info.texture_transform().map_or(IDENTITY_UV, |t| {
+                    if t.tex_coord().is_some_and(|c| c != 0) {
+                        scene.warnings.push(format!(
+                            "material '{}' asks KHR_texture_transform for TEXCOORD_{} on its {what}; TEXCOORD_0 is used",
+                            m.name().unwrap_or("unnamed"),
+                            t.tex_coord().unwrap_or(0)
+                        ));
+                    }
+                    texture_transform(t.offset(), t.rotation(), t.scale())
+                });
+                let index = push_texture(&mut scene, &images, &info.texture(), srgb);
+                scene.textures[index].transform = transform;
+                index
             };
             let texture = pbr
                 .base_color_texture()
@@ -271,6 +283,7 @@ fn push_texture(
         wrap_s: wrap(sampler.wrap_s()),
         wrap_t: wrap(sampler.wrap_t()),
         srgb,
+        transform: IDENTITY_UV,
     });
     scene.textures.len() - 1
 }

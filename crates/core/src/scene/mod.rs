@@ -57,12 +57,38 @@ pub struct Texture {
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
     pub srgb: bool,
+    /// KHR_texture_transform of the reference that uses it, row-major 2x3:
+    /// `uv' = [a b c; d e f] (u, v, 1)` ([`IDENTITY_UV`] without one).
+    pub transform: [f32; 6],
+}
+
+/// The identity texture transform.
+pub const IDENTITY_UV: [f32; 6] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+
+/// KHR_texture_transform's `translation x rotation x scale`, as a 2x3
+/// matrix: the extension's GLSL matrices (column-major) written out, so
+/// that `(u, v)` goes to `(sx u cos - sy v sin + ox, sx u sin + sy v cos + oy)`.
+pub fn texture_transform(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f32; 6] {
+    let (s, c) = rotation.sin_cos();
+    [
+        c * scale[0],
+        -s * scale[1],
+        offset[0],
+        s * scale[0],
+        c * scale[1],
+        offset[1],
+    ]
 }
 
 impl Texture {
     /// Bilinear lookup of the linear (decoded) colour at glTF texture
     /// coordinates (origin at the image's top-left). The GPU does the same.
     pub fn sample(&self, uv: Vec2) -> Vec4 {
+        let m = self.transform;
+        let uv = Vec2::new(
+            m[0] * uv.x + m[1] * uv.y + m[2],
+            m[3] * uv.x + m[4] * uv.y + m[5],
+        );
         let x = uv.x * self.width as f32 - 0.5;
         let y = uv.y * self.height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
