@@ -1,10 +1,11 @@
 // Environment lighting, the ground truth: Lo = integral of f(v, w)
 // L(w) max(0, n . w) V(x, w) dw. Per camera sample, one importance sample
 // of the map (luminance x sin theta) and one shadow ray; with params.mis,
-// also one cosine-weighted sample of the hemisphere and its shadow ray,
-// the two combined by the power heuristic (Veach 1997; pbrt-v4's
-// LightSampler + BSDF sampling), which tames the map sampling's noise on
-// surfaces that face away from its bright parts. Estimates add up over
+// also one sample of the BRDF (sample_brdf: cosine for the diffuse lobe,
+// GGX visible normals for the specular one) and its shadow ray, the two
+// combined by the power heuristic (Veach 1997; pbrt-v4's LightSampler +
+// BSDF sampling), which tames the map sampling's noise on surfaces that
+// face away from its bright parts and on glossy ones. Estimates add up over
 // dispatches; the host divides by the samples taken, so the average is
 // exact at any point.
 //
@@ -22,19 +23,6 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
         return 0.0;
     }
     return a2 / (a2 + b2);
-}
-
-// A cosine-weighted direction about the unit normal n (Malley's method, in
-// the orthonormal basis of Duff et al. 2017); its density is cos / pi.
-fn sample_cosine(n: vec3f, u: vec2f) -> vec3f {
-    let sign = select(-1.0, 1.0, n.z >= 0.0);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    let t = vec3f(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let bt = vec3f(b, sign + n.y * n.y * a, -n.y);
-    let r = sqrt(u.x);
-    let phi = 2.0 * PI * u.y;
-    return normalize(r * cos(phi) * t + r * sin(phi) * bt + sqrt(max(0.0, 1.0 - u.x)) * n);
 }
 
 fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
@@ -57,21 +45,23 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
         if (!occluded(surface.origin, light.direction, 0.0, T_INF)) {
             var weight = 1.0;
             if (mis) {
-                weight = power_heuristic(light.pdf, cos_light * INV_PI);
+                weight = power_heuristic(light.pdf, brdf_pdf(surface, light.direction));
             }
             radiance += brdf(surface, light.direction) * light.radiance * (weight * cos_light / light.pdf);
         }
     }
-    // The cosine strategy: f L cos / (cos / pi) = pi f L, weighted.
+    // The BRDF's strategy: f L cos / pdf, weighted.
     if (mis) {
         let uc = vec2f(rng_next(&rng), rng_next(&rng));
-        let d = sample_cosine(surface.normal, uc);
+        let lobe = rng_next(&rng);
+        let d = sample_brdf(surface, uc, lobe);
         let cos_d = dot(surface.normal, d);
-        if (cos_d > 0.0) {
+        let pdf = brdf_pdf(surface, d);
+        if (cos_d > 0.0 && pdf > 0.0) {
             *shadow_rays += 1u;
             if (!occluded(surface.origin, d, 0.0, T_INF)) {
-                let weight = power_heuristic(cos_d * INV_PI, environment_pdf(d));
-                radiance += PI * brdf(surface, d) * background(d) * weight;
+                let weight = power_heuristic(pdf, environment_pdf(d));
+                radiance += brdf(surface, d) * background(d) * (weight * cos_d / pdf);
             }
         }
     }

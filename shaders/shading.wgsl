@@ -590,6 +590,114 @@ fn brdf(surface: Surface, l: vec3f) -> vec3f {
     return mix(dielectric, metal, surface.metallic);
 }
 
+// -- Sampling the BRDF: the WGSL twin of MetallicRoughness::sample / pdf.
+// The diffuse lobe by cosine, the specular lobe by the GGX distribution of
+// visible normals (Heitz 2018), chosen with specular_probability. --
+
+// An orthonormal basis (t, b, n) about the unit vector n (Duff et al. 2017).
+struct Basis {
+    t: vec3f,
+    b: vec3f,
+    n: vec3f,
+}
+
+fn basis_about(n: vec3f) -> Basis {
+    let sign = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    return Basis(vec3f(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), vec3f(b, sign + n.y * n.y * a, -n.y), n);
+}
+
+fn to_local(f: Basis, d: vec3f) -> vec3f {
+    return vec3f(dot(d, f.t), dot(d, f.b), dot(d, f.n));
+}
+
+fn from_local(f: Basis, d: vec3f) -> vec3f {
+    return d.x * f.t + d.y * f.b + d.z * f.n;
+}
+
+// How often sample_brdf takes the specular lobe (0 for a Lambertian).
+fn specular_probability(surface: Surface) -> f32 {
+    if (surface.model == MODEL_LAMBERTIAN) {
+        return 0.0;
+    }
+    let p = DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * surface.metallic;
+    return clamp(p, 0.1, 0.9);
+}
+
+fn smith_g1(n_dot_v: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    return 2.0 * n_dot_v / (n_dot_v + sqrt(a2 + (1.0 - a2) * n_dot_v * n_dot_v));
+}
+
+// A microfacet normal (local frame) visible from v_local.
+fn sample_vndf(v: vec3f, alpha: f32, u: vec2f) -> vec3f {
+    let vh = normalize(vec3f(alpha * v.x, alpha * v.y, v.z));
+    let len2 = vh.x * vh.x + vh.y * vh.y;
+    var t1 = vec3f(1.0, 0.0, 0.0);
+    if (len2 > 0.0) {
+        t1 = vec3f(-vh.y, vh.x, 0.0) / sqrt(len2);
+    }
+    let t2 = cross(vh, t1);
+    let r = sqrt(u.x);
+    let phi = 2.0 * PI * u.y;
+    let p1 = r * cos(phi);
+    let s = 0.5 * (1.0 + vh.z);
+    let p2 = (1.0 - s) * sqrt(max(1.0 - p1 * p1, 0.0)) + s * r * sin(phi);
+    let nh = p1 * t1 + p2 * t2 + sqrt(max(1.0 - p1 * p1 - p2 * p2, 0.0)) * vh;
+    return normalize(vec3f(alpha * nh.x, alpha * nh.y, max(nh.z, 0.0)));
+}
+
+// The specular lobe's own density of l (visible normals, reflected).
+fn specular_pdf(surface: Surface, l: vec3f) -> f32 {
+    let n_dot_v = dot(surface.normal, surface.view);
+    let n_dot_l = dot(surface.normal, l);
+    if (n_dot_v <= 0.0 || n_dot_l <= 0.0) {
+        return 0.0;
+    }
+    let h = normalize(surface.view + l);
+    let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
+    return smith_g1(n_dot_v, alpha) * ggx_d(dot(surface.normal, h), alpha) / (4.0 * n_dot_v);
+}
+
+// The solid-angle density with which sample_brdf draws the world direction l.
+fn brdf_pdf(surface: Surface, l: vec3f) -> f32 {
+    let n_dot_l = dot(surface.normal, l);
+    if (n_dot_l <= 0.0 || dot(surface.normal, surface.view) <= 0.0) {
+        return 0.0;
+    }
+    let p = specular_probability(surface);
+    var pdf = (1.0 - p) * n_dot_l * INV_PI;
+    if (p > 0.0) {
+        pdf += p * specular_pdf(surface, l);
+    }
+    return pdf;
+}
+
+// A world direction drawn from the BRDF (lobe chosen by w), or the zero
+// vector when it falls below the surface.
+fn sample_brdf(surface: Surface, u: vec2f, w: f32) -> vec3f {
+    let f = basis_about(surface.normal);
+    var l: vec3f;
+    if (w < specular_probability(surface)) {
+        let v = to_local(f, surface.view);
+        if (v.z <= 0.0) {
+            return vec3f(0.0);
+        }
+        let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
+        let h = sample_vndf(v, alpha, u);
+        l = 2.0 * dot(v, h) * h - v;
+    } else {
+        let r = sqrt(u.x);
+        let phi = 2.0 * PI * u.y;
+        l = vec3f(r * cos(phi), r * sin(phi), sqrt(max(1.0 - u.x, 0.0)));
+    }
+    if (l.z <= 0.0) {
+        return vec3f(0.0);
+    }
+    return normalize(from_local(f, l));
+}
+
 // Add to the 64-bit shadow-ray counter (low word, carry into the high word).
 fn count_shadow_rays(n: u32) {
     if (n == 0u) {

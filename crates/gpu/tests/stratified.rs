@@ -293,3 +293,65 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
         );
     }
 }
+
+#[test]
+fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
+    use mediancut_core::scene::{Material, MetallicRoughness};
+    let ctx = context();
+    let mut triangles = shapes::sphere(Vec3::new(0.0, 1.0, 0.0), 1.0, 64, 32, 0);
+    triangles.extend(shapes::ground(8.0, 0.0, 1));
+    let scene = Scene {
+        name: "glossy metal sphere".into(),
+        triangles,
+        materials: vec![
+            Material {
+                name: "glossy metal".into(),
+                base_color: [0.95, 0.8, 0.6, 1.0],
+                pbr: Some(MetallicRoughness {
+                    metallic: 1.0,
+                    roughness: 0.25,
+                    texture: None,
+                }),
+                ..Default::default()
+            },
+            Material::default(),
+        ],
+        ..Default::default()
+    };
+    // A sky without a sun, in broad bands: map sampling spreads its samples
+    // over the whole sky, while the glossy lobe wants a small part of it.
+    let mut map = EnvMap::uniform(256, 128, [0.0; 3]);
+    for y in 0..128 {
+        for x in 0..256 {
+            let band = if (x / 32 + y / 16) % 2 == 0 { 1.0 } else { 0.2 };
+            let sky = if y < 64 { 1.0 } else { 0.3 };
+            *map.texel_mut(x, y) = [band * sky, band * sky * 0.9, band * sky * 0.8];
+        }
+    }
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
+        size: (48, 36),
+    };
+    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 4096, false);
+    let reference_mean = mean_luminance(&reference);
+    // Unbiased with the GGX lobe's own sampling in the mix.
+    let (mis, rays_mis) = render(&ctx, &frame, Mode::Environment, 1, 256, true);
+    let mean = mean_luminance(&mis);
+    assert!(
+        (mean / reference_mean - 1.0).abs() < 0.01,
+        "MIS: mean {mean} vs reference {reference_mean}"
+    );
+    // And less noisy than map sampling alone for the same shadow rays.
+    let (plain, rays_plain) = render(&ctx, &frame, Mode::Environment, 1, 512, false);
+    let (e_mis, e_plain) = (
+        relative_rmse(&mis, &reference),
+        relative_rmse(&plain, &reference),
+    );
+    println!("glossy: MIS {e_mis} ({rays_mis} rays), map only {e_plain} ({rays_plain} rays)");
+    assert!(
+        e_mis < 0.8 * e_plain,
+        "MIS {e_mis} ({rays_mis} shadow rays) is not clearly below map sampling's {e_plain} ({rays_plain})"
+    );
+}
