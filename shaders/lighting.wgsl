@@ -57,7 +57,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 radiance = stratified_radiance(at, &shadow_rays);
             }
             default: {
-                radiance = lights_radiance(at, &shadow_rays);
+                radiance = lights_radiance(at, &shadow_rays) + specular_from_map(at, &shadow_rays);
             }
         }
         // What the surface emits, seen by the camera (it lights nothing

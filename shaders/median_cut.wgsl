@@ -21,8 +21,45 @@ fn lights_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
         }
         *shadow_rays += 1u;
         if (!occluded(at.surface.origin, light.direction, 0.0, T_INF)) {
-            radiance += brdf(at.surface, light.direction) * light.irradiance * cos_theta;
+            var f = brdf(at.surface, light.direction);
+            if (params.specular_map != 0u) {
+                f = brdf_diffuse(at.surface, light.direction);
+            }
+            radiance += f * light.irradiance * cos_theta;
         }
     }
     return f32(at.stride) * radiance;
+}
+
+// With params.specular_map (`--specular environment`): the specular lobe
+// from one sample of its own (GGX visible normals) per camera sample,
+// looking up the map, with a shadow ray: f_s L cos / pdf_s, where f_s is
+// brdf() less its diffuse lobe. An unbiased estimate of the specular part
+// of the environment lighting; the lights keep the diffuse part.
+fn specular_from_map(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
+    let surface = at.surface;
+    if (params.specular_map == 0u || surface.model == MODEL_LAMBERTIAN || !at.first_chunk) {
+        return vec3f(0.0);
+    }
+    let f = basis_about(surface.normal);
+    let v = to_local(f, surface.view);
+    if (v.z <= 0.0) {
+        return vec3f(0.0);
+    }
+    var rng = pcg_hash(at.rng ^ 0x68e31da4u);
+    let u = vec2f(rng_next(&rng), rng_next(&rng));
+    let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
+    let h = sample_vndf(v, alpha, u);
+    let l = normalize(from_local(f, 2.0 * dot(v, h) * h - v));
+    let cos_l = dot(surface.normal, l);
+    let pdf = specular_pdf(surface, l);
+    if (cos_l <= 0.0 || pdf <= 0.0) {
+        return vec3f(0.0);
+    }
+    *shadow_rays += 1u;
+    if (occluded(surface.origin, l, 0.0, T_INF)) {
+        return vec3f(0.0);
+    }
+    let specular = brdf(surface, l) - brdf_diffuse(surface, l);
+    return specular * background(l) * (cos_l / pdf);
 }

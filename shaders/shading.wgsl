@@ -47,7 +47,8 @@ struct Params {
     env_cell: u32,
     // 1 when some material needs a look at each ray hit (accept_hit).
     surface_tests: u32,
-    _pad0: u32,
+    // Median cut: 1 takes the specular lobe from BRDF samples of the map.
+    specular_map: u32,
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
@@ -696,6 +697,19 @@ fn sample_brdf(surface: Surface, u: vec2f, w: f32) -> vec3f {
         return vec3f(0.0);
     }
     return normalize(from_local(f, l));
+}
+
+// The diffuse lobe of brdf() alone: (1 - metallic) (1 - F) baseColor / pi.
+fn brdf_diffuse(surface: Surface, l: vec3f) -> vec3f {
+    if (surface.model == MODEL_LAMBERTIAN) {
+        return surface.albedo * INV_PI;
+    }
+    if (dot(surface.normal, l) <= 0.0 || dot(surface.normal, surface.view) <= 0.0) {
+        return vec3f(0.0);
+    }
+    let h = normalize(surface.view + l);
+    let fr = schlick(vec3f(DIELECTRIC_F0), max(dot(surface.view, h), 0.0)).x;
+    return (1.0 - surface.metallic) * (1.0 - fr) * surface.albedo * INV_PI;
 }
 
 // Add to the 64-bit shadow-ray counter (low word, carry into the high word).

@@ -234,6 +234,53 @@ fn the_ray_query_tracer_renders_what_the_bvh_does() {
 }
 
 #[test]
+fn specular_from_the_map_is_a_median_cut_option() {
+    let dir = scratch("render-specular");
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "32x24",
+            "--spp",
+            "2",
+            "--specular",
+            "environment",
+            "-o",
+            "a.png",
+            "--stats",
+            "a.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("a.json")).unwrap()).unwrap();
+    assert_eq!(stats["specular"], "environment");
+    // The other lightings already sample the map's specular light.
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "--mode",
+            "environment",
+            "--specular",
+            "environment",
+            "--size",
+            "8x8",
+            "-o",
+            "b.png",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("--specular environment"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("b.png").exists());
+}
+
+#[test]
 fn render_errors_are_clear() {
     let dir = scratch("render-bad");
     std::fs::write(dir.join("broken.gltf"), b"{ not json").unwrap();

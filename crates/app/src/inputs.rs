@@ -18,6 +18,25 @@ use mediancut_gpu::{Tracer, TracerChoice, wgpu};
 
 use crate::error::{AppError, Result, io, usage};
 
+/// `--specular`: where median cut's specular lobe gets its light.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum SpecularSource {
+    /// From the lights, as the paper does: n highlights on glossy surfaces.
+    #[default]
+    Lights,
+    /// From the map, by GGX sampling with a shadow ray: its reflection.
+    Environment,
+}
+
+impl SpecularSource {
+    pub fn name(self) -> &'static str {
+        match self {
+            SpecularSource::Lights => "lights",
+            SpecularSource::Environment => "environment",
+        }
+    }
+}
+
 /// `--tracer`: which tracer to build (see [`mediancut_gpu::tracer`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum TracerArg {

@@ -12,8 +12,8 @@ use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
 
 use crate::error::{Result, usage};
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, check_outputs, load_map,
-    load_scene_as, ms, parse_size, timed, write_json,
+    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource,
+    check_outputs, load_map, load_scene_as, ms, parse_size, timed, write_json,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -52,10 +52,16 @@ pub struct RenderArgs {
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
-    /// Environment mode: add a cosine-weighted sample to each map sample,
-    /// combined by multiple importance sampling (two shadow rays a sample).
+    /// Environment mode: add a BRDF sample to each map sample, combined by
+    /// multiple importance sampling (two shadow rays a sample).
     #[arg(long)]
     pub mis: bool,
+    /// Median cut: where glossy materials' specular lobe gets its light:
+    /// from the lights (n highlights), or from the map itself by one GGX
+    /// sample per camera sample with a shadow ray (reflections of the map;
+    /// the lights then light the diffuse lobe only).
+    #[arg(long, value_enum, default_value = "lights")]
+    pub specular: SpecularSource,
     /// Environment mode: also light the scene with these directional lights
     /// (a lights.json, e.g. a sun split from the map with `lights
     /// --split-sun`, rendered with --env set to its residual), one shadow
@@ -116,6 +122,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     // The camera's own checks, before any work.
     args.view.request().check()?;
     let mode: Mode = args.mode.into();
+    if args.specular == SpecularSource::Environment && mode != Mode::MedianCut {
+        return Err(usage(
+            "--specular environment splits median cut's lighting; the other modes already sample the map's specular light",
+        ));
+    }
     if args.light_rig.is_some() && mode != Mode::Environment {
         return Err(usage(
             "--light-rig adds delta lights to --mode environment only",
@@ -160,6 +171,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         }
         _ => renderer.upload_lights(&lights)?,
     }
+    renderer.set_specular_from_map(args.specular == SpecularSource::Environment);
     let upload_ms = ms(t);
 
     let bar = indicatif::ProgressBar::new(1);
@@ -222,6 +234,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "method": args.cut.method.name(),
             "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
             "mis": mode == Mode::Environment && args.mis,
+            "specular": (mode == Mode::MedianCut).then(|| args.specular.name()),
             "spp": args.spp,
             "width": width,
             "height": height,

@@ -150,7 +150,9 @@ pub struct GpuParams {
     pub env_cell: u32,
     /// 1 when some material needs a look at each hit (alpha, single-sided).
     pub surface_tests: u32,
-    pub _pad: u32,
+    /// Median cut: 1 takes the specular lobe from BRDF samples of the map
+    /// (the lights then light the diffuse lobe only).
+    pub specular_map: u32,
 }
 
 /// `EnvLayout` in shading.wgsl: where the sampling tables start in the

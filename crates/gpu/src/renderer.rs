@@ -164,6 +164,8 @@ pub struct Renderer {
     has_scene: bool,
     ray_epsilon: f32,
     surface_tests: bool,
+    /// Median cut: the specular lobe from the map (set_specular_from_map).
+    specular_from_map: bool,
     env: Option<UploadedEnvironment>,
     light_count: u32,
     /// Whether the lights uploaded carry their strata (stratified mode).
@@ -250,6 +252,7 @@ impl Renderer {
             has_scene: false,
             ray_epsilon: 0.0,
             surface_tests: false,
+            specular_from_map: false,
             env: None,
             light_count: 0,
             has_strata: false,
@@ -527,6 +530,15 @@ impl Renderer {
         self.lights_in_environment = on;
     }
 
+    /// Median cut with `--specular environment`: the lights light the
+    /// diffuse lobe only, and each camera sample adds one sample of the
+    /// specular lobe (GGX visible normals) looking up the map, with a
+    /// shadow ray, so that glossy reflections show the map rather than n
+    /// highlights. Lambertian surfaces are unaffected.
+    pub fn set_specular_from_map(&mut self, on: bool) {
+        self.specular_from_map = on;
+    }
+
     fn uses_lights(&self, mode: Mode) -> bool {
         mode.uses_lights() || (mode == Mode::Environment && self.lights_in_environment)
     }
@@ -605,7 +617,7 @@ impl Renderer {
             mis: settings.mis as u32,
             env_cell: env.cell,
             surface_tests: self.surface_tests as u32,
-            _pad: 0,
+            specular_map: (self.specular_from_map && settings.mode == Mode::MedianCut) as u32,
         })
     }
 

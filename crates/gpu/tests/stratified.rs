@@ -294,21 +294,20 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
     }
 }
 
-#[test]
-fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
+/// A glossy sphere (roughness 0.25) on a floor.
+fn glossy_scene(metallic: f32) -> Scene {
     use mediancut_core::scene::{Material, MetallicRoughness};
-    let ctx = context();
     let mut triangles = shapes::sphere(Vec3::new(0.0, 1.0, 0.0), 1.0, 64, 32, 0);
     triangles.extend(shapes::ground(8.0, 0.0, 1));
-    let scene = Scene {
-        name: "glossy metal sphere".into(),
+    Scene {
+        name: "glossy sphere".into(),
         triangles,
         materials: vec![
             Material {
-                name: "glossy metal".into(),
+                name: "glossy".into(),
                 base_color: [0.95, 0.8, 0.6, 1.0],
                 pbr: Some(MetallicRoughness {
-                    metallic: 1.0,
+                    metallic,
                     roughness: 0.25,
                     texture: None,
                 }),
@@ -317,9 +316,12 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
             Material::default(),
         ],
         ..Default::default()
-    };
-    // A sky without a sun, in broad bands: map sampling spreads its samples
-    // over the whole sky, while the glossy lobe wants a small part of it.
+    }
+}
+
+/// A sky without a sun, in broad bands: map sampling spreads its samples
+/// over the whole sky, while a glossy lobe wants a small part of it.
+fn banded_sky() -> EnvMap {
     let mut map = EnvMap::uniform(256, 128, [0.0; 3]);
     for y in 0..128 {
         for x in 0..256 {
@@ -328,6 +330,66 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
             *map.texel_mut(x, y) = [band * sky, band * sky * 0.9, band * sky * 0.8];
         }
     }
+    map
+}
+
+#[test]
+fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
+    let ctx = context();
+    let scene = glossy_scene(0.5);
+    let map = banded_sky();
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
+        size: (48, 36),
+    };
+    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 4096, true);
+    let (from_lights, _) = render(&ctx, &frame, Mode::MedianCut, 64, 64, false);
+    let split = {
+        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+        let sampler = EnvSampler::new(frame.map);
+        r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
+            .unwrap();
+        r.upload_environment(frame.map, &sampler).unwrap();
+        r.upload_strata(&lights(frame.map, 64), frame.map, &sampler)
+            .unwrap();
+        r.set_specular_from_map(true);
+        r.begin(RenderSettings {
+            mode: Mode::MedianCut,
+            camera: frame.camera,
+            width: frame.size.0,
+            height: frame.size.1,
+            env_transform: EnvTransform::default(),
+            seed: 9,
+            light_interleave: interleave_for(64, r.light_count()),
+            mis: false,
+        })
+        .unwrap();
+        r.render(64, &mut |_, _| {}).unwrap();
+        r.read().unwrap().image
+    };
+    let (e_lights, e_split) = (
+        relative_rmse(&from_lights, &reference),
+        relative_rmse(&split, &reference),
+    );
+    println!("glossy, 64 lights: specular from the lights {e_lights}, from the map {e_split}");
+    assert!(
+        e_split < 0.5 * e_lights,
+        "the specular lobe from the map ({e_split}) should be far closer to the reference than from 64 point lights ({e_lights})"
+    );
+    let (mean, reference_mean) = (mean_luminance(&split), mean_luminance(&reference));
+    assert!(
+        (mean / reference_mean - 1.0).abs() < 0.02,
+        "split: mean {mean} vs reference {reference_mean}"
+    );
+}
+
+#[test]
+fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
+    let ctx = context();
+    let scene = glossy_scene(1.0);
+    let map = banded_sky();
     let frame = Frame {
         scene: &scene,
         map: &map,

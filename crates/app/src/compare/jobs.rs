@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::CompareArgs;
 use super::metrics::Errors;
-use crate::inputs::LightsPerSample;
+use crate::inputs::{LightsPerSample, SpecularSource};
 
 /// Everything that determines an image: equal settings, equal image.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,9 +32,12 @@ pub struct ImageSettings {
     pub placement: Option<String>,
     pub lights: Option<usize>,
     pub lights_per_sample: Option<LightsPerSample>,
-    /// Environment jobs: cosine sampling added, by MIS.
+    /// Environment jobs: BRDF sampling added, by MIS.
     #[serde(default)]
     pub mis: bool,
+    /// Median cut jobs: the specular lobe from the map (`--specular environment`).
+    #[serde(default)]
+    pub specular_from_map: bool,
     pub spp: u32,
     pub seed: u32,
     pub version: String,
@@ -58,6 +61,7 @@ pub enum JobKind {
     MedianCut {
         cut: CutOptions,
         per_sample: LightsPerSample,
+        specular: SpecularSource,
     },
     /// The map, importance-sampled (with cosine sampling and MIS when `mis`).
     Environment { mis: bool },
@@ -95,6 +99,16 @@ impl Job {
             JobKind::Environment { .. } => None,
         }
     }
+    /// Median cut jobs that take the specular lobe from the map.
+    pub fn specular_from_map(&self) -> bool {
+        matches!(
+            self.kind,
+            JobKind::MedianCut {
+                specular: SpecularSource::Environment,
+                ..
+            }
+        )
+    }
     pub fn mis(&self) -> bool {
         matches!(self.kind, JobKind::Environment { mis: true })
     }
@@ -120,26 +134,33 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
         for &placement in &args.place {
             for &n in &args.lights {
                 for &per_sample in &args.lights_per_sample {
-                    let suffix = match per_sample {
-                        LightsPerSample::Interleaved => "",
-                        LightsPerSample::All => "-all",
-                    };
-                    jobs.push(Job {
-                        id: format!(
-                            "mc-{}-{}-{n}{suffix}-{w}x{h}",
-                            method.name(),
-                            placement.name()
-                        ),
-                        kind: JobKind::MedianCut {
-                            cut: CutOptions {
-                                lights: n,
-                                placement,
-                                method,
+                    for &specular in &args.specular {
+                        let suffix = match per_sample {
+                            LightsPerSample::Interleaved => "",
+                            LightsPerSample::All => "-all",
+                        };
+                        let specular_suffix = match specular {
+                            SpecularSource::Lights => "",
+                            SpecularSource::Environment => "-specmap",
+                        };
+                        jobs.push(Job {
+                            id: format!(
+                                "mc-{}-{}-{n}{suffix}{specular_suffix}-{w}x{h}",
+                                method.name(),
+                                placement.name()
+                            ),
+                            kind: JobKind::MedianCut {
+                                cut: CutOptions {
+                                    lights: n,
+                                    placement,
+                                    method,
+                                },
+                                per_sample,
+                                specular,
                             },
-                            per_sample,
-                        },
-                        spp: args.mc_spp,
-                    });
+                            spp: args.mc_spp,
+                        });
+                    }
                 }
             }
         }

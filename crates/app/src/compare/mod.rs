@@ -38,8 +38,8 @@ use serde_json::json;
 
 use crate::error::{Result, io, usage};
 use crate::inputs::{
-    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, cut, load_map, load_scene_as, ms,
-    parse_size, write_json,
+    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource, cut, load_map,
+    load_scene_as, ms, parse_size, write_json,
 };
 
 #[derive(Debug, Args)]
@@ -76,6 +76,10 @@ pub struct CompareArgs {
     /// Environment renders add cosine sampling, combined by MIS.
     #[arg(long)]
     pub mis: bool,
+    /// Median cut runs' specular lobe: from the lights, from the map
+    /// (`render --specular`), or both (lights,environment).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "lights")]
+    pub specular: Vec<SpecularSource>,
     /// Samples per pixel of the environment-lit reference.
     #[arg(long, default_value_t = 1024)]
     pub reference_spp: u32,
@@ -154,6 +158,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         lights: None,
         lights_per_sample: None,
         mis: false,
+        specular_from_map: false,
         spp: 0,
         seed: args.gpu.seed,
         version: env!("CARGO_PKG_VERSION").into(),
@@ -248,6 +253,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             lights: job.lights(),
             lights_per_sample: job.lights_per_sample(),
             mis: job.mis(),
+            specular_from_map: job.specular_from_map(),
             spp: job.spp,
             ..base_settings.clone()
         };
@@ -275,6 +281,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                     }
                     JobKind::Environment { .. } => (0, env_table_ms),
                 };
+                renderer.set_specular_from_map(job.specular_from_map());
                 let t = Instant::now();
                 renderer.begin(settings_for(&settings, job.mode(), transform, lights_used))?;
                 renderer.render(job.spp, &mut |_, _| bar.tick())?;
@@ -335,6 +342,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 "lights": job.lights(),
                 "lights_per_sample": job.lights_per_sample().map(|l| l.name()),
                 "mis": job.mis(),
+                "specular": (job.mode() == Mode::MedianCut).then(|| if job.specular_from_map() { "environment" } else { "lights" }),
                 "lights_used": r.lights_used,
                 "spp": job.spp,
                 "ms": { "preprocess": r.preprocess_ms, "render": r.render_ms, "total": r.preprocess_ms + r.render_ms },

@@ -11,10 +11,15 @@ fn series_of(job: &Job) -> (String, String) {
     match job.mode() {
         Mode::MedianCut => (
             format!(
-                "median cut: {} partition, {}, {} lights per sample",
+                "median cut: {} partition, {}, {} lights per sample{}",
                 job.method().map_or("", |m| m.name()),
                 job.placement().map_or("", |p| p.name()),
-                job.lights_per_sample().map_or("", |l| l.name())
+                job.lights_per_sample().map_or("", |l| l.name()),
+                if job.specular_from_map() {
+                    ", specular from the map"
+                } else {
+                    ""
+                }
             ),
             format!("n={}", job.lights().unwrap_or(0)),
         ),
