@@ -18,7 +18,12 @@ fn run(dir: &Path, extra: &[&str]) -> serde_json::Value {
             "--methods",
             "median-cut,variance",
         ])
-        .args(["--spp", "1,16,128", "--mc-spp", "4", "-o"])
+        .args(["--spp", "1,16,128"])
+        .args(match extra.contains(&"--mc-spp") {
+            true => &[][..],
+            false => &["--mc-spp", "4"][..],
+        })
+        .arg("-o")
         .arg(dir)
         .args(extra)
         .output()
@@ -193,4 +198,38 @@ fn object_pixel_errors_noise_floor_and_the_new_modes() {
         6
     );
     assert_eq!(count(&|r| r["mode"] == "stratified"), 2 * 3);
+}
+
+#[test]
+fn matched_anti_aliasing_gives_each_light_its_own_sample() {
+    let dir = std::env::temp_dir().join(format!("mediancut-compare-aa-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let summary = run(
+        &dir,
+        &[
+            "--reference-spp",
+            "64",
+            "--lights-per-sample",
+            "interleaved",
+            "--mc-spp",
+            "matched",
+        ],
+    );
+    let runs = summary["runs"].as_array().unwrap();
+    let mut seen = 0;
+    for r in runs.iter().filter(|r| r["mode"] == "median-cut") {
+        // One sample per light, up to the reference's samples.
+        let n = r["lights"].as_u64().unwrap();
+        assert_eq!(r["spp"].as_u64().unwrap(), n.min(64), "{}", r["id"]);
+        seen += 1;
+    }
+    assert_eq!(seen, 6);
+    // An unknown word is a clear error.
+    let out = Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .args(["compare", "--mc-spp", "lots", "-o"])
+        .arg(dir.join("never"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'matched'"));
 }

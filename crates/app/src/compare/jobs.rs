@@ -12,8 +12,8 @@ use mediancut_core::scene::Camera;
 use mediancut_gpu::{Mode, RenderSettings};
 use serde::{Deserialize, Serialize};
 
-use super::CompareArgs;
 use super::metrics::Errors;
+use super::{CompareArgs, McSpp};
 use crate::inputs::{LightsPerSample, SpecularSource};
 
 /// Everything that determines an image: equal settings, equal image.
@@ -158,7 +158,10 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
                                 per_sample,
                                 specular,
                             },
-                            spp: args.mc_spp,
+                            spp: match args.mc_spp {
+                                McSpp::Fixed(spp) => spp,
+                                McSpp::Matched => (n as u32).min(args.reference_spp),
+                            },
                         });
                     }
                 }

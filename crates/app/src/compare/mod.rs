@@ -61,9 +61,14 @@ pub struct CompareArgs {
     /// Samples per pixel of the environment renders.
     #[arg(long, value_delimiter = ',', default_value = "1,4,16,64")]
     pub spp: Vec<u32>,
-    /// Samples per pixel of the median cut renders (antialiasing only).
-    #[arg(long, default_value_t = 4)]
-    pub mc_spp: u32,
+    /// Samples per pixel of the median cut renders (antialiasing only), or
+    /// "matched": each run takes as many samples as it has lights (up to
+    /// --reference-spp), so that with --lights-per-sample interleaved every
+    /// light is evaluated once per pixel at a sub-pixel position of its
+    /// own and outlines are anti-aliased like the reference's, for the
+    /// same shadow rays.
+    #[arg(long, default_value = "4", value_parser = parse_mc_spp)]
+    pub mc_spp: McSpp,
     /// How median cut renders spread their lights over a pixel's samples:
     /// all (every light at every sample, the default here: the study's
     /// errors at a given spp), interleaved (each light once per pixel, far
@@ -99,6 +104,23 @@ pub struct CompareArgs {
     pub gpu: GpuArgs,
 }
 
+/// `--mc-spp`: a sample count, or one sample per light.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum McSpp {
+    Fixed(u32),
+    Matched,
+}
+
+fn parse_mc_spp(s: &str) -> std::result::Result<McSpp, String> {
+    match s {
+        "matched" => Ok(McSpp::Matched),
+        _ => s
+            .parse()
+            .map(McSpp::Fixed)
+            .map_err(|_| format!("'{s}': a number of samples, or 'matched'")),
+    }
+}
+
 /// Run `mediancut compare`.
 pub fn compare(args: &CompareArgs) -> Result<()> {
     let start = Instant::now();
@@ -109,7 +131,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     }
     if args.lights.contains(&0)
         || args.spp.contains(&0)
-        || args.mc_spp == 0
+        || args.mc_spp == McSpp::Fixed(0)
         || args.reference_spp == 0
     {
         return Err(usage(
