@@ -320,3 +320,20 @@ fn the_viewer_renders_with_ray_queries_and_says_so() {
     h.get_by_label("tracer: ray-query");
     assert!(h.query_by_label_contains("error").is_none());
 }
+
+#[test]
+fn every_glyph_the_file_dialog_draws_is_in_the_fonts() {
+    // The icons egui_file 0.29 draws (its title, folder and file marks and
+    // buttons): each must have a glyph in the fonts the viewer installs, or
+    // it shows as a missing-glyph box.
+    let mut h = harness((64, 48));
+    h.step();
+    let missing: Vec<char> = h.ctx.fonts_mut(|fonts| {
+        let font = eframe::egui::FontId::proportional(14.0);
+        ['⟲', '⬆', '💾', '📁', '📂', '🗀', '🗋']
+            .into_iter()
+            .filter(|&c| !fonts.has_glyph(&font, c))
+            .collect()
+    });
+    assert!(missing.is_empty(), "no glyph for {missing:?}");
+}
