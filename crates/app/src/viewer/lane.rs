@@ -71,10 +71,20 @@ impl Lane {
         Ok(())
     }
 
-    /// Add samples within `budget` rays unless `limit` samples are done.
+    /// Add samples within `budget` rays unless `limit` samples are done:
+    /// as many as the budget holds, so that cheap samples (median cut with
+    /// one light each) do not take a frame apiece, except that a frame just
+    /// begun shows its first sample alone (at once, and what the automatic
+    /// exposure is taken from).
     pub fn step(&mut self, limit: u32, budget: u64) -> Result<(), RenderError> {
-        if self.renderer.samples_done() < limit {
-            self.renderer.step(budget)?;
+        let first = self.renderer.samples_done() == 0;
+        let mut left = budget;
+        while self.renderer.samples_done() < limit && left > 0 {
+            let used = self.renderer.step(left)?;
+            if used == 0 || (first && self.renderer.samples_done() > 0) {
+                break;
+            }
+            left = left.saturating_sub(used);
         }
         Ok(())
     }

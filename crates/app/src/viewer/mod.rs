@@ -604,7 +604,7 @@ impl ViewerApp {
     }
 
     /// Whether either lane still has samples to add.
-    fn busy(&self) -> bool {
+    pub(crate) fn busy(&self) -> bool {
         self.main.renderer.samples_done() < self.max_samples(self.mode)
             || (self.split.is_some()
                 && self.other.as_ref().is_some_and(|o| {
@@ -643,9 +643,15 @@ impl ViewerApp {
             0.9
         };
         self.frame_rays = ((self.frame_rays as f64 * grow) as u64).clamp(1 << 15, 1 << 26);
-        // Rays per second from the GPU's own count, read back without waiting.
+        // Rays per second from the GPU's own count, read back without
+        // waiting, over the time the renderer had work: an interval in
+        // which no ray was added (all samples done) moves the time base on
+        // and keeps the last rate, so idling does not dilute it.
         if let Some(count) = self.main.renderer.poll_ray_count() {
             match self.rays_seen {
+                Some((_, previous)) if count == previous && !self.busy() => {
+                    self.rays_seen = Some((now, count));
+                }
                 Some((t, previous)) if count >= previous => {
                     let dt = now.duration_since(t).as_secs_f64();
                     if dt > 0.5 {

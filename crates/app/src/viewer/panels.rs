@@ -193,7 +193,15 @@ impl ViewerApp {
         if self.show_timings {
             ui.label(format!("median cut: {:.1} ms", self.median_cut_ms));
             ui.label(format!("frame: {:.0} ms", self.frame_ms));
-            ui.label(format!("rays/s: {:.2} M", self.rays_per_second / 1e6));
+            ui.label(format!(
+                "rays/s: {:.2} M{}",
+                self.rays_per_second / 1e6,
+                if self.busy() {
+                    ""
+                } else {
+                    " (while rendering)"
+                }
+            ));
         }
     }
 
