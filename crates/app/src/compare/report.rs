@@ -53,8 +53,14 @@ pub fn plot_svg(records: &[Record]) -> String {
             )
         })
         .collect();
+    let mut series: Vec<String> = points.iter().map(|p| p.0.clone()).collect();
+    series.sort();
+    series.dedup();
+    // The legend below the axes, one line a series, so that long names
+    // neither run off the picture nor cover the points.
+    let total_h = h + 18.0 * series.len() as f64 + 10.0;
     let mut svg = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{total_h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     );
     if points.is_empty() {
         svg.push_str("<text x=\"20\" y=\"30\">no errors to plot</text></svg>\n");
@@ -102,10 +108,6 @@ pub fn plot_svg(records: &[Record]) -> String {
     let colors = [
         "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
     ];
-    let mut series: Vec<String> = points.iter().map(|p| p.0.clone()).collect();
-    series.dedup();
-    series.sort();
-    series.dedup();
     for (i, name) in series.iter().enumerate() {
         let color = colors[i % colors.len()];
         let mut pts: Vec<&(String, f64, f64, String)> =
@@ -131,10 +133,10 @@ pub fn plot_svg(records: &[Record]) -> String {
         }
         svg.push_str(&format!(
             "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"12\" fill=\"{color}\"/><text x=\"{}\" y=\"{}\">{}</text>\n",
-            w - margin - 300.0,
-            margin + 18.0 * i as f64 - 10.0,
-            w - margin - 282.0,
-            margin + 18.0 * i as f64,
+            margin,
+            h + 18.0 * i as f64 - 4.0,
+            margin + 18.0,
+            h + 18.0 * i as f64 + 6.0,
             html_escape(name)
         ));
     }
