@@ -296,6 +296,11 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
 
 /// A glossy sphere (roughness 0.25) on a floor.
 fn glossy_scene(metallic: f32) -> Scene {
+    sphere_of(metallic, 0.25)
+}
+
+/// A metallic-roughness sphere on a floor.
+fn sphere_of(metallic: f32, roughness: f32) -> Scene {
     use mediancut_core::scene::{Material, MetallicRoughness};
     let mut triangles = shapes::sphere(Vec3::new(0.0, 1.0, 0.0), 1.0, 64, 32, 0);
     triangles.extend(shapes::ground(8.0, 0.0, 1));
@@ -308,7 +313,7 @@ fn glossy_scene(metallic: f32) -> Scene {
                 base_color: [0.95, 0.8, 0.6, 1.0],
                 pbr: Some(MetallicRoughness {
                     metallic,
-                    roughness: 0.25,
+                    roughness,
                     texture: None,
                 }),
                 ..Default::default()
@@ -416,4 +421,32 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
         e_mis < 0.8 * e_plain,
         "MIS {e_mis} ({rays_mis} shadow rays) is not clearly below map sampling's {e_plain} ({rays_plain})"
     );
+}
+
+#[test]
+fn where_point_lights_stop_approximating_a_glossy_lobe() {
+    // Median cut's 256 lights against the environment reference on a metal
+    // sphere, as the roughness falls: a rough lobe integrates the lights
+    // smoothly, a glossy one picks out single lights.
+    let ctx = context();
+    let map = default_sky(256);
+    let mut errors = Vec::new();
+    for roughness in [1.0f32, 0.6, 0.35, 0.15] {
+        let scene = sphere_of(1.0, roughness);
+        let frame = Frame {
+            scene: &scene,
+            map: &map,
+            camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
+            size: (48, 36),
+        };
+        let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 2048, true);
+        let (lights, _) = render(&ctx, &frame, Mode::MedianCut, 256, 16, false);
+        errors.push((roughness, relative_rmse(&lights, &reference)));
+    }
+    println!("median cut, 256 lights, metal sphere: (roughness, relative RMSE) {errors:?}");
+    // Measured: 0.048, 0.044, 0.18, 6.0. Rough: close; glossy: far off
+    // (the sun, one of the lights, becomes a spike).
+    assert!(errors[0].1 < 0.07 && errors[1].1 < 0.07, "{errors:?}");
+    assert!(errors[2].1 > 2.0 * errors[0].1, "{errors:?}");
+    assert!(errors[3].1 > 10.0 * errors[0].1, "{errors:?}");
 }
