@@ -22,10 +22,40 @@ const LARGE_FRACTION: f64 = 0.005;
 /// driver has them (CI's Mesa 25 does; `MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1`
 /// skips them out loud on a driver known to lack them).
 fn golden(mode: Mode, spp: u32, name: &str) {
+    golden_of(default_scene(), mode, spp, name);
+}
+
+/// The built-in scene with glTF metallic-roughness materials: a polished
+/// gold sphere and pillar, a rough red dielectric box, a half-metal blue
+/// sphere (the white sphere, pillar, box and small sphere of the scene).
+fn glossy_scene() -> mediancut_core::scene::Scene {
+    use mediancut_core::scene::MetallicRoughness;
+    let mut scene = default_scene();
+    for (name, metallic, roughness) in [
+        ("white", 1.0, 0.3),
+        ("gold", 1.0, 0.15),
+        ("red", 0.0, 0.5),
+        ("blue", 0.5, 0.35),
+    ] {
+        let m = scene
+            .materials
+            .iter_mut()
+            .find(|m| m.name == name)
+            .expect("a material of the built-in scene");
+        m.pbr = Some(MetallicRoughness {
+            metallic,
+            roughness,
+            texture: None,
+        });
+    }
+    scene
+}
+
+fn golden_of(scene: mediancut_core::scene::Scene, mode: Mode, spp: u32, name: &str) {
     let ctx = GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
-    golden_with(&ctx, Tracer::Bvh, mode, spp, name);
+    golden_with(&ctx, &scene, Tracer::Bvh, mode, spp, name);
     if mediancut_gpu::tracer::has_ray_queries(&ctx.device) {
-        golden_with(&ctx, Tracer::RayQuery, mode, spp, name);
+        golden_with(&ctx, &scene, Tracer::RayQuery, mode, spp, name);
     } else {
         assert!(
             std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1"),
@@ -36,8 +66,14 @@ fn golden(mode: Mode, spp: u32, name: &str) {
     }
 }
 
-fn golden_with(ctx: &GpuContext, tracer: Tracer, mode: Mode, spp: u32, name: &str) {
-    let scene = default_scene();
+fn golden_with(
+    ctx: &GpuContext,
+    scene: &mediancut_core::scene::Scene,
+    tracer: Tracer,
+    mode: Mode,
+    spp: u32,
+    name: &str,
+) {
     let map = default_sky(512);
     let transform = EnvTransform::default();
     let lights = cut_lights(
@@ -51,7 +87,7 @@ fn golden_with(ctx: &GpuContext, tracer: Tracer, mode: Mode, spp: u32, name: &st
     )
     .unwrap();
     let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
-    r.upload_scene(&scene, &Bvh::build(&scene.triangles))
+    r.upload_scene(scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
     r.upload_lights(&lights).unwrap();
@@ -115,4 +151,19 @@ fn golden_median_cut() {
 #[test]
 fn golden_environment() {
     golden(Mode::Environment, 64, "default-environment.png");
+}
+
+#[test]
+fn golden_glossy_median_cut() {
+    golden_of(glossy_scene(), Mode::MedianCut, 4, "glossy-median-cut.png");
+}
+
+#[test]
+fn golden_glossy_environment() {
+    golden_of(
+        glossy_scene(),
+        Mode::Environment,
+        64,
+        "glossy-environment.png",
+    );
 }
