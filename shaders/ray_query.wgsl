@@ -20,10 +20,12 @@ struct Hit {
 }
 
 // Triangles are opaque unless some material needs a look at each hit
-// (tracer.rs); then each candidate is committed only if accept_hit says so.
+// (tracer.rs); then each candidate is committed only if accept_hit says so,
+// and rays that need no look (all_opaque) force opacity.
 fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
     var rq: ray_query;
-    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_NONE, 0xffu, t_min, t_max, origin, direction));
+    let flags = select(RAY_FLAG_NONE, RAY_FLAG_FORCE_OPAQUE, all_opaque(true));
+    rayQueryInitialize(&rq, scene_accel, RayDesc(flags, 0xffu, t_min, t_max, origin, direction));
     while (rayQueryProceed(&rq)) {
         let c = rayQueryGetCandidateIntersection(&rq);
         if (accept_hit(c.primitive_index, c.barycentrics.x, c.barycentrics.y, direction, true)) {
@@ -40,7 +42,9 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
 // Any hit: the traversal stops at the first triangle it finds.
 fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
     var rq: ray_query;
-    rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_TERMINATE_ON_FIRST_HIT, 0xffu, t_min, t_max, origin, direction));
+    // Shadow rays look only at alpha: single-sided faces block them too.
+    let flags = RAY_FLAG_TERMINATE_ON_FIRST_HIT | select(RAY_FLAG_NONE, RAY_FLAG_FORCE_OPAQUE, all_opaque(false));
+    rayQueryInitialize(&rq, scene_accel, RayDesc(flags, 0xffu, t_min, t_max, origin, direction));
     while (rayQueryProceed(&rq)) {
         let c = rayQueryGetCandidateIntersection(&rq);
         if (accept_hit(c.primitive_index, c.barycentrics.x, c.barycentrics.y, direction, false)) {

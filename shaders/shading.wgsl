@@ -40,12 +40,13 @@ struct Params {
     light_interleave: u32,
     // A struct member of a uniform block: 16-byte aligned.
     env_layout: EnvLayout,
-    // Environment mode: 1 adds cosine sampling, combined with the map's by MIS.
+    // Environment mode: 1 adds BRDF sampling, combined with the map's by MIS.
     mis: u32,
     // The side of the map's sampling cells in texels (EnvSampler): the
     // tables and the strata count cells of env_cell x env_cell texels.
     env_cell: u32,
-    // 1 when some material needs a look at each ray hit (accept_hit).
+    // Which looks at each ray hit some material needs (accept_hit): 1 alpha
+    // (every ray), 2 single-sided (camera rays).
     surface_tests: u32,
     // Median cut: 1 takes the specular lobe from BRDF samples of the map.
     specular_map: u32,
@@ -121,8 +122,8 @@ struct Light {
     // (luminance x sin theta), the probability that sample_environment
     // lands in it.
     mass: f32,
-    // The region: x0, y0, x1, y1 in sampling cells (map texels when
-    // env_cell is 1).
+    // The region: x0, y0, x1, y1 in sampling cells (stratified mode, the
+    // one reader; upload_lights leaves it in map texels, unread).
     region: vec4u,
 }
 
@@ -472,6 +473,17 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission);
 }
 
+// The tests (params.surface_tests bits) that concern a camera ray, or a shadow ray.
+fn surface_tests_for(camera: bool) -> u32 {
+    return select(1u, 3u, camera);
+}
+
+// Whether a ray of this kind may skip accept_hit altogether (the
+// traversal can then treat every triangle as opaque).
+fn all_opaque(camera: bool) -> bool {
+    return (params.surface_tests & surface_tests_for(camera)) == 0u;
+}
+
 // The random stream of BLEND's stochastic opacity: set for each camera
 // sample, so that its camera ray and shadow rays draw afresh each sample.
 var<private> opacity_salt: u32;
@@ -484,7 +496,7 @@ var<private> opacity_salt: u32;
 // shadows pass 1 - alpha of the light); a single-sided material's back
 // face lets camera rays through (it still casts shadows).
 fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -> bool {
-    if (params.surface_tests == 0u) {
+    if ((params.surface_tests & surface_tests_for(camera)) == 0u) {
         return true;
     }
     let tri = triangles[triangle];
@@ -529,7 +541,12 @@ fn normal_mapped(sh: Shading, b: vec3f, m: Material, uv: vec2f, ng_file: vec3f, 
     t = normalize(t);
     let bitangent = cross(n, t) * select(-1.0, 1.0, sh.t0.w >= 0.0);
     let c = sample_texture(m.normal_texture, uv).xyz * 2.0 - 1.0;
-    var mapped = normalize(t * (c.x * m.normal_scale) + bitangent * (c.y * m.normal_scale) + n * c.z);
+    let v = t * (c.x * m.normal_scale) + bitangent * (c.y * m.normal_scale) + n * c.z;
+    // A texel blend (or a scale of 0 on a flat texel) can cancel to nothing.
+    if (dot(v, v) <= 1e-12) {
+        return fallback;
+    }
+    var mapped = normalize(v);
     if (back) {
         mapped = -mapped;
     }

@@ -25,6 +25,10 @@ fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -
     return true;
 }
 
+fn all_opaque(camera: bool) -> bool {
+    return true;
+}
+
 @compute @workgroup_size(64, 1, 1)
 fn trace(@builtin(global_invocation_id) gid: vec3u) {
     let i = gid.x;

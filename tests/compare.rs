@@ -232,4 +232,20 @@ fn matched_anti_aliasing_gives_each_light_its_own_sample() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("'matched'"));
+    // With every light at every sample it would be n^2 shadow rays: refused.
+    let out = Command::new(env!("CARGO_BIN_EXE_mediancut"))
+        .args([
+            "compare",
+            "--mc-spp",
+            "matched",
+            "--lights-per-sample",
+            "all",
+            "-o",
+        ])
+        .arg(dir.join("never"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interleaved"));
+    assert!(!dir.join("never").exists());
 }

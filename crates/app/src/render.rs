@@ -295,7 +295,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 },
                 args.lights_per_sample.name()
             ),
-            Mode::Environment if args.mis => " (map and cosine sampling, MIS)".into(),
+            Mode::Environment if args.mis => " (map and BRDF sampling, MIS)".into(),
             Mode::Environment => String::new(),
         }
     );

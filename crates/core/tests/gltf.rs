@@ -108,6 +108,9 @@ fn embedded_buffers_strips_fans_indices_instances_and_cameras() {
             "area {area}"
         );
         assert!(t.normals.is_none(), "no normals in the file: flat shading");
+        // Counter-clockwise seen from +z in the file: the front face stays
+        // +z in both instances, the mirrored one's winding reversed.
+        assert!(t.geometric_normal().z > 0.0, "{:?}", t.positions);
     }
     // The mirrored instance (determinant -2) sits at x in [8, 10].
     let mirrored: Vec<_> = scene
@@ -329,9 +332,19 @@ fn khr_texture_transform_is_read_and_applied() {
     let mut plain = texture.clone();
     plain.transform = mediancut_core::scene::IDENTITY_UV;
     assert!(plain.sample(glam::Vec2::new(0.25, 0.5)).x < 0.01);
-    // The extension's rotation matrix (its GLSL is column-major): (1, 0)
-    // goes to (cos, sin), (0, 1) to (-sin, cos).
+    // The rotation: counter-clockwise in glTF's v-down UV space, so a
+    // quarter turn takes (1, 0) to (0, -1) and (0, 1) to (1, 0) (glTF
+    // issue 1563: the extension's GLSL listing has the transpose).
     let r = texture_transform([0.0, 0.0], std::f32::consts::FRAC_PI_2, [1.0, 1.0]);
-    assert!(r[0].abs() < 1e-6 && (r[3] - 1.0).abs() < 1e-6, "{r:?}");
-    assert!((r[1] + 1.0).abs() < 1e-6 && r[4].abs() < 1e-6, "{r:?}");
+    assert!(r[0].abs() < 1e-6 && (r[3] + 1.0).abs() < 1e-6, "{r:?}");
+    assert!((r[1] - 1.0).abs() < 1e-6 && r[4].abs() < 1e-6, "{r:?}");
+    // Translation after rotation after scale: (1, 0) scaled by 2, turned,
+    // then offset.
+    let m = texture_transform([0.25, 0.5], std::f32::consts::FRAC_PI_2, [2.0, 3.0]);
+    let apply = |u: f32, v: f32| (m[0] * u + m[1] * v + m[2], m[3] * u + m[4] * v + m[5]);
+    let (u, v) = apply(1.0, 0.0);
+    assert!(
+        (u - 0.25).abs() < 1e-6 && (v - (0.5 - 2.0)).abs() < 1e-6,
+        "({u}, {v})"
+    );
 }

@@ -201,8 +201,9 @@ pub fn device_descriptor(
                 wgpu::Features::EXPERIMENTAL_RAY_QUERY,
                 // SAFETY: wgpu marks ray queries experimental (its
                 // implementation may still have bugs); we use them only
-                // through the safe API: opaque triangle geometry, built
-                // once per scene, queried from compute shaders.
+                // through the safe API: one triangle BLAS built once per
+                // scene, queried from compute shaders (opaque, or with
+                // candidates committed by the shader's own test).
                 unsafe { wgpu::ExperimentalFeatures::enabled() },
                 limits.using_acceleration_structure_values(adapter.limits()),
             ),

@@ -110,8 +110,9 @@ pub struct GpuLight {
     pub irradiance: [f32; 3],
     /// Stratified mode: the region's share of the map's sampling weight.
     pub mass: f32,
-    /// The region, `[x0, y0, x1, y1]` in sampling cells (map texels when
-    /// the cells are single texels).
+    /// The region, `[x0, y0, x1, y1]`: in sampling cells from
+    /// `PackedStrata` (what stratified mode reads), in map texels from
+    /// `pack_lights` (median cut, which does not read it).
     pub region: [u32; 4],
 }
 
@@ -144,11 +145,12 @@ pub struct GpuParams {
     pub light_interleave: u32,
     /// A struct member of a uniform block: 16-byte aligned.
     pub env_layout: GpuEnvLayout,
-    /// Environment mode: 1 adds cosine sampling, combined by MIS.
+    /// Environment mode: 1 adds BRDF sampling, combined by MIS.
     pub mis: u32,
     /// The side of the map's sampling cells, in texels.
     pub env_cell: u32,
-    /// 1 when some material needs a look at each hit (alpha, single-sided).
+    /// Which looks at each hit some material needs: 1 alpha (every ray),
+    /// 2 single-sided (camera rays); see `pack::SURFACE_TESTS_*`.
     pub surface_tests: u32,
     /// Median cut: 1 takes the specular lobe from BRDF samples of the map
     /// (the lights then light the diffuse lobe only).
@@ -271,7 +273,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
-                light_end, light_interleave, env_layout, mis),
+                light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map),
         ),
         (
             "EnvLayout",

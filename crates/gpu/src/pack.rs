@@ -13,6 +13,11 @@ use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, Gp
 
 /// The bit of a texture's wrap word that marks linear (not sRGB) texels.
 pub const LINEAR_TEXTURE_BIT: u32 = 31;
+/// A material with alpha MASK or BLEND is in use: every ray's hits are tested.
+pub const SURFACE_TESTS_ALPHA: u32 = 1;
+/// A single-sided material is in use: camera rays' hits are tested.
+pub const SURFACE_TESTS_SIDES: u32 = 2;
+
 /// Words of a texture's header: texel offset, width, height, wraps, and
 /// its KHR_texture_transform (six f32, row-major 2x3).
 pub const TEXTURE_HEADER_WORDS: usize = 10;
@@ -27,9 +32,10 @@ pub struct PreparedScene {
     pub textures: Vec<u32>,
     /// Shadow-ray offset along the geometric normal.
     pub ray_epsilon: f32,
-    /// Whether some material needs a look at each ray hit (alpha modes,
-    /// single-sided): the traversal then calls accept_hit (shading.wgsl).
-    pub surface_tests: bool,
+    /// Which looks at each ray hit some material needs, a mask of
+    /// [`SURFACE_TESTS_ALPHA`] (every ray) and [`SURFACE_TESTS_SIDES`]
+    /// (camera rays): the traversal then calls accept_hit (shading.wgsl).
+    pub surface_tests: u32,
 }
 
 impl PreparedScene {
@@ -96,11 +102,10 @@ impl PreparedScene {
                 *u = true;
             }
         }
-        let surface_tests = scene
-            .materials
-            .iter()
-            .zip(&used)
-            .any(|(m, &u)| u && (m.alpha != AlphaMode::Opaque || !m.double_sided));
+        let in_use = || scene.materials.iter().zip(&used).filter(|(_, u)| **u);
+        let surface_tests = (in_use().any(|(m, _)| m.alpha != AlphaMode::Opaque) as u32
+            * SURFACE_TESTS_ALPHA)
+            | (in_use().any(|(m, _)| !m.double_sided) as u32 * SURFACE_TESTS_SIDES);
         let h = TEXTURE_HEADER_WORDS;
         let mut textures = vec![0u32; h * scene.textures.len()];
         for (i, t) in scene.textures.iter().enumerate() {
@@ -130,8 +135,8 @@ impl PreparedScene {
     }
 }
 
-/// The map and its sampling tables as one f32 array (`env` in
-/// shading.wgsl): the texels as RGBA, then the tables where `layout` says.
+/// The map's sampling tables as one f32 array (`env` in shading.wgsl),
+/// each where `layout` says; the texels go to a texture of their own.
 pub struct PackedEnvironment {
     /// The sampling tables (the texels go to a texture: [`env_texels_rgba`]).
     pub data: Vec<f32>,

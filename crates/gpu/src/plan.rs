@@ -111,7 +111,7 @@ pub struct FrameShape {
     /// Whether the frame goes through the lights: median cut and
     /// stratified always, environment when delta lights are added to it.
     pub uses_lights: bool,
-    /// Environment mode: a cosine sample (and shadow ray) beside each map sample.
+    /// Environment mode: a BRDF sample (and shadow ray) beside each map sample.
     pub mis: bool,
     /// Median cut: each pixel sample evaluates every `light_interleave`-th
     /// light (1: all of them; see median_cut.wgsl).

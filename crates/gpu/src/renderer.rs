@@ -76,7 +76,7 @@ pub struct RenderSettings {
     /// evaluated once in that cycle and weighted by it; a whole cycle sums
     /// every light. 1 evaluates every light at every sample.
     pub light_interleave: u32,
-    /// Environment mode: add a cosine-weighted sample (and shadow ray) to
+    /// Environment mode: add a BRDF sample (and shadow ray) to
     /// each map sample, combined by multiple importance sampling.
     pub mis: bool,
 }
@@ -163,7 +163,7 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     has_scene: bool,
     ray_epsilon: f32,
-    surface_tests: bool,
+    surface_tests: u32,
     /// Median cut: the specular lobe from the map (set_specular_from_map).
     specular_from_map: bool,
     env: Option<UploadedEnvironment>,
@@ -251,7 +251,7 @@ impl Renderer {
             bind_group,
             has_scene: false,
             ray_epsilon: 0.0,
-            surface_tests: false,
+            surface_tests: 0,
             specular_from_map: false,
             env: None,
             light_count: 0,
@@ -356,7 +356,7 @@ impl Renderer {
                     &self.device,
                     &self.queue,
                     &bvh.triangles,
-                    prepared.surface_tests,
+                    prepared.surface_tests != 0,
                 )
             })?;
             self.buffers.accel = Some(accel);
@@ -616,7 +616,7 @@ impl Renderer {
             env_layout: env.layout,
             mis: settings.mis as u32,
             env_cell: env.cell,
-            surface_tests: self.surface_tests as u32,
+            surface_tests: self.surface_tests,
             specular_map: (self.specular_from_map && settings.mode == Mode::MedianCut) as u32,
         })
     }

@@ -1,5 +1,5 @@
 //! The unbiased modes beside plain map sampling: stratified (one sample in
-//! each median cut region) and environment with MIS (map and cosine
+//! each median cut region) and environment with MIS (map and BRDF
 //! sampling). Both must converge to the environment ground truth (furnace,
 //! mean and per-block agreement), and stratified must be far less noisy
 //! than map sampling for the same number of shadow rays.
@@ -34,6 +34,20 @@ fn render(
     spp: u32,
     mis: bool,
 ) -> (Image, u64) {
+    render_seeded(ctx, frame, mode, regions, spp, mis, 9)
+}
+
+/// As [`render`], with random numbers of their own: a reference must not
+/// share its samples with the renders measured against it.
+fn render_seeded(
+    ctx: &GpuContext,
+    frame: &Frame,
+    mode: Mode,
+    regions: usize,
+    spp: u32,
+    mis: bool,
+    seed: u32,
+) -> (Image, u64) {
     let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
@@ -47,7 +61,7 @@ fn render(
         width: frame.size.0,
         height: frame.size.1,
         env_transform: EnvTransform::default(),
-        seed: 9,
+        seed,
         light_interleave: interleave_for(spp, r.light_count()),
         mis,
     })
@@ -113,7 +127,7 @@ fn furnace_in_every_unbiased_mode() {
 /// same frame; returns the relative errors for the note.
 fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     let ctx = context();
-    let (reference, _) = render(&ctx, frame, Mode::Environment, 1, 2048, false);
+    let (reference, _) = render_seeded(&ctx, frame, Mode::Environment, 1, 2048, false, 1234);
     let reference_mean = mean_luminance(&reference);
     let mut out = Vec::new();
     // Unbiased: the mean over the objects within 1 % of the reference.
@@ -194,7 +208,7 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
         camera,
         size: (48, 36),
     };
-    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 1024, false);
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 1024, false, 1234);
     // The residual map, importance-sampled, plus the sun as delta lights.
     let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     r.upload_scene(&scene, &Bvh::build(&scene.triangles))
@@ -263,7 +277,7 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
         camera: look_at(Vec3::new(0.0, 1.5, 4.5), Vec3::new(0.0, 0.8, 0.0), 35.0),
         size: (48, 36),
     };
-    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 2048, false);
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, false, 1234);
     let reference_mean = mean_luminance(&reference);
     for (name, mode, regions, spp, mis, tolerance) in [
         ("stratified", Mode::Stratified, 64, 256, false, 0.01),
@@ -349,7 +363,7 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
         camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
         size: (48, 36),
     };
-    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 4096, true);
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, true, 1234);
     let (from_lights, _) = render(&ctx, &frame, Mode::MedianCut, 64, 64, false);
     let split = {
         let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
@@ -401,7 +415,7 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
         camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
         size: (48, 36),
     };
-    let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 4096, false);
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, false, 1234);
     let reference_mean = mean_luminance(&reference);
     // Unbiased with the GGX lobe's own sampling in the mix.
     let (mis, rays_mis) = render(&ctx, &frame, Mode::Environment, 1, 256, true);
@@ -439,12 +453,12 @@ fn where_point_lights_stop_approximating_a_glossy_lobe() {
             camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
             size: (48, 36),
         };
-        let (reference, _) = render(&ctx, &frame, Mode::Environment, 1, 2048, true);
+        let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, true, 1234);
         let (lights, _) = render(&ctx, &frame, Mode::MedianCut, 256, 16, false);
         errors.push((roughness, relative_rmse(&lights, &reference)));
     }
     println!("median cut, 256 lights, metal sphere: (roughness, relative RMSE) {errors:?}");
-    // Measured: 0.048, 0.044, 0.18, 6.0. Rough: close; glossy: far off
+    // Measured: 0.047, 0.043, 0.18, 5.8. Rough: close; glossy: far off
     // (the sun, one of the lights, becomes a spike).
     assert!(errors[0].1 < 0.07 && errors[1].1 < 0.07, "{errors:?}");
     assert!(errors[2].1 > 2.0 * errors[0].1, "{errors:?}");

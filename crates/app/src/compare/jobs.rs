@@ -63,7 +63,7 @@ pub enum JobKind {
         per_sample: LightsPerSample,
         specular: SpecularSource,
     },
-    /// The map, importance-sampled (with cosine sampling and MIS when `mis`).
+    /// The map, importance-sampled (with BRDF sampling and MIS when `mis`).
     Environment { mis: bool },
     /// The regions of a cut as strata of the map, interleaved over samples.
     Stratified { cut: CutOptions },

@@ -78,7 +78,7 @@ pub struct CompareArgs {
     /// Region counts of the stratified renders (at each --spp); none by default.
     #[arg(long, value_delimiter = ',')]
     pub strata: Vec<usize>,
-    /// Environment renders add cosine sampling, combined by MIS.
+    /// Environment renders add BRDF sampling, combined by MIS.
     #[arg(long)]
     pub mis: bool,
     /// Median cut runs' specular lobe: from the lights, from the map
@@ -136,6 +136,11 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     {
         return Err(usage(
             "--lights, --spp, --mc-spp and --reference-spp must all be at least 1",
+        ));
+    }
+    if args.mc_spp == McSpp::Matched && args.lights_per_sample.contains(&LightsPerSample::All) {
+        return Err(usage(
+            "--mc-spp matched gives each light a sample of its own: use it with --lights-per-sample interleaved (with all, n lights at n samples is n^2 shadow rays a pixel)",
         ));
     }
     for input in [args.scene.as_deref(), args.env.as_deref()]

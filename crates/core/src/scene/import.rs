@@ -3,8 +3,10 @@
 //!
 //! What is read: `.gltf` with external or embedded (data URI) buffers, and
 //! `.glb`; the default scene's node hierarchy with matrix and TRS
-//! transforms (a mesh may be instanced by several nodes; negative
-//! determinants are fine since triangles are two-sided); TRIANGLES,
+//! transforms (a mesh may be instanced by several nodes; under a negative
+//! determinant each triangle's winding is reversed, so that its front face
+//! stays the outside, as glTF says, for single-sided materials and normal
+//! maps); TRIANGLES,
 //! TRIANGLE_STRIP and TRIANGLE_FAN primitives, indexed or not, sparse
 //! accessors included; normals (flat shading when absent); TEXCOORD_0; the
 //! base colour factor and texture (sRGB, with the sampler's wrap modes);
@@ -91,7 +93,13 @@ impl Scene {
         };
         for extension in document.extensions_used() {
             match extension {
-                "KHR_texture_transform" => {} // read for every texture but normal maps
+                // Read for every texture but normal maps (the glTF crate
+                // shows no transform on those).
+                "KHR_texture_transform" if document.materials().any(|m| m.normal_texture().is_some()) => {
+                    scene.warnings.push(
+                        "KHR_texture_transform is not applied to normal textures: they are used untransformed".into(),
+                    )
+                }
                 "KHR_materials_pbrSpecularGlossiness" => scene.warnings.push(
                     "KHR_materials_pbrSpecularGlossiness is ignored: materials use their metallic-roughness base colour (white if absent)".into(),
                 ),
@@ -366,6 +374,13 @@ fn add_primitive(
             }
         }
         _ => unreachable!("filtered above"),
+    }
+    // A mirroring transform turns counter-clockwise into clockwise: swap
+    // two corners (their attributes follow them) to keep the front face.
+    if world.determinant() < 0.0 {
+        for c in &mut corners {
+            c.swap(1, 2);
+        }
     }
     let mut out_of_range = 0usize;
     let first = scene.triangles.len();

@@ -66,15 +66,19 @@ pub struct Texture {
 pub const IDENTITY_UV: [f32; 6] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
 
 /// KHR_texture_transform's `translation x rotation x scale`, as a 2x3
-/// matrix: the extension's GLSL matrices (column-major) written out, so
-/// that `(u, v)` goes to `(sx u cos - sy v sin + ox, sx u sin + sy v cos + oy)`.
+/// matrix: `(u, v)` goes to `(sx u cos + sy v sin + ox, -sx u sin + sy v
+/// cos + oy)`, a counter-clockwise rotation of the UVs in glTF's UV space,
+/// whose v axis points down. That is the transpose of the GLSL listing in
+/// the extension's text, which rotates the other way in that space
+/// (KhronosGroup/glTF issue 1563); Blender's and Babylon's importers and
+/// the TextureTransformTest sample model agree with this one.
 pub fn texture_transform(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f32; 6] {
     let (s, c) = rotation.sin_cos();
     [
         c * scale[0],
-        -s * scale[1],
+        s * scale[1],
         offset[0],
-        s * scale[0],
+        -s * scale[0],
         c * scale[1],
         offset[1],
     ]
