@@ -170,8 +170,14 @@ fn render_writes_png_exr_and_stats() {
     }
     assert_eq!(stats["mode"], "median-cut");
     assert_eq!(stats["lights"], 16);
-    // --tracer auto keeps the BVH on a CPU adapter (README, Performance).
-    assert_eq!(stats["tracer"], "bvh");
+    // --tracer auto keeps the BVH on a CPU adapter (README, Performance);
+    // a GPU with ray queries gets them.
+    let tracer = stats["tracer"].as_str().unwrap();
+    if stats["adapter"].as_str().unwrap().contains("llvmpipe") {
+        assert_eq!(tracer, "bvh");
+    } else {
+        assert!(tracer == "bvh" || tracer == "ray-query", "{tracer}");
+    }
     // The built-in sky's GPU memory: RGBA f32 texels, tables per texel.
     let gpu = &stats["map_gpu"];
     let texels = gpu["width"].as_u64().unwrap() * gpu["height"].as_u64().unwrap();
@@ -204,6 +210,12 @@ fn render_writes_png_exr_and_stats() {
 
 #[test]
 fn the_ray_query_tracer_renders_what_the_bvh_does() {
+    // Needs a driver with ray queries, as CI installs (README);
+    // MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1 skips it where none are.
+    if std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1") {
+        eprintln!("SKIPPED: render --tracer ray-query");
+        return;
+    }
     let dir = scratch("render-tracers");
     let mut means = Vec::new();
     for tracer in ["bvh", "ray-query"] {
