@@ -113,6 +113,9 @@ pub struct FrameShape {
     pub uses_lights: bool,
     /// Environment mode: a BRDF sample (and shadow ray) beside each map sample.
     pub mis: bool,
+    /// Median cut with the specular lobe from the map: one more shadow ray
+    /// a sample (in the first chunk of lights).
+    pub specular_map: bool,
     /// Median cut: each pixel sample evaluates every `light_interleave`-th
     /// light (1: all of them; see median_cut.wgsl).
     pub light_interleave: u32,
@@ -142,7 +145,8 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
         false => 0,
     };
     let rays_per_sample = 1 + match shape.mode {
-        Mode::MedianCut | Mode::Stratified => lights.max(1),
+        Mode::MedianCut => lights.max(1) + shape.specular_map as u64,
+        Mode::Stratified => lights.max(1),
         Mode::Environment => 1 + shape.mis as u64 + lights,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
@@ -194,6 +198,7 @@ mod tests {
             light_count,
             uses_lights: mode.uses_lights(),
             mis: false,
+            specular_map: false,
             light_interleave: 1,
             dispatch_rays: RAYS_PER_DISPATCH,
         }
@@ -263,6 +268,28 @@ mod tests {
         assert!(p_all.iter().any(|d| d.light_offset == 128));
         assert_eq!(p_all[0].rays_per_pixel_sample(1), 129);
         assert_covers(&interleaved, 0, 16);
+    }
+
+    #[test]
+    fn the_specular_sample_counts_in_the_dispatch_size() {
+        // One light a sample: 2 rays a pixel sample, 3 with the specular
+        // lobe's own shadow ray, so dispatches get two thirds of the pixels.
+        let base = FrameShape {
+            light_interleave: 64,
+            ..shape(Mode::MedianCut, 1024, 1024, 64)
+        };
+        let with = FrameShape {
+            specular_map: true,
+            ..base
+        };
+        let rows = |s: &FrameShape| plan(s, 0, 1)[0].rows as u64;
+        let (plain, specular) = (rows(&base), rows(&with));
+        assert!(plain * 1024 * 2 <= RAYS_PER_DISPATCH && specular * 1024 * 3 <= RAYS_PER_DISPATCH);
+        assert!(
+            specular < plain,
+            "{specular} rows with the specular ray, {plain} without"
+        );
+        assert_covers(&with, 0, 4);
     }
 
     #[test]

@@ -562,6 +562,7 @@ impl Renderer {
             light_count: self.light_count,
             uses_lights: self.uses_lights(settings.mode),
             mis: settings.mis && settings.mode == Mode::Environment,
+            specular_map: self.specular_from_map && settings.mode == Mode::MedianCut,
             light_interleave: settings.light_interleave,
             dispatch_rays: self.dispatch_rays,
         }
