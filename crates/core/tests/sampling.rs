@@ -16,6 +16,19 @@ fn spiky_map() -> EnvMap {
     map
 }
 
+/// The sampler's solid-angle pdf integrated over the map, texel by texel.
+fn pdf_integral(map: &EnvMap, sampler: &EnvSampler) -> f64 {
+    let (w, h) = (map.width(), map.height());
+    let mut total = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            total += sampler.pdf(uv) as f64 * map.row_solid_angle(y);
+        }
+    }
+    total
+}
+
 #[test]
 fn solid_angle_pdf_integrates_to_one() {
     for map in [
@@ -23,15 +36,7 @@ fn solid_angle_pdf_integrates_to_one() {
         EnvMap::uniform(64, 32, [0.0; 3]),
         EnvMap::uniform(32, 16, [1.0; 3]),
     ] {
-        let sampler = EnvSampler::new(&map);
-        let (w, h) = (map.width(), map.height());
-        let mut total = 0.0f64;
-        for y in 0..h {
-            for x in 0..w {
-                let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-                total += sampler.pdf(uv) as f64 * map.row_solid_angle(y);
-            }
-        }
+        let total = pdf_integral(&map, &EnvSampler::new(&map));
         assert!((total - 1.0).abs() < 2e-3, "{}: {total}", map.name);
     }
 }
@@ -156,14 +161,7 @@ fn sampling_on_coarse_cells_stays_unbiased() {
     let sampler = EnvSampler::with_cell(&map, 4);
     assert_eq!(sampler.cell(), 4);
     assert_eq!(sampler.distribution().marginal().len(), 8);
-    let (w, h) = (map.width(), map.height());
-    let mut total = 0.0f64;
-    for y in 0..h {
-        for x in 0..w {
-            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-            total += sampler.pdf(uv) as f64 * map.row_solid_angle(y);
-        }
-    }
+    let total = pdf_integral(&map, &sampler);
     assert!((total - 1.0).abs() < 5e-3, "{total}");
     let exact = mediancut_core::color::luminance_f64(map.integral());
     let mut rng = Pcg::new(11);

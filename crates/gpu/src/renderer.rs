@@ -22,7 +22,7 @@ use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, env_texels_rgb
 pub use crate::plan::Mode;
 use crate::plan::{Dispatch, FrameShape, RAYS_PER_DISPATCH, light_chunks, plan};
 use crate::readback::{RayCounter, read_buffer, shadow_rays_of};
-use crate::tracer::{SceneAccel, Tracer, has_ray_queries};
+use crate::tracer::{SceneAccel, Tracer, check_device};
 
 /// The largest image side the renderer accepts.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -190,12 +190,7 @@ impl Renderer {
         queue: &wgpu::Queue,
         tracer: Tracer,
     ) -> Result<Self, RenderError> {
-        if tracer == Tracer::RayQuery && !has_ray_queries(device) {
-            return Err(RenderError::NoRayQueries {
-                adapter: "this device".into(),
-                driver: "created without ray queries".into(),
-            });
-        }
+        check_device(device, tracer)?;
         let available = device.limits().max_storage_buffers_per_shader_stage;
         if available < STORAGE_BINDINGS {
             return Err(RenderError::TooFewBindings {

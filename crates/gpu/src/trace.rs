@@ -19,12 +19,7 @@ pub fn trace_rays(
     any_hit: bool,
     tracer: Tracer,
 ) -> Result<Vec<GpuHit>, RenderError> {
-    if tracer == Tracer::RayQuery && !crate::tracer::has_ray_queries(device) {
-        return Err(RenderError::NoRayQueries {
-            adapter: "this device".into(),
-            driver: "created without ray queries".into(),
-        });
-    }
+    crate::tracer::check_device(device, tracer)?;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let nodes: Vec<GpuNode> = bvh.nodes.iter().map(GpuNode::from).collect();
     let mut triangles: Vec<GpuTriangle> = bvh

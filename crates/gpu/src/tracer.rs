@@ -58,6 +58,19 @@ pub fn has_ray_queries(device: &wgpu::Device) -> bool {
         .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY)
 }
 
+/// Whether `device` can run `tracer`: ray queries need a device created
+/// with them (the adapter's name is not known here; `TracerChoice::resolve`
+/// gives the error with it).
+pub fn check_device(device: &wgpu::Device, tracer: Tracer) -> Result<(), RenderError> {
+    match tracer == Tracer::RayQuery && !has_ray_queries(device) {
+        true => Err(RenderError::NoRayQueries {
+            adapter: "this device".into(),
+            driver: "created without ray queries".into(),
+        }),
+        false => Ok(()),
+    }
+}
+
 impl TracerChoice {
     /// The tracer to build on `device` of `adapter`: an error only when
     /// ray queries were asked for and the device has none.

@@ -18,6 +18,28 @@ fn local(d: DVec3) -> DVec3 {
     DVec3::new(d.x, d.z, d.y)
 }
 
+/// The radiance at the centre of a narrow view of the origin from `eye`
+/// (every pixel sees nearly the same point and direction), lit only by one
+/// directional light toward `light` of irradiance 2.
+fn lit_centre(ctx: &mediancut_gpu::GpuContext, scene: &Scene, eye: Vec3, light: Vec3) -> [f32; 4] {
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let set = one_light(light, 2.0);
+    let out = render(
+        ctx,
+        &Job {
+            scene,
+            map: &map,
+            lights: Some(&set),
+            mode: Mode::MedianCut,
+            camera: look_at(eye, Vec3::ZERO, 0.5),
+            size: (8, 8),
+            spp: 4,
+            transform: EnvTransform::default(),
+        },
+    );
+    out.image.pixel(4, 4)
+}
+
 #[test]
 fn the_gpu_brdf_is_the_cpu_twin() {
     let ctx = context();
@@ -29,7 +51,6 @@ fn the_gpu_brdf_is_the_cpu_twin() {
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let map = EnvMap::uniform(8, 4, [0.0; 3]);
     let eye = Vec3::new(0.0, 1.2, 1.6);
     let view = -eye.as_dvec3().normalize();
     for case in 0..6 {
@@ -52,28 +73,14 @@ fn the_gpu_brdf_is_the_cpu_twin() {
             }],
             ..Default::default()
         };
-        let set = one_light(l.as_vec3(), 2.0);
-        let out = render(
-            &ctx,
-            &Job {
-                scene: &scene,
-                map: &map,
-                lights: Some(&set),
-                mode: Mode::MedianCut,
-                // A narrow view of the origin: every pixel sees v = -view.
-                camera: look_at(eye, Vec3::ZERO, 0.5),
-                size: (8, 8),
-                spp: 4,
-                transform: EnvTransform::default(),
-            },
-        );
+        // Every pixel sees v = -view.
+        let p = lit_centre(&ctx, &scene, eye, l.as_vec3());
         let twin = brdf::MetallicRoughness {
             base_color: DVec3::new(base[0] as f64, base[1] as f64, base[2] as f64),
             metallic: metallic as f64,
             roughness: roughness as f64,
         };
         let expected = twin.eval(local(-view), local(l)) * 2.0 * l.y;
-        let p = out.image.pixel(4, 4);
         for c in 0..3 {
             let got = p[c] as f64;
             assert!(
@@ -142,7 +149,6 @@ fn normal_maps_tilt_the_shading_normal_in_the_tangent_frame() {
     use glam::{Vec2, Vec4};
     use mediancut_core::scene::{Texture, Wrap};
     let ctx = context();
-    let map = EnvMap::uniform(8, 4, [0.0; 3]);
     let eye = Vec3::new(0.0, 3.0, 0.5);
     // One texel: a tangent-space normal tilted 30 degrees toward +x (its
     // tangent) or +y (its bitangent), as 8-bit (n + 1) / 2.
@@ -209,22 +215,8 @@ fn normal_maps_tilt_the_shading_normal_in_the_tangent_frame() {
             Vec3::new(tilt.sin(), tilt.cos(), 0.0),
             Vec3::new(0.0, tilt.cos(), -tilt.sin()),
         ] {
-            let set = one_light(l, 2.0);
-            let out = render(
-                &ctx,
-                &Job {
-                    scene: &scene,
-                    map: &map,
-                    lights: Some(&set),
-                    mode: Mode::MedianCut,
-                    camera: look_at(eye, Vec3::ZERO, 0.5),
-                    size: (8, 8),
-                    spp: 4,
-                    transform: EnvTransform::default(),
-                },
-            );
             let expected = 2.0 / std::f32::consts::PI * normal.dot(l).max(0.0);
-            let got = out.image.pixel(4, 4)[1];
+            let got = lit_centre(&ctx, &scene, eye, l)[1];
             assert!(
                 (got - expected).abs() <= 2e-3 * expected + 1e-5,
                 "case {case}, light {l}: {got} against {expected} (normal {normal})"
@@ -373,7 +365,6 @@ fn texture_transforms_sample_where_the_cpu_twin_does() {
     use glam::Vec2;
     use mediancut_core::scene::{Texture, Wrap, texture_transform};
     let ctx = context();
-    let map = EnvMap::uniform(8, 4, [0.0; 3]);
     // A 4x4 texture of distinct greys, repeated.
     let texels: Vec<u32> = (0..16u32)
         .map(|i| {
@@ -406,20 +397,7 @@ fn texture_transforms_sample_where_the_cpu_twin_does() {
         textures: vec![texture.clone()],
         ..Default::default()
     };
-    let set = one_light(Vec3::Y, 2.0);
-    let out = render(
-        &ctx,
-        &Job {
-            scene: &scene,
-            map: &map,
-            lights: Some(&set),
-            mode: Mode::MedianCut,
-            camera: look_at(Vec3::new(0.0, 3.0, 0.5), Vec3::ZERO, 0.5),
-            size: (8, 8),
-            spp: 4,
-            transform: EnvTransform::default(),
-        },
-    );
+
     let expected = 2.0 / std::f32::consts::PI * texture.sample(uv).x;
     let untransformed = Texture {
         transform: mediancut_core::scene::IDENTITY_UV,
@@ -431,7 +409,7 @@ fn texture_transforms_sample_where_the_cpu_twin_does() {
         (texture.sample(uv).x - untransformed).abs() > 0.05,
         "the transform must matter here"
     );
-    let got = out.image.pixel(4, 4)[0];
+    let got = lit_centre(&ctx, &scene, Vec3::new(0.0, 3.0, 0.5), Vec3::Y)[0];
     assert!(
         (got - expected).abs() < 1e-3 * expected,
         "{got} against {expected}"

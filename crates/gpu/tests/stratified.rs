@@ -48,6 +48,22 @@ fn render_seeded(
     mis: bool,
     seed: u32,
 ) -> (Image, u64) {
+    render_run(ctx, frame, mode, regions, spp, mis, seed, false)
+}
+
+/// The one place a frame is rendered here; `specular_from_map` is median
+/// cut's `--specular environment`.
+#[allow(clippy::too_many_arguments)]
+fn render_run(
+    ctx: &GpuContext,
+    frame: &Frame,
+    mode: Mode,
+    regions: usize,
+    spp: u32,
+    mis: bool,
+    seed: u32,
+    specular_from_map: bool,
+) -> (Image, u64) {
     let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
@@ -55,6 +71,7 @@ fn render_seeded(
     r.upload_environment(frame.map, &sampler).unwrap();
     r.upload_strata(&lights(frame.map, regions), frame.map, &sampler)
         .unwrap();
+    r.set_specular_from_map(specular_from_map);
     r.begin(RenderSettings {
         mode,
         camera: frame.camera,
@@ -338,6 +355,16 @@ fn sphere_of(metallic: f32, roughness: f32) -> Scene {
     }
 }
 
+/// The sphere of [`sphere_of`] seen close up, small.
+fn sphere_view<'a>(scene: &'a Scene, map: &'a EnvMap) -> Frame<'a> {
+    Frame {
+        scene,
+        map,
+        camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
+        size: (48, 36),
+    }
+}
+
 /// A sky without a sun, in broad bands: map sampling spreads its samples
 /// over the whole sky, while a glossy lobe wants a small part of it.
 fn banded_sky() -> EnvMap {
@@ -357,37 +384,10 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
     let ctx = context();
     let scene = glossy_scene(0.5);
     let map = banded_sky();
-    let frame = Frame {
-        scene: &scene,
-        map: &map,
-        camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
-        size: (48, 36),
-    };
+    let frame = sphere_view(&scene, &map);
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, true, 1234);
     let (from_lights, _) = render(&ctx, &frame, Mode::MedianCut, 64, 64, false);
-    let split = {
-        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
-        let sampler = EnvSampler::new(frame.map);
-        r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
-            .unwrap();
-        r.upload_environment(frame.map, &sampler).unwrap();
-        r.upload_strata(&lights(frame.map, 64), frame.map, &sampler)
-            .unwrap();
-        r.set_specular_from_map(true);
-        r.begin(RenderSettings {
-            mode: Mode::MedianCut,
-            camera: frame.camera,
-            width: frame.size.0,
-            height: frame.size.1,
-            env_transform: EnvTransform::default(),
-            seed: 9,
-            light_interleave: interleave_for(64, r.light_count()),
-            mis: false,
-        })
-        .unwrap();
-        r.render(64, &mut |_, _| {}).unwrap();
-        r.read().unwrap().image
-    };
+    let (split, _) = render_run(&ctx, &frame, Mode::MedianCut, 64, 64, false, 9, true);
     let (e_lights, e_split) = (
         relative_rmse(&from_lights, &reference),
         relative_rmse(&split, &reference),
@@ -409,12 +409,7 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
     let ctx = context();
     let scene = glossy_scene(1.0);
     let map = banded_sky();
-    let frame = Frame {
-        scene: &scene,
-        map: &map,
-        camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
-        size: (48, 36),
-    };
+    let frame = sphere_view(&scene, &map);
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, false, 1234);
     let reference_mean = mean_luminance(&reference);
     // Unbiased with the GGX lobe's own sampling in the mix.
@@ -447,12 +442,7 @@ fn where_point_lights_stop_approximating_a_glossy_lobe() {
     let mut errors = Vec::new();
     for roughness in [1.0f32, 0.6, 0.35, 0.15] {
         let scene = sphere_of(1.0, roughness);
-        let frame = Frame {
-            scene: &scene,
-            map: &map,
-            camera: look_at(Vec3::new(0.0, 1.2, 3.2), Vec3::new(0.0, 1.0, 0.0), 40.0),
-            size: (48, 36),
-        };
+        let frame = sphere_view(&scene, &map);
         let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, true, 1234);
         let (lights, _) = render(&ctx, &frame, Mode::MedianCut, 256, 16, false);
         errors.push((roughness, relative_rmse(&lights, &reference)));

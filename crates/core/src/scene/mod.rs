@@ -271,18 +271,12 @@ impl Scene {
 
     /// Replace every material with one grey Lambertian of the given albedo.
     pub fn make_clay(&mut self, albedo: f32) {
+        // The default material is opaque and seen from both sides: geometry
+        // alone, as external renderers given the same triangles see it.
         self.materials = vec![Material {
             name: format!("clay {albedo}"),
             base_color: [albedo, albedo, albedo, 1.0],
-            texture: None,
-            pbr: None,
-            emissive: [0.0; 3],
-            emissive_texture: None,
-            normal_texture: None,
-            // Opaque and seen from both sides: geometry alone, as external
-            // renderers given the same triangles see it.
-            alpha: AlphaMode::Opaque,
-            double_sided: true,
+            ..Material::default()
         }];
         self.textures.clear();
         for t in &mut self.triangles {
