@@ -2,8 +2,8 @@
 // one shadow ray per light facing the surface (lighting.wgsl calls it).
 //
 // Interleaved sampling (Keller & Heidrich 2001): with I = light_interleave,
-// pixel sample g evaluates the lights k with k = (g + r) mod I, r a rotation
-// that differs from pixel to pixel, each weighted by I. Over I consecutive
+// pixel sample g evaluates the lights k with k mod I = (g + r) mod I, r a
+// rotation drawn from the seed (interleave_rotation), each weighted by I. Over I consecutive
 // samples every light is evaluated exactly once, at one of the pixel's
 // sub-pixel positions, so the pixel's average is the full light sum (exact
 // on a flat, unshadowed surface) with n shadow rays per pixel instead of
