@@ -286,7 +286,9 @@ impl Bvh {
         }
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
-        let mut stack = [0u32; STACK_SIZE];
+        // Each pushed node with its entry distance: a pop skips the nodes
+        // that begin beyond the closest hit found since the push.
+        let mut stack = [(0u32, 0f32); STACK_SIZE];
         let mut sp = 0usize;
         let mut node = 0u32;
         loop {
@@ -319,19 +321,21 @@ impl Bvh {
                     (b, a, tb, ta)
                 };
                 if t_near < f32::INFINITY {
-                    if t_farther < f32::INFINITY {
-                        stack[sp] = far;
+                    if t_farther < f32::INFINITY && sp < STACK_SIZE {
+                        stack[sp] = (far, t_farther);
                         sp += 1;
                     }
                     node = near;
                     continue;
                 }
             }
-            if sp == 0 {
-                break;
+            match stack[..sp].iter().rposition(|&(_, t)| t < t_far) {
+                Some(k) => {
+                    node = stack[k].0;
+                    sp = k;
+                }
+                None => break,
             }
-            sp -= 1;
-            node = stack[sp];
         }
         best
     }
