@@ -2,11 +2,12 @@
 """The same render in mediancut and in Mitsuba 3 (pip mitsuba, variant
 llvm_ad_rgb: its vectorised CPU backend), on the same cores: a clay scene
 (grey Lambertian, albedo 0.8) lit by an environment map, direct light only,
-one map sample per camera sample, box-filtered pixels.
+one map sample per camera sample, box-filtered pixels (mitsuba_scene.py).
 
-Prints each renderer's render time (mediancut: `ms.render` of --stats, its
-pipelines compiled beforehand; Mitsuba: the second of two identical renders,
-its kernels compiled by the first), the ratio, and how the images agree
+Prints each renderer's render time, the median of REPEATS renders
+(mediancut: `ms.render` of --stats, its pipelines compiled beforehand;
+Mitsuba: after two renders that compile its kernels and warm it up), the
+ratio, and how the images agree
 (mean radiance over the image and relative RMSE over 4x4 blocks).
 
 Usage: scripts/mitsuba-bench.py [--scene SCENE.gltf] [--env MAP] [--spp 64]
@@ -20,8 +21,9 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from mitsuba_scene import REPEATS, clay_scene, timed_render, use_toolchain_llvm
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -67,53 +69,23 @@ def main():
     # mediancut: the render, its camera and its EXR.
     scene_arg = [a.scene] if a.scene else []
     run(["cargo", "build", "--release", "--quiet"])
-    run(["target/release/mediancut", "render", *scene_arg, "--env", a.env, "--clay",
-         "--mode", a.mode, "--spp", str(a.spp), "--size", a.size, "--tracer", a.tracer,
-         "-o", tmp / "ours.png", "--exr", tmp / "ours.exr", "--stats", tmp / "ours.json"])
-    stats = json.loads((tmp / "ours.json").read_text())
+    renders = []
+    for _ in range(REPEATS):
+        run(["target/release/mediancut", "render", *scene_arg, "--env", a.env, "--clay",
+             "--mode", a.mode, "--spp", str(a.spp), "--size", a.size, "--tracer", a.tracer,
+             "-o", tmp / "ours.png", "--exr", tmp / "ours.exr", "--stats", tmp / "ours.json"])
+        renders.append(json.loads((tmp / "ours.json").read_text()))
+    stats = sorted(renders, key=lambda s: s["ms"]["render"])[REPEATS // 2]
     ply = tmp / "scene.ply"
     run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
          "scene_to_ply", "--", *scene_arg, ply])
 
-    # Dr.Jit needs an LLVM that knows its intrinsics: Debian 12's LLVM 15
-    # does not (it aborts on `fmaximum`); the Rust toolchain's own libLLVM
-    # does, so use it unless DRJIT_LIBLLVM_PATH says otherwise.
-    if "DRJIT_LIBLLVM_PATH" not in os.environ:
-        sysroot = Path(run(["rustc", "--print", "sysroot"]).strip())
-        # The largest: the others are linker scripts.
-        found = sorted((sysroot / "lib").glob("libLLVM*.so*"), key=lambda f: -f.stat().st_size)
-        if found:
-            os.environ["DRJIT_LIBLLVM_PATH"] = str(found[0])
+    use_toolchain_llvm()
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
-    cam = stats["camera"]
-    scene = mi.load_dict({
-        "type": "scene",
-        # Direct light only, one emitter (map) sample per camera sample, no
-        # BSDF sample: mediancut's environment mode.
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
-        "sensor": {
-            "type": "perspective",
-            "fov": cam["yfov_deg"],
-            "fov_axis": "y",
-            "to_world": mi.ScalarTransform4f().look_at(
-                origin=cam["eye"], target=cam["target"], up=cam["up"]),
-            "film": {"type": "hdrfilm", "width": w, "height": h,
-                     "rfilter": {"type": "box"}, "pixel_format": "rgb"},
-            "sampler": {"type": "independent", "sample_count": a.spp},
-        },
-        "env": {"type": "envmap", "filename": str(Path(a.env).resolve())},
-        "shape": {
-            "type": "ply", "filename": str(ply), "face_normals": False,
-            "bsdf": {"type": "twosided",
-                     "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.8}}},
-        },
-    })
-    mi.render(scene, spp=a.spp)  # compiles the kernels
-    t = time.perf_counter()
-    image = mi.render(scene, spp=a.spp, seed=1)
-    mi.Bitmap(image).write(str(tmp / "mitsuba.exr"))  # forces evaluation
-    mitsuba_ms = 1e3 * (time.perf_counter() - t)
+    scene = clay_scene(mi, stats["camera"], w, h, a.spp, a.env, ply)
+    mitsuba_ms, image = timed_render(mi, scene, a.spp)
+    mi.Bitmap(image).write(str(tmp / "mitsuba.exr"))
 
     theirs = mi.TensorXf(mi.Bitmap(str(tmp / "mitsuba.exr")))
     ours = mi.TensorXf(mi.Bitmap(str(tmp / "ours.exr")).convert(

@@ -1,0 +1,70 @@
+"""What scripts/mitsuba-bench.py and scripts/mitsuba-equal-time.py share:
+Mitsuba 3's version of mediancut's clay render (grey Lambertian, albedo 0.8,
+lit by an environment map, direct light only, one map sample per camera
+sample, box-filtered pixels) and how it is timed."""
+import os
+import subprocess
+import time
+from pathlib import Path
+
+# Renders timed in each renderer; the median is reported.
+REPEATS = 5
+
+
+def use_toolchain_llvm():
+    """Dr.Jit needs an LLVM that knows its intrinsics: Debian 12's LLVM 15
+    does not (it aborts on `fmaximum`); the Rust toolchain's own libLLVM
+    does, so use it unless DRJIT_LIBLLVM_PATH says otherwise. Call before
+    importing mitsuba."""
+    if "DRJIT_LIBLLVM_PATH" not in os.environ:
+        sysroot = Path(subprocess.run(["rustc", "--print", "sysroot"], capture_output=True,
+                                      text=True, check=True).stdout.strip())
+        # The largest: the others are linker scripts.
+        found = sorted((sysroot / "lib").glob("libLLVM*.so*"), key=lambda f: -f.stat().st_size)
+        if found:
+            os.environ["DRJIT_LIBLLVM_PATH"] = str(found[0])
+
+
+def clay_scene(mi, camera, width, height, spp, env, ply):
+    """The scene: `camera` as mediancut's --stats/summary.json give it, the
+    geometry as the scene_to_ply example writes it, the map `env`."""
+    return mi.load_dict({
+        "type": "scene",
+        # Direct light only, one emitter (map) sample per camera sample, no
+        # BSDF sample: mediancut's environment mode.
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+        "sensor": {
+            "type": "perspective",
+            "fov": camera["yfov_deg"],
+            "fov_axis": "y",
+            "to_world": mi.ScalarTransform4f().look_at(
+                origin=camera["eye"], target=camera["target"], up=camera["up"]),
+            "film": {"type": "hdrfilm", "width": width, "height": height,
+                     "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+            "sampler": {"type": "independent", "sample_count": spp},
+        },
+        "env": {"type": "envmap", "filename": str(Path(env).resolve())},
+        "shape": {
+            "type": "ply", "filename": str(ply), "face_normals": False,
+            "bsdf": {"type": "twosided",
+                     "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.8}}},
+        },
+    })
+
+
+def timed_render(mi, scene, spp):
+    """(median ms of REPEATS renders, the last image). The first renders
+    of a process run slower (kernel compilation, then Dr.Jit warming up:
+    twice the steady time was seen on the second render), so two renders
+    come first, untimed."""
+    import drjit as dr
+    for seed in range(2):
+        dr.eval(mi.render(scene, spp=spp, seed=seed))
+    times = []
+    for seed in range(REPEATS):
+        t = time.perf_counter()
+        image = mi.render(scene, spp=spp, seed=100 + seed)
+        dr.eval(image)
+        dr.sync_thread()
+        times.append(1e3 * (time.perf_counter() - t))
+    return sorted(times)[REPEATS // 2], image
