@@ -40,7 +40,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
         let sample = params.first_sample + s;
-        let camera = trace_camera(pixel, gid, sample);
+        let camera = trace_camera(pixel, sample);
         if (camera.hit.triangle == NO_HIT) {
             if (first_chunk) {
                 sum += vec4f(background_seen(camera.direction), 0.0);

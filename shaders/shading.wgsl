@@ -50,6 +50,12 @@ struct Params {
     surface_tests: u32,
     // Median cut: 1 takes the specular lobe from BRDF samples of the map.
     specular_map: u32,
+    // Invocation row r shades row row_offset + (r x row_stride) mod rows
+    // (pixel_index; mediancut_gpu::plan::row_stride).
+    row_stride: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
@@ -751,10 +757,10 @@ struct CameraSample {
 // Trace camera sample `sample` of this invocation's pixel (jittered within
 // it: a box filter). Its random numbers depend only on pixel and sample,
 // so a dispatch over another chunk of lights retraces the same ray.
-fn trace_camera(pixel: u32, gid: vec3u, sample: u32) -> CameraSample {
+fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
     var rng = rng_seed(pixel, sample, params.seed);
     opacity_salt = pcg_hash(rng ^ 0x5bd1e995u);
-    let ray = camera_ray(gid.x, gid.y + params.row_offset, &rng);
+    let ray = camera_ray(pixel % params.width, pixel / params.width, &rng);
     let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
     return CameraSample(ray.direction, hit, rng);
 }
@@ -779,8 +785,15 @@ fn first_light(sample: u32, rotation: u32, stride: u32) -> u32 {
 
 // This invocation's pixel, or NO_HIT outside the dispatch's rows.
 fn pixel_index(gid: vec3u) -> u32 {
-    let y = gid.y + params.row_offset;
-    if (gid.x >= params.width || gid.y >= params.rows || y >= params.height) {
+    if (gid.x >= params.width || gid.y >= params.rows) {
+        return NO_HIT;
+    }
+    // Rows are permuted within the dispatch so that any contiguous range of
+    // workgroups (lavapipe gives each thread one) spans the whole band: in
+    // order, one thread got the sky and the other the ground. rows is at
+    // most MAX_IMAGE_SIDE (16384), so the product stays below 2^32.
+    let y = params.row_offset + (gid.y * params.row_stride) % params.rows;
+    if (y >= params.height) {
         return NO_HIT;
     }
     return y * params.width + gid.x;

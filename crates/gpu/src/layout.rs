@@ -155,6 +155,12 @@ pub struct GpuParams {
     /// Median cut: 1 takes the specular lobe from BRDF samples of the map
     /// (the lights then light the diffuse lobe only).
     pub specular_map: u32,
+    /// This dispatch's row permutation (plan::row_stride): invocation row r
+    /// shades row row_offset + (r x row_stride) mod rows.
+    pub row_stride: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// `EnvLayout` in shading.wgsl: where the sampling tables start in the
@@ -224,7 +230,7 @@ const _: () = {
     assert!(size_of::<GpuShading>() == 128);
     assert!(size_of::<GpuMaterial>() == 80);
     assert!(size_of::<GpuLight>() == 48);
-    assert!(size_of::<GpuParams>() == 192);
+    assert!(size_of::<GpuParams>() == 208);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
@@ -273,7 +279,8 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
             fields!(GpuParams; eye, width, right, height, up, row_offset, forward, first_sample,
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
-                light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map),
+                light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
+                row_stride, _pad0, _pad1, _pad2),
         ),
         (
             "EnvLayout",

@@ -12,6 +12,30 @@ pub const LIGHTS_PER_DISPATCH: u32 = 128;
 /// work of one invocation the same way.
 pub const SAMPLES_PER_DISPATCH: u32 = 64;
 
+/// The row permutation of a dispatch of `rows` rows: invocation row r shades
+/// row (r x stride) mod rows of the dispatch's band (pixel_index in
+/// shading.wgsl). lavapipe hands each of its threads one contiguous range of
+/// a dispatch's workgroups; with rows in order one thread got the sky and
+/// the other the ground, and a core stood idle a quarter of the time on the
+/// built-in scene. The stride nearest rows / phi that is coprime with rows
+/// (so the map is a permutation) spreads every contiguous range over the
+/// whole band.
+pub fn row_stride(rows: u32) -> u32 {
+    let rows = rows.max(1);
+    let gcd = |mut a: u32, mut b: u32| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    // The coprime stride nearest rows / phi (1 is coprime with anything).
+    let ideal = (rows as f64 * 0.618_034).round() as u32;
+    (0..rows)
+        .flat_map(|d| [ideal.saturating_sub(d), ideal + d])
+        .find(|&s| s >= 1 && gcd(s, rows) == 1)
+        .unwrap_or(1)
+}
+
 /// Which lighting a frame uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -329,5 +353,39 @@ mod tests {
         let p = plan(&shape(Mode::Environment, 8, 8, 0), 0, 100);
         assert_eq!(p.len(), 2);
         assert_eq!(p[0].samples, SAMPLES_PER_DISPATCH);
+    }
+
+    #[test]
+    fn row_strides_permute_the_rows_and_spread_each_range_over_the_band() {
+        for rows in 1..=600u32 {
+            let stride = row_stride(rows);
+            let mut seen = vec![false; rows as usize];
+            for r in 0..rows {
+                let y = (r * stride % rows) as usize;
+                assert!(
+                    !seen[y],
+                    "rows {rows}: stride {stride} shades row {y} twice"
+                );
+                seen[y] = true;
+            }
+            // Each half of the invocation rows (one lavapipe thread's share
+            // on two cores) reaches into both halves of the band.
+            if rows >= 16 {
+                for half in [0..rows / 2, rows / 2..rows] {
+                    let lower = half
+                        .clone()
+                        .filter(|r| r * stride % rows < rows / 2)
+                        .count();
+                    let n = half.len() as f64;
+                    let share = lower as f64 / n;
+                    let slack = 0.1 + 1.0 / n;
+                    assert!(
+                        (share - 0.5).abs() <= slack,
+                        "rows {rows}: {share} of {half:?} in the upper half"
+                    );
+                }
+            }
+        }
+        assert_eq!(row_stride(1), 1);
     }
 }

@@ -614,6 +614,10 @@ impl Renderer {
             env_cell: env.cell,
             surface_tests: self.surface_tests,
             specular_map: (self.specular_from_map && settings.mode == Mode::MedianCut) as u32,
+            row_stride: 1,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         })
     }
 
@@ -629,6 +633,7 @@ impl Renderer {
                 samples: d.samples,
                 light_offset: d.light_offset,
                 light_end: d.light_end,
+                row_stride: crate::plan::row_stride(d.rows),
                 ..*base
             };
             self.queue.write_buffer(
