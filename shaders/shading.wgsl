@@ -53,7 +53,12 @@ struct Params {
     // Invocation row r shades row row_offset + (r x row_stride) mod rows
     // (pixel_index; mediancut_gpu::plan::row_stride).
     row_stride: u32,
-    _pad0: u32,
+    // The width of a camera ray's cone per unit distance, for texture
+    // filtering (surface_at): a pixel's angle, at any number of samples (a
+    // footprint that shrank with more samples, as pbrt's differentials do,
+    // would make renders of different spp converge to different images,
+    // and the median cut study compare texture filters, not lighting).
+    texture_cone: f32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -142,12 +147,13 @@ struct Accumulator {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(3) var<storage, read> shading: array<Shading>;
 @group(0) @binding(4) var<storage, read> materials: array<Material>;
-// For texture t, a header of TEXTURE_HEADER_WORDS words at 10t: texel
-// offset, width, height, wrap_s | wrap_t << 16 (| linear << 31), then its
-// KHR_texture_transform as six f32 bits (row-major 2x3); the texels
-// (packed RGBA8) follow the headers.
+// For texture t, a header of TEXTURE_HEADER_WORDS words at 11t: texel
+// offset, width, height, wrap_s | wrap_t << 16 (| linear << 31), its
+// KHR_texture_transform as six f32 bits (row-major 2x3), and its mip level
+// count; the texels (packed RGBA8) of each level in turn follow the headers
+// (mediancut_core::scene::Texture::mip_chain).
 @group(0) @binding(5) var<storage, read> textures: array<u32>;
-const TEXTURE_HEADER_WORDS: u32 = 10u;
+const TEXTURE_HEADER_WORDS: u32 = 11u;
 // The map's sampling tables, at the offsets of params.env_layout.
 @group(0) @binding(6) var<storage, read> env: array<f32>;
 // The map's texels, RGBA f32 (a texture: an 8K map is 512 MiB, more than
@@ -387,16 +393,50 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
     return u32(((i % ni) + ni) % ni);
 }
 
-// Bilinear lookup of linear colour, as mediancut_core::scene::Texture::sample.
+// Bilinear lookup of linear colour in the full-resolution image, as
+// mediancut_core::scene::Texture::sample (shadow rays' alpha tests).
 fn sample_texture(t: u32, uv: vec2f) -> vec4f {
+    return sample_texture_footprint(t, uv, NO_FOOTPRINT);
+}
+
+// A footprint that selects the full-resolution image.
+const NO_FOOTPRINT: f32 = -1e30;
+
+// Trilinear lookup between the mip levels around the level of detail of a
+// footprint of `footprint_log2` (log2 of the length in texture coordinates a
+// ray cone spans, see surface_at), as Texture::sample_footprint.
+fn sample_texture_footprint(t: u32, uv: vec2f, footprint_log2: f32) -> vec4f {
     let header = TEXTURE_HEADER_WORDS * t;
-    let offset = textures[header];
-    let w = textures[header + 1u];
-    let h = textures[header + 2u];
+    var offset = textures[header];
+    var w = textures[header + 1u];
+    var h = textures[header + 2u];
     let wrap = textures[header + 3u];
     let m0 = bitcast<vec3f>(vec3u(textures[header + 4u], textures[header + 5u], textures[header + 6u]));
     let m1 = bitcast<vec3f>(vec3u(textures[header + 7u], textures[header + 8u], textures[header + 9u]));
+    let levels = textures[header + 10u];
     let st = vec2f(dot(m0, vec3f(uv, 1.0)), dot(m1, vec3f(uv, 1.0)));
+    let det = abs(m0.x * m1.y - m0.y * m1.x);
+    let lod = footprint_log2 + 0.5 * log2(max(f32(w) * f32(h) * det, 1e-30));
+    if (!(lod > 0.0) || levels <= 1u) {
+        return bilinear(offset, w, h, wrap, st);
+    }
+    let l = min(lod, f32(levels - 1u));
+    let l0 = u32(floor(l));
+    for (var k = 0u; k < l0; k++) {
+        offset += w * h;
+        w = max(w / 2u, 1u);
+        h = max(h / 2u, 1u);
+    }
+    let a = bilinear(offset, w, h, wrap, st);
+    if (l0 + 1u >= levels) {
+        return a;
+    }
+    let b = bilinear(offset + w * h, max(w / 2u, 1u), max(h / 2u, 1u), wrap, st);
+    return mix(a, b, l - f32(l0));
+}
+
+// Bilinear lookup in one level: w x h texels from `offset`.
+fn bilinear(offset: u32, w: u32, h: u32, wrap: u32, st: vec2f) -> vec4f {
     let x = st.x * f32(w) - 0.5;
     let y = st.y * f32(h) - 0.5;
     let x0 = floor(x);
@@ -456,23 +496,35 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     }
     let m = materials[tri.material];
     let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
+    // Texture filtering by ray cones (Akenine-Moller et al., "Texture Level
+    // of Detail Strategies for Real-Time Ray Tracing", 2019): the camera
+    // ray's cone is params.texture_cone x t across, stretched by 1 / |cos|
+    // on the surface, and sqrt(uv area / world area) converts that length
+    // to texture coordinates; each texture adds its own size.
+    let uv_area = abs(cross(vec3f(sh.uv1 - sh.uv0, 0.0), vec3f(sh.uv2 - sh.uv0, 0.0)).z);
+    let world_area = length(cross(tri.e1, tri.e2));
+    var footprint = NO_FOOTPRINT;
+    if (uv_area > 0.0 && world_area > 0.0 && params.texture_cone > 0.0) {
+        let cos_i = max(abs(dot(ng_file, incoming)), 1e-3);
+        footprint = log2(params.texture_cone * hit.t / cos_i) + 0.5 * log2(uv_area / world_area);
+    }
     if (m.normal_texture != NO_HIT && dot(sh.t0.xyz, sh.t0.xyz) > 0.0) {
-        ns = normal_mapped(sh, vec3f(b0, hit.b1, hit.b2), m, uv, ng_file, back, incoming, ng);
+        ns = normal_mapped(sh, vec3f(b0, hit.b1, hit.b2), m, uv, footprint, ng_file, back, incoming, ng);
     }
     var albedo = m.base_color.rgb;
     if (m.texture != NO_HIT) {
-        albedo *= sample_texture(m.texture, uv).rgb;
+        albedo *= sample_texture_footprint(m.texture, uv, footprint).rgb;
     }
     var metallic = m.metallic;
     var roughness = m.roughness;
     if (m.metallic_roughness_texture != NO_HIT) {
-        let mr = sample_texture(m.metallic_roughness_texture, uv);
+        let mr = sample_texture_footprint(m.metallic_roughness_texture, uv, footprint);
         metallic *= mr.b;
         roughness *= mr.g;
     }
     var emission = m.emissive.rgb;
     if (m.emissive_texture != NO_HIT) {
-        emission *= sample_texture(m.emissive_texture, uv).rgb;
+        emission *= sample_texture_footprint(m.emissive_texture, uv, footprint).rgb;
     }
     let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
     let offset = params.ray_epsilon + 4e-7 * scale;
@@ -531,7 +583,7 @@ fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -
 // cross(N, T) w), on the side the ray came from. A mapped normal that
 // faces away from the viewer would shade black: the geometric normal
 // `fallback` is used there instead.
-fn normal_mapped(sh: Shading, b: vec3f, m: Material, uv: vec2f, ng_file: vec3f, back: bool, incoming: vec3f, fallback: vec3f) -> vec3f {
+fn normal_mapped(sh: Shading, b: vec3f, m: Material, uv: vec2f, footprint: f32, ng_file: vec3f, back: bool, incoming: vec3f, fallback: vec3f) -> vec3f {
     var n = ng_file;
     if (sh.flat_shaded == 0u) {
         let v = b.x * sh.n0 + b.y * sh.n1 + b.z * sh.n2;
@@ -546,7 +598,7 @@ fn normal_mapped(sh: Shading, b: vec3f, m: Material, uv: vec2f, ng_file: vec3f, 
     }
     t = normalize(t);
     let bitangent = cross(n, t) * select(-1.0, 1.0, sh.t0.w >= 0.0);
-    let c = sample_texture(m.normal_texture, uv).xyz * 2.0 - 1.0;
+    let c = sample_texture_footprint(m.normal_texture, uv, footprint).xyz * 2.0 - 1.0;
     let v = t * (c.x * m.normal_scale) + bitangent * (c.y * m.normal_scale) + n * c.z;
     // A texel blend (or a scale of 0 on a flat texel) can cancel to nothing.
     if (dot(v, v) <= 1e-12) {

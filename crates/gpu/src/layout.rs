@@ -158,7 +158,9 @@ pub struct GpuParams {
     /// This dispatch's row permutation (plan::row_stride): invocation row r
     /// shades row row_offset + (r x row_stride) mod rows.
     pub row_stride: u32,
-    pub _pad0: u32,
+    /// A camera ray's cone width per unit distance, for texture filtering:
+    /// a pixel's angle.
+    pub texture_cone: f32,
     pub _pad1: u32,
     pub _pad2: u32,
 }
@@ -280,7 +282,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
                 light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
-                row_stride, _pad0, _pad1, _pad2),
+                row_stride, texture_cone, _pad1, _pad2),
         ),
         (
             "EnvLayout",

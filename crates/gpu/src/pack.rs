@@ -18,9 +18,10 @@ pub const SURFACE_TESTS_ALPHA: u32 = 1;
 /// A single-sided material is in use: camera rays' hits are tested.
 pub const SURFACE_TESTS_SIDES: u32 = 2;
 
-/// Words of a texture's header: texel offset, width, height, wraps, and
-/// its KHR_texture_transform (six f32, row-major 2x3).
-pub const TEXTURE_HEADER_WORDS: usize = 10;
+/// Words of a texture's header: texel offset, width, height, wraps, its
+/// KHR_texture_transform (six f32, row-major 2x3), and its mip level count
+/// (the levels' texels follow each other from the offset).
+pub const TEXTURE_HEADER_WORDS: usize = 11;
 
 /// The scene in GPU layout: what [`Renderer::upload_scene`] sends.
 pub struct PreparedScene {
@@ -119,8 +120,12 @@ impl PreparedScene {
             }
         }
         for (i, t) in scene.textures.iter().enumerate() {
+            let chain = t.mip_chain();
             textures[h * i] = textures.len() as u32;
-            textures.extend_from_slice(&t.texels);
+            textures[h * i + 10] = chain.len() as u32;
+            for level in &chain {
+                textures.extend_from_slice(&level.texels);
+            }
         }
         let diagonal = mediancut_core::bvh::diagonal(bvh) as f32;
         PreparedScene {

@@ -615,7 +615,9 @@ impl Renderer {
             surface_tests: self.surface_tests,
             specular_map: (self.specular_from_map && settings.mode == Mode::MedianCut) as u32,
             row_stride: 1,
-            _pad0: 0,
+            // A pixel's angle, whatever the samples per pixel, so that
+            // every render of a frame converges to the same image.
+            texture_cone: 2.0 * tan_half / h as f32,
             _pad1: 0,
             _pad2: 0,
         })

@@ -415,3 +415,115 @@ fn texture_transforms_sample_where_the_cpu_twin_does() {
         "{got} against {expected}"
     );
 }
+
+#[test]
+fn ray_cones_filter_distant_textures_to_their_mean_and_keep_near_ones_sharp() {
+    use mediancut_core::scene::{Texture, Wrap};
+    // A ground of a single-texel black-and-white checker, half a unit a
+    // texel, seen at a grazing angle from one unit up, at one sample per
+    // pixel, lit from straight above with irradiance 2.
+    let texels = (0..64u32)
+        .map(|i| {
+            if (i % 8 + i / 8) % 2 == 0 {
+                0xff00_0000
+            } else {
+                0xffff_ffff
+            }
+        })
+        .collect();
+    let texture = Texture {
+        width: 8,
+        height: 8,
+        texels,
+        wrap_s: Wrap::Repeat,
+        wrap_t: Wrap::Repeat,
+        srgb: false,
+        transform: mediancut_core::scene::IDENTITY_UV,
+    };
+    let mut triangles = shapes::ground(400.0, 0.0, 0);
+    for t in &mut triangles {
+        // Texture coordinates a quarter of x and z: 8 texels every 4 units.
+        t.uvs = t.positions.map(|p| glam::Vec2::new(p.x, p.z) * 0.25);
+    }
+    let scene = Scene {
+        name: "checker".into(),
+        triangles,
+        materials: vec![Material {
+            name: "checker".into(),
+            texture: Some(0),
+            ..Default::default()
+        }],
+        textures: vec![texture],
+        ..Default::default()
+    };
+    let (size, yfov) = (64u32, 40.0f32);
+    let (eye, target) = (Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, -20.0));
+    let camera = look_at(eye, target, yfov);
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let light = one_light(Vec3::Y, 2.0);
+    let image = render(
+        &context(),
+        &Job {
+            scene: &scene,
+            map: &map,
+            lights: Some(&light),
+            mode: Mode::MedianCut,
+            camera,
+            size: (size, size),
+            spp: 1,
+            transform: EnvTransform::default(),
+        },
+    )
+    .image;
+    // Each pixel centre's level of detail, as surface_at computes it: the
+    // cone (a pixel's angle at one sample) times t over cos, in texels
+    // (8 texels to 4 units: 2 texels a unit).
+    let (right, up, forward) = camera.basis();
+    let tan_half = (0.5 * yfov.to_radians()).tan();
+    let cone = 2.0 * tan_half / size as f32;
+    let lod_at = |x: u32, y: u32| {
+        let ndc = |i: u32| 2.0 * (i as f32 + 0.5) / size as f32 - 1.0;
+        let d = (forward + ndc(x) * tan_half * right - ndc(y) * tan_half * up).normalize();
+        let t = -eye.y / d.y;
+        (t > 0.0).then(|| (cone * t / -d.y * 2.0).log2())
+    };
+    // The levels' grey, 128/255 (one byte), times 2 / pi.
+    let flat = 128.0 / 255.0 * 2.0 / std::f32::consts::PI;
+    let (mut far, mut near) = (0, Vec::new());
+    for y in 0..size {
+        for x in 0..size {
+            let [v, _, _, covered] = image.pixel(x, y);
+            if covered < 1.0 {
+                continue; // its sample passed over the horizon
+            }
+            match lod_at(x, y) {
+                // Two texels a footprint and wider: levels of uniform grey.
+                Some(lod) if lod > 1.5 => {
+                    assert!(
+                        (v - flat).abs() < 2e-3 * flat,
+                        "pixel ({x}, {y}), lod {lod}: {v}"
+                    );
+                    far += 1;
+                }
+                // Under a quarter of a texel: the checker itself.
+                Some(lod) if lod < -2.0 => near.push(v),
+                _ => {}
+            }
+        }
+    }
+    assert!(far > 200, "{far} distant pixels");
+    let mean = near.iter().sum::<f32>() / near.len() as f32;
+    let sd = (near.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / near.len() as f32).sqrt();
+    // Point samples of a bilinear checker spread with sd 1/6 of albedo (the
+    // mean of ((1 - 2u)(1 - 2v))^2 is 1/9): the near ones must keep most of it.
+    let point_sampled = 0.5 / 3.0 * 2.0 / std::f32::consts::PI;
+    println!(
+        "near: {} pixels, sd {sd} (point sampling {point_sampled}); far: {far} at {flat}",
+        near.len()
+    );
+    assert!(near.len() > 200, "{} near pixels", near.len());
+    assert!(
+        sd > 0.6 * point_sampled,
+        "near pixels blurred: sd {sd} against {point_sampled}"
+    );
+}

@@ -260,7 +260,7 @@ fn check_convergence(
         let set = lights(map, n);
         let mc = render(
             &ctx,
-            &job(scene, map, camera, size, Mode::MedianCut, 4, Some(&set)),
+            &job(scene, map, camera, size, Mode::MedianCut, 16, Some(&set)),
         )
         .image;
         let env = render(

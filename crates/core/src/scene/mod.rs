@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::color::linear_from_srgb;
+use crate::color::{linear_from_srgb, srgb_from_linear};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -84,23 +84,120 @@ pub fn texture_transform(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f
     ]
 }
 
+/// One level of a texture's mip chain ([`Texture::mip_chain`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MipLevel {
+    pub width: u32,
+    pub height: u32,
+    /// Packed RGBA8 as the texture's own texels.
+    pub texels: Vec<u32>,
+}
+
 impl Texture {
     /// Bilinear lookup of the linear (decoded) colour at glTF texture
-    /// coordinates (origin at the image's top-left). The GPU does the same.
+    /// coordinates (origin at the image's top-left), in the full-resolution
+    /// image. The GPU does the same.
     pub fn sample(&self, uv: Vec2) -> Vec4 {
+        self.bilinear(self.width, self.height, &self.texels, self.transformed(uv))
+    }
+
+    /// The mip chain the GPU samples: level 0 is the texture; each next
+    /// level halves both sides (at least 1 texel), each texel the mean of
+    /// the 2x2 texels above it in linear colour (an odd last row or column
+    /// pairs with itself), stored encoded as the texture is.
+    pub fn mip_chain(&self) -> Vec<MipLevel> {
+        let decode = |t: u32| {
+            if self.srgb {
+                decode_texel(t)
+            } else {
+                decode_linear_texel(t)
+            }
+        };
+        let encode = |c: Vec4| {
+            let rgb = c
+                .truncate()
+                .to_array()
+                .map(|x| if self.srgb { srgb_from_linear(x) } else { x });
+            let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u32;
+            byte(rgb[0]) | byte(rgb[1]) << 8 | byte(rgb[2]) << 16 | byte(c.w) << 24
+        };
+        let mut chain = vec![MipLevel {
+            width: self.width,
+            height: self.height,
+            texels: self.texels.clone(),
+        }];
+        while let Some(last) = chain.last().filter(|l| l.width > 1 || l.height > 1) {
+            let (w, h) = ((last.width / 2).max(1), (last.height / 2).max(1));
+            let at = |x: u32, y: u32| {
+                decode(
+                    last.texels
+                        [(y.min(last.height - 1) * last.width + x.min(last.width - 1)) as usize],
+                )
+            };
+            let texels = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| {
+                    let (x, y) = (2 * x, 2 * y);
+                    encode(0.25 * (at(x, y) + at(x + 1, y) + at(x, y + 1) + at(x + 1, y + 1)))
+                })
+                .collect();
+            chain.push(MipLevel {
+                width: w,
+                height: h,
+                texels,
+            });
+        }
+        chain
+    }
+
+    /// The level of detail for a footprint of `uv_footprint_log2` (log2 of
+    /// the length, in glTF texture coordinates, that a ray cone spans on
+    /// the surface): log2 of that length in texels of level 0, after the
+    /// texture transform (which scales areas by its determinant).
+    pub fn level_of_detail(&self, uv_footprint_log2: f32) -> f32 {
         let m = self.transform;
-        let uv = Vec2::new(
+        let det = (m[0] * m[4] - m[1] * m[3]).abs();
+        uv_footprint_log2
+            + 0.5
+                * (self.width as f32 * self.height as f32 * det)
+                    .max(1e-30)
+                    .log2()
+    }
+
+    /// Trilinear lookup in `chain` (this texture's [`Self::mip_chain`]) for a
+    /// footprint of `uv_footprint_log2`: between the two levels around the
+    /// level of detail, the full-resolution bilinear lookup below level 0.
+    /// The GPU does the same.
+    pub fn sample_footprint(&self, chain: &[MipLevel], uv: Vec2, uv_footprint_log2: f32) -> Vec4 {
+        let lod = self.level_of_detail(uv_footprint_log2);
+        let st = self.transformed(uv);
+        let at = |l: &MipLevel| self.bilinear(l.width, l.height, &l.texels, st);
+        if lod.is_nan() || lod <= 0.0 || chain.len() <= 1 {
+            return at(&chain[0]);
+        }
+        let lod = lod.min((chain.len() - 1) as f32);
+        let l0 = lod.floor() as usize;
+        let l1 = (l0 + 1).min(chain.len() - 1);
+        at(&chain[l0]).lerp(at(&chain[l1]), lod - l0 as f32)
+    }
+
+    fn transformed(&self, uv: Vec2) -> Vec2 {
+        let m = self.transform;
+        Vec2::new(
             m[0] * uv.x + m[1] * uv.y + m[2],
             m[3] * uv.x + m[4] * uv.y + m[5],
-        );
-        let x = uv.x * self.width as f32 - 0.5;
-        let y = uv.y * self.height as f32 - 0.5;
+        )
+    }
+
+    fn bilinear(&self, width: u32, height: u32, texels: &[u32], st: Vec2) -> Vec4 {
+        let x = st.x * width as f32 - 0.5;
+        let y = st.y * height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let texel = |ix: i64, iy: i64| -> Vec4 {
-            let i = wrap_index(ix, self.width, self.wrap_s);
-            let j = wrap_index(iy, self.height, self.wrap_t);
-            let t = self.texels[j as usize * self.width as usize + i as usize];
+            let i = wrap_index(ix, width, self.wrap_s);
+            let j = wrap_index(iy, height, self.wrap_t);
+            let t = texels[j as usize * width as usize + i as usize];
             if self.srgb {
                 decode_texel(t)
             } else {
@@ -312,5 +409,98 @@ mod tests {
         assert_eq!(wrap_index(4, 4, Wrap::MirroredRepeat), 3);
         assert_eq!(wrap_index(-1, 4, Wrap::MirroredRepeat), 0);
         assert_eq!(wrap_index(8, 4, Wrap::MirroredRepeat), 0);
+    }
+
+    /// An 8x8 black-and-white checker of single texels.
+    fn checker(srgb: bool) -> Texture {
+        Texture {
+            width: 8,
+            height: 8,
+            texels: (0..64u32)
+                .map(|i| {
+                    if (i % 8 + i / 8) % 2 == 0 {
+                        0xff00_0000
+                    } else {
+                        0xffff_ffff
+                    }
+                })
+                .collect(),
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+            srgb,
+            transform: IDENTITY_UV,
+        }
+    }
+
+    #[test]
+    fn mip_levels_average_in_linear_colour_down_to_one_texel() {
+        for srgb in [false, true] {
+            let t = checker(srgb);
+            let chain = t.mip_chain();
+            let sides: Vec<_> = chain.iter().map(|l| (l.width, l.height)).collect();
+            assert_eq!(sides, [(8, 8), (4, 4), (2, 2), (1, 1)]);
+            // Every 2x2 block holds two black and two white texels: mid grey
+            // in linear light (sRGB 0.5 is byte 188), alpha 1.
+            let grey = if srgb { 188 } else { 128 };
+            for level in &chain[1..] {
+                assert!(
+                    level
+                        .texels
+                        .iter()
+                        .all(|&x| x == grey | grey << 8 | grey << 16 | 255 << 24)
+                );
+            }
+            let mean = if srgb {
+                decode_texel(chain[3].texels[0])
+            } else {
+                decode_linear_texel(chain[3].texels[0])
+            };
+            assert!((mean.x - 0.5).abs() < 3e-3, "{mean}");
+        }
+        // Odd sides: 5x3 -> 2x1 -> 1x1.
+        let odd = Texture {
+            width: 5,
+            height: 3,
+            texels: vec![0xffff_ffff; 15],
+            ..checker(false)
+        };
+        let sides: Vec<_> = odd
+            .mip_chain()
+            .iter()
+            .map(|l| (l.width, l.height))
+            .collect();
+        assert_eq!(sides, [(5, 3), (2, 1), (1, 1)]);
+    }
+
+    #[test]
+    fn footprints_choose_levels_by_their_size_in_texels() {
+        let t = checker(false);
+        let chain = t.mip_chain();
+        let uv = Vec2::new(0.3, 0.55);
+        // Below one texel (8 texels a unit: log2(1/8) = -3): the image itself.
+        assert_eq!(t.sample_footprint(&chain, uv, -3.5), t.sample(uv));
+        assert_eq!(
+            t.sample_footprint(&chain, uv, f32::NEG_INFINITY),
+            t.sample(uv)
+        );
+        // Two texels and wider: a level of mid grey.
+        for footprint in [-2.0, -1.0, 0.0, 5.0] {
+            let c = t.sample_footprint(&chain, uv, footprint);
+            assert!((c.x - 128.0 / 255.0).abs() < 1e-6, "{footprint}: {c}");
+        }
+        // Half way between level 0 and 1.
+        let half = t.sample_footprint(&chain, uv, -2.5);
+        let grey = 128.0 / 255.0;
+        let expected = t.sample(uv).lerp(Vec4::new(grey, grey, grey, 1.0), 0.5);
+        assert!(
+            (half - expected).abs().max_element() < 1e-6,
+            "{half} vs {expected}"
+        );
+        // A texture transform that scales uv by 4 covers 4x the texels.
+        let scaled = Texture {
+            transform: texture_transform([0.0, 0.0], 0.0, [4.0, 4.0]),
+            ..t.clone()
+        };
+        assert!((scaled.level_of_detail(-5.0) - (t.level_of_detail(-5.0) + 2.0)).abs() < 1e-6);
     }
 }
