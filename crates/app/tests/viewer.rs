@@ -337,3 +337,34 @@ fn every_glyph_the_file_dialog_draws_is_in_the_fonts() {
     });
     assert!(missing.is_empty(), "no glyph for {missing:?}");
 }
+
+#[test]
+fn the_specular_split_and_mis_restart_their_lighting() {
+    let mut h = harness((160, 120));
+    // Median cut: the split of the specular lobe is the renderer's state,
+    // so toggling it must start the frame again.
+    h.state_mut().toggle_mode();
+    h.state_mut().stop_at = Some(4);
+    run_until_samples(&mut h, 4);
+    h.get_by_label("specular from map").click();
+    h.step();
+    assert!(h.state().specular_from_map);
+    assert!(
+        h.state().samples() < 4,
+        "the median cut frame went on with {} samples",
+        h.state().samples()
+    );
+    run_until_samples(&mut h, 4);
+    // Environment: MIS is part of its frame.
+    h.state_mut().toggle_mode();
+    run_until_samples(&mut h, 4);
+    h.get_by_label("MIS").click();
+    h.step();
+    assert!(h.state().mis);
+    assert!(
+        h.state().samples() < 4,
+        "the environment frame went on with {} samples",
+        h.state().samples()
+    );
+    run_until_samples(&mut h, 2);
+}

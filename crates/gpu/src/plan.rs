@@ -73,21 +73,16 @@ pub struct Dispatch {
     pub samples: u32,
     pub light_offset: u32,
     pub light_end: u32,
+    /// Rays per pixel sample at most: the camera ray, one shadow ray per
+    /// light a sample evaluates, and the frame's map samples (environment
+    /// mode's, MIS's BRDF sample, median cut's specular sample).
+    pub rays_per_sample: u32,
 }
 
 impl Dispatch {
-    /// Rays per pixel sample at most: the camera ray and one shadow ray per
-    /// light the sample evaluates (or the one map sample).
-    pub fn rays_per_pixel_sample(&self, light_interleave: u32) -> u64 {
-        1 + lights_per_sample(self.light_end - self.light_offset, light_interleave).max(1) as u64
-    }
-
     /// Rays the dispatch traces at most, for a frame `width` pixels wide.
-    pub fn rays(&self, width: u32, light_interleave: u32) -> u64 {
-        self.rows as u64
-            * width as u64
-            * self.samples as u64
-            * self.rays_per_pixel_sample(light_interleave)
+    pub fn rays(&self, width: u32) -> u64 {
+        self.rows as u64 * width as u64 * self.samples as u64 * self.rays_per_sample as u64
     }
 }
 
@@ -201,6 +196,7 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
                     samples: n,
                     light_offset,
                     light_end,
+                    rays_per_sample: rays_per_sample as u32,
                 });
             }
             row += rows;
@@ -287,10 +283,10 @@ mod tests {
         // 256 lights over 16 samples: 16 a sample, one chunk, no retrace.
         let p = plan(&interleaved, 0, 16);
         assert!(p.iter().all(|d| (d.light_offset, d.light_end) == (0, 256)));
-        assert_eq!(p[0].rays_per_pixel_sample(16), 17);
+        assert_eq!(p[0].rays_per_sample, 17);
         let p_all = plan(&all, 0, 16);
         assert!(p_all.iter().any(|d| d.light_offset == 128));
-        assert_eq!(p_all[0].rays_per_pixel_sample(1), 129);
+        assert_eq!(p_all[0].rays_per_sample, 129);
         assert_covers(&interleaved, 0, 16);
     }
 
@@ -308,6 +304,14 @@ mod tests {
         };
         let rows = |s: &FrameShape| plan(s, 0, 1)[0].rows as u64;
         let (plain, specular) = (rows(&base), rows(&with));
+        // And in the rays the viewer's per-frame budget counts.
+        assert_eq!(
+            (
+                plan(&base, 0, 1)[0].rays_per_sample,
+                plan(&with, 0, 1)[0].rays_per_sample
+            ),
+            (2, 3)
+        );
         assert!(plain * 1024 * 2 <= RAYS_PER_DISPATCH && specular * 1024 * 3 <= RAYS_PER_DISPATCH);
         assert!(
             specular < plain,
@@ -335,11 +339,8 @@ mod tests {
             for d in plan(&s, 0, 16) {
                 // One band of rows is the smallest unit, so a dispatch may
                 // exceed the budget only when a single row does.
-                let one_row = Dispatch { rows: 1, ..d }.rays(s.width, 1);
-                assert!(
-                    d.rays(s.width, 1) <= RAYS_PER_DISPATCH.max(one_row),
-                    "{d:?}"
-                );
+                let one_row = Dispatch { rows: 1, ..d }.rays(s.width);
+                assert!(d.rays(s.width) <= RAYS_PER_DISPATCH.max(one_row), "{d:?}");
             }
         }
     }

@@ -688,8 +688,8 @@ impl Renderer {
     /// rays of work (always whole bands of rows, at least one) and return
     /// without waiting. Samples are added one at a time, band by band;
     /// [`display`](Self::display) shows each pixel averaged over its own
-    /// samples. Returns the rays submitted (camera rays, plus at most one
-    /// shadow ray per light or per map sample).
+    /// samples. Returns the rays submitted at most (camera rays and every
+    /// shadow ray the plan counts: Dispatch::rays).
     pub fn step(&mut self, ray_budget: u64) -> Result<u64, RenderError> {
         let settings = self.frame()?;
         let base = self.base_params(&settings)?;
@@ -711,10 +711,7 @@ impl Renderer {
                 .position(|d| d.row != first.row)
                 .map_or(p.pending.len(), |k| p.next + k);
             let band = &p.pending[p.next..band_end];
-            let rays: u64 = band
-                .iter()
-                .map(|d| d.rays(settings.width, settings.light_interleave))
-                .sum();
+            let rays: u64 = band.iter().map(|d| d.rays(settings.width)).sum();
             if !batch.is_empty() && rays > budget {
                 break;
             }

@@ -107,6 +107,11 @@ pub struct ViewerApp {
     pub env_scale: f32,
     pub clay: bool,
     pub clay_albedo: f32,
+    /// Environment lighting adds BRDF samples, combined by MIS (`render --mis`).
+    pub mis: bool,
+    /// Median cut takes glossy surfaces' specular lobe from the map
+    /// (`render --specular environment`).
+    pub specular_from_map: bool,
     pub size: (u32, u32),
     pub orbit: Orbit,
     home: Orbit,
@@ -213,6 +218,8 @@ impl ViewerApp {
             env_scale: 1.0,
             clay: false,
             clay_albedo: 0.8,
+            mis: false,
+            specular_from_map: false,
             size,
             orbit: home,
             home,
@@ -529,7 +536,7 @@ impl ViewerApp {
                 }
                 Mode::Environment => 1,
             },
-            mis: false,
+            mis: mode == Mode::Environment && self.mis,
         }
     }
 
@@ -572,6 +579,9 @@ impl ViewerApp {
         if std::mem::take(&mut self.restart) {
             self.lanes_mut().for_each(Lane::invalidate);
         }
+        let specular_from_map = self.specular_from_map;
+        self.lanes_mut()
+            .for_each(|l| l.renderer.set_specular_from_map(specular_from_map));
         self.main.ensure(settings[0])?;
         self.main.step(limits[0], budget)?;
         if split && let Some(other) = &mut self.other {

@@ -88,6 +88,18 @@ impl ViewerApp {
         if self.placement != before || self.method != method_before {
             self.recut();
         }
+        ui.horizontal(|ui| {
+            let specular = ui
+                .checkbox(&mut self.specular_from_map, "specular from map")
+                .on_hover_text("median cut: glossy surfaces reflect the map (one GGX sample a camera sample) instead of n highlights; the lights keep the diffuse lobe");
+            // MIS is part of the environment frame's settings: a change
+            // restarts that frame by itself. The split is the renderer's state.
+            ui.checkbox(&mut self.mis, "MIS")
+                .on_hover_text("environment lighting: a BRDF sample beside each map sample, combined by the power heuristic");
+            if specular.changed() {
+                self.restart = true;
+            }
+        });
         ui.separator();
 
         ui.heading("Image");
