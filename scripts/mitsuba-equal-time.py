@@ -79,8 +79,11 @@ def main():
     run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
          "scene_to_ply", "--", *scene_arg, ply])
 
-    # Ours: the study, clay, one report.
+    # Ours: the study, clay, one report; a fresh one (compare would reuse
+    # finished renders, and with them another build's times).
     study = out / "study"
+    if study.exists():
+        sys.exit(f"{study} exists: give another --out (its renders would be reused)")
     run(["target/release/mediancut", "compare", *scene_arg, "--env", env, "--clay",
          "--size", a.size, "--reference-spp", str(a.reference_spp),
          "--lights", a.lights, "--methods", "median-cut", "--mc-spp", a.mc_spp,

@@ -60,6 +60,7 @@ def timed_render(mi, scene, spp):
     import drjit as dr
     for seed in range(2):
         dr.eval(mi.render(scene, spp=spp, seed=seed))
+    dr.sync_thread()
     times = []
     for seed in range(REPEATS):
         t = time.perf_counter()

@@ -35,7 +35,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
     }
     let first_chunk = params.light_offset == 0u;
     let stride = max(params.light_interleave, 1u);
-    let rotation = interleave_rotation(stride);
+    let rotation = interleave_rotation(pixel, stride);
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {

@@ -3,8 +3,9 @@
 //
 // Interleaved sampling (Keller & Heidrich 2001): with I = light_interleave,
 // pixel sample g evaluates the lights k with k mod I = (g + r) mod I, r a
-// rotation drawn from the seed (interleave_rotation), each weighted by I. Over I consecutive
-// samples every light is evaluated exactly once, at one of the pixel's
+// rotation shared by runs of 8 pixels (interleave_rotation), each weighted
+// by I. Over I consecutive samples every light is evaluated exactly once,
+// at one of the pixel's
 // sub-pixel positions, so the pixel's average is the full light sum (exact
 // on a flat, unshadowed surface) with n shadow rays per pixel instead of
 // n x I. I = 1 evaluates every light at every sample.

@@ -394,7 +394,8 @@ fn wrap_index(i: i32, n: u32, mode: u32) -> u32 {
 }
 
 // Bilinear lookup of linear colour in the full-resolution image, as
-// mediancut_core::scene::Texture::sample (shadow rays' alpha tests).
+// mediancut_core::scene::Texture::sample (the alpha tests of camera and
+// shadow rays).
 fn sample_texture(t: u32, uv: vec2f) -> vec4f {
     return sample_texture_footprint(t, uv, NO_FOOTPRINT);
 }
@@ -818,18 +819,24 @@ fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
 }
 
 // Interleaved sampling (median_cut.wgsl): the rotation of the light cycle
-// of length `stride`, drawn from the seed and the same for every pixel.
-// Each sample's sub-pixel position and random numbers are drawn per pixel,
-// so a rotation per pixel would add no variety; a shared one keeps
-// neighbouring invocations (SIMD lanes on lavapipe, subgroups on a GPU)
-// tracing shadow rays toward the same light, which made median cut and
-// stratified renders 25-36 % faster on lavapipe than a rotation per pixel.
-fn interleave_rotation(stride: u32) -> u32 {
-    return pcg_hash(pcg_hash(params.seed)) % stride;
+// of length `stride` for a pixel, shared by each run of 8 pixels of a row
+// (the SIMD lanes lavapipe runs together), drawn from the seed. Neighbouring
+// invocations then trace their shadow rays toward the same light, which
+// made median cut and stratified renders 22-29 % faster on lavapipe than a
+// rotation per pixel (as fast as one rotation for the whole image); runs
+// differ, so that a frame of fewer
+// than `stride` samples (the viewer's first ones) shows every light
+// somewhere rather than one light everywhere. A finished frame's pixels
+// are the same in distribution either way: their sub-pixel positions are
+// drawn per pixel.
+fn interleave_rotation(pixel: u32, stride: u32) -> u32 {
+    let x = pixel % params.width;
+    let y = pixel / params.width;
+    return pcg_hash(((y << 11u) + (x >> 3u)) ^ pcg_hash(params.seed)) % stride;
 }
 
 // The first light of this dispatch's chunk that sample `sample` evaluates:
-// the lights k with k = (sample + rotation) mod stride, every stride-th.
+// the lights k with k mod stride = (sample + rotation) mod stride.
 fn first_light(sample: u32, rotation: u32, stride: u32) -> u32 {
     let phase = (sample % stride + rotation) % stride;
     return params.light_offset + (phase + stride - params.light_offset % stride) % stride;

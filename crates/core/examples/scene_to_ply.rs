@@ -1,6 +1,7 @@
 //! Write a scene's world-space triangles as a binary PLY (positions and
 //! normals, three vertices a triangle), for renderers that read PLY:
-//! `scripts/mitsuba-bench.py` renders the same geometry in Mitsuba 3.
+//! `scripts/mitsuba-bench.py` and `scripts/mitsuba-equal-time.py` render
+//! the same geometry in Mitsuba 3.
 //!
 //! Usage: cargo run --release --example scene_to_ply -- [SCENE.gltf|.glb] OUT.ply
 //! (the built-in scene without SCENE).

@@ -369,20 +369,29 @@ mod tests {
                 );
                 seen[y] = true;
             }
-            // Each half of the invocation rows (one lavapipe thread's share
-            // on two cores) reaches into both halves of the band.
+            // Each half and each quarter of the invocation rows (one
+            // lavapipe thread's share on two or four cores) reaches into
+            // both halves of the band about evenly.
             if rows >= 16 {
-                for half in [0..rows / 2, rows / 2..rows] {
-                    let lower = half
+                let q = rows / 4;
+                for part in [
+                    0..rows / 2,
+                    rows / 2..rows,
+                    0..q,
+                    q..2 * q,
+                    2 * q..3 * q,
+                    3 * q..rows,
+                ] {
+                    let upper = part
                         .clone()
                         .filter(|r| r * stride % rows < rows / 2)
                         .count();
-                    let n = half.len() as f64;
-                    let share = lower as f64 / n;
+                    let n = part.len() as f64;
+                    let share = upper as f64 / n;
                     let slack = 0.1 + 1.0 / n;
                     assert!(
                         (share - 0.5).abs() <= slack,
-                        "rows {rows}: {share} of {half:?} in the upper half"
+                        "rows {rows}: {share} of {part:?} in the upper half"
                     );
                 }
             }

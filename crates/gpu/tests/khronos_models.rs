@@ -184,7 +184,12 @@ fn normal_tangent_test_squares_are_lit_from_the_lights_side() {
                 (0.8..1.25).contains(&aspect)
             };
             squares.retain(square);
-            let typical = squares[squares.len().min(15)].len();
+            assert!(
+                squares.len() >= 30,
+                "{tracer:?}: {} square shapes found",
+                squares.len()
+            );
+            let typical = squares[15].len();
             squares.retain(|s| s.len() * 2 > typical && s.len() < typical * 2);
             assert!(
                 squares.len() >= 30,

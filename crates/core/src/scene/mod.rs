@@ -102,9 +102,11 @@ impl Texture {
     }
 
     /// The mip chain the GPU samples: level 0 is the texture; each next
-    /// level halves both sides (at least 1 texel), each texel the mean of
-    /// the 2x2 texels above it in linear colour (an odd last row or column
-    /// pairs with itself), stored encoded as the texture is.
+    /// level halves both sides (rounding down, at least 1 texel), each texel
+    /// the mean in linear colour of the 2x2 texels above it, or 3 where an
+    /// odd side's last texel folds into the last one below it, so that
+    /// every texel of a level counts in the next. Stored encoded as the
+    /// texture is.
     pub fn mip_chain(&self) -> Vec<MipLevel> {
         let decode = |t: u32| {
             if self.srgb {
@@ -128,17 +130,26 @@ impl Texture {
         }];
         while let Some(last) = chain.last().filter(|l| l.width > 1 || l.height > 1) {
             let (w, h) = ((last.width / 2).max(1), (last.height / 2).max(1));
-            let at = |x: u32, y: u32| {
-                decode(
-                    last.texels
-                        [(y.min(last.height - 1) * last.width + x.min(last.width - 1)) as usize],
-                )
+            // The texels of the level above that texel i of this one covers.
+            let span = |i: u32, n: u32, above: u32| {
+                let end = if i + 1 == n && above > 2 * n {
+                    above - 1
+                } else {
+                    (2 * i + 1).min(above - 1)
+                };
+                2 * i..=end
             };
             let texels = (0..h)
                 .flat_map(|y| (0..w).map(move |x| (x, y)))
                 .map(|(x, y)| {
-                    let (x, y) = (2 * x, 2 * y);
-                    encode(0.25 * (at(x, y) + at(x + 1, y) + at(x, y + 1) + at(x + 1, y + 1)))
+                    let (mut sum, mut n) = (Vec4::ZERO, 0.0);
+                    for sy in span(y, h, last.height) {
+                        for sx in span(x, w, last.width) {
+                            sum += decode(last.texels[(sy * last.width + sx) as usize]);
+                            n += 1.0;
+                        }
+                    }
+                    encode(sum / n)
                 })
                 .collect();
             chain.push(MipLevel {
@@ -381,7 +392,9 @@ impl Scene {
         }
     }
 
-    /// The albedo of a triangle at barycentrics (b1, b2), as the GPU computes it.
+    /// The albedo of a triangle at barycentrics (b1, b2) from the
+    /// full-resolution base colour texture (the GPU filters camera hits by
+    /// their footprint: Texture::sample_footprint).
     pub fn albedo(&self, triangle: usize, b1: f32, b2: f32) -> Vec3 {
         let t = &self.triangles[triangle];
         let m = &self.materials[t.material as usize];
@@ -470,6 +483,23 @@ mod tests {
             .map(|l| (l.width, l.height))
             .collect();
         assert_eq!(sides, [(5, 3), (2, 1), (1, 1)]);
+        // Every texel counts: the next level of a 3x3 texture is the mean of
+        // all nine, and 5 wide pairs columns 0-1 and folds 2-4.
+        let grey = |g: u32| g | g << 8 | g << 16 | 255 << 24;
+        let three = Texture {
+            width: 3,
+            height: 3,
+            texels: (0..9).map(|i| grey(10 * i)).collect(),
+            ..checker(false)
+        };
+        assert_eq!(three.mip_chain()[1].texels, [grey(40)]);
+        let row = Texture {
+            width: 5,
+            height: 1,
+            texels: [0, 10, 20, 30, 110].map(grey).to_vec(),
+            ..checker(false)
+        };
+        assert_eq!(row.mip_chain()[1].texels, [grey(5), grey(53)]);
     }
 
     #[test]
