@@ -18,21 +18,11 @@ import argparse
 import json
 import math
 import os
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
-from mitsuba_scene import REPEATS, clay_scene, timed_render, use_toolchain_llvm
+from mitsuba_scene import REPEATS, ROOT, clay_scene, run, timed_render, use_toolchain_llvm
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def run(cmd):
-    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    if out.returncode != 0:
-        sys.exit(f"{' '.join(map(str, cmd))} failed:\n{out.stderr}")
-    return out.stdout
 
 
 def block_stats(a, b, w, h):

@@ -28,23 +28,14 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from mitsuba_scene import clay_scene, timed_render, use_toolchain_llvm
+from mitsuba_scene import clay_scene, run, timed_render, use_toolchain_llvm
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def run(cmd):
-    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    if out.returncode != 0:
-        sys.exit(f"{' '.join(map(str, cmd))} failed:\n{out.stderr}")
-    return out.stdout
 
 
 def rmse(a, b):
@@ -67,6 +58,11 @@ def main():
     w, h = map(int, a.size.split("x"))
     out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="mitsuba-equal-time-"))
     out.mkdir(parents=True, exist_ok=True)
+    # A fresh folder: compare would reuse the finished renders of an old
+    # study, and with them another build's times.
+    study = out / "study"
+    if study.exists():
+        sys.exit(f"{study} exists: give another --out (its renders would be reused)")
 
     run(["cargo", "build", "--release", "--quiet"])
     env = a.env
@@ -79,11 +75,7 @@ def main():
     run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
          "scene_to_ply", "--", *scene_arg, ply])
 
-    # Ours: the study, clay, one report; a fresh one (compare would reuse
-    # finished renders, and with them another build's times).
-    study = out / "study"
-    if study.exists():
-        sys.exit(f"{study} exists: give another --out (its renders would be reused)")
+    # Ours: the study, clay, one report.
     run(["target/release/mediancut", "compare", *scene_arg, "--env", env, "--clay",
          "--size", a.size, "--reference-spp", str(a.reference_spp),
          "--lights", a.lights, "--methods", "median-cut", "--mc-spp", a.mc_spp,

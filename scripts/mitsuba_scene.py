@@ -4,11 +4,22 @@ lit by an environment map, direct light only, one map sample per camera
 sample, box-filtered pixels) and how it is timed."""
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 # Renders timed in each renderer; the median is reported.
 REPEATS = 5
+# The repository.
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(cmd):
+    """Run `cmd` in the repository; its output, or exit with its errors."""
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"{' '.join(map(str, cmd))} failed:\n{out.stderr}")
+    return out.stdout
 
 
 def use_toolchain_llvm():
