@@ -130,7 +130,7 @@ def main():
     print(f"{'mediancut run':<44} {'ms':>7} {'RMSE':>8} {'mitsuba same time':>18} {'ratio':>6}")
     for r in summary["runs"]:
         ms = r["ms"]["render"]
-        e = rmse(load(study / r["exr"]), ours_ref)
+        e = r["rmse"]  # compare's: linear RGB over the whole image, as rmse() here
         m = mitsuba_at(ms)
         if r["mode"] == "median-cut":
             name = f"median cut, {r['lights']} lights, {r['spp']} spp, {r['lights_per_sample']}"

@@ -42,16 +42,8 @@ fn specular_from_map(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     if (params.specular_map == 0u || surface.model == MODEL_LAMBERTIAN || !at.first_chunk) {
         return vec3f(0.0);
     }
-    let f = basis_about(surface.normal);
-    let v = to_local(f, surface.view);
-    if (v.z <= 0.0) {
-        return vec3f(0.0);
-    }
     var rng = pcg_hash(at.rng ^ 0x68e31da4u);
-    let u = vec2f(rng_next(&rng), rng_next(&rng));
-    let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
-    let h = sample_vndf(v, alpha, u);
-    let l = normalize(from_local(f, 2.0 * dot(v, h) * h - v));
+    let l = sample_specular(surface, vec2f(rng_next(&rng), rng_next(&rng)));
     let cos_l = dot(surface.normal, l);
     let pdf = specular_pdf(surface, l);
     if (cos_l <= 0.0 || pdf <= 0.0) {

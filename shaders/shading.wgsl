@@ -754,21 +754,30 @@ fn brdf_pdf(surface: Surface, l: vec3f) -> f32 {
 // A world direction drawn from the BRDF (lobe chosen by w), or the zero
 // vector when it falls below the surface.
 fn sample_brdf(surface: Surface, u: vec2f, w: f32) -> vec3f {
-    let f = basis_about(surface.normal);
-    var l: vec3f;
     if (w < specular_probability(surface)) {
-        let v = to_local(f, surface.view);
-        if (v.z <= 0.0) {
-            return vec3f(0.0);
-        }
-        let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
-        let h = sample_vndf(v, alpha, u);
-        l = 2.0 * dot(v, h) * h - v;
-    } else {
-        let r = sqrt(u.x);
-        let phi = 2.0 * PI * u.y;
-        l = vec3f(r * cos(phi), r * sin(phi), sqrt(max(1.0 - u.x, 0.0)));
+        return sample_specular(surface, u);
     }
+    let r = sqrt(u.x);
+    let phi = 2.0 * PI * u.y;
+    let l = vec3f(r * cos(phi), r * sin(phi), sqrt(max(1.0 - u.x, 0.0)));
+    if (l.z <= 0.0) {
+        return vec3f(0.0);
+    }
+    return normalize(from_local(basis_about(surface.normal), l));
+}
+
+// A world direction drawn from the specular lobe (GGX visible normals,
+// reflected about the view), density specular_pdf; the zero vector when the
+// view or the reflection falls below the surface.
+fn sample_specular(surface: Surface, u: vec2f) -> vec3f {
+    let f = basis_about(surface.normal);
+    let v = to_local(f, surface.view);
+    if (v.z <= 0.0) {
+        return vec3f(0.0);
+    }
+    let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
+    let h = sample_vndf(v, alpha, u);
+    let l = 2.0 * dot(v, h) * h - v;
     if (l.z <= 0.0) {
         return vec3f(0.0);
     }

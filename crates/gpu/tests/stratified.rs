@@ -111,6 +111,16 @@ fn mean_luminance(image: &Image) -> f64 {
     mediancut_core::color::luminance_f64(mean)
 }
 
+/// `image`'s mean luminance over the objects is within `tolerance`
+/// (relative) of `reference`'s: no bias to speak of.
+fn assert_mean_near(image: &Image, reference: &Image, tolerance: f64, what: &str) {
+    let (mean, reference_mean) = (mean_luminance(image), mean_luminance(reference));
+    assert!(
+        (mean / reference_mean - 1.0).abs() < tolerance,
+        "{what}: mean {mean} vs reference {reference_mean}"
+    );
+}
+
 #[test]
 fn furnace_in_every_unbiased_mode() {
     let ctx = context();
@@ -145,7 +155,6 @@ fn furnace_in_every_unbiased_mode() {
 fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     let ctx = context();
     let (reference, _) = render_seeded(&ctx, frame, Mode::Environment, 1, 2048, false, 1234);
-    let reference_mean = mean_luminance(&reference);
     let mut out = Vec::new();
     // Unbiased: the mean over the objects within 1 % of the reference.
     for (name, mode, regions, spp, mis) in [
@@ -153,11 +162,7 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
         ("environment MIS", Mode::Environment, 1, 512, true),
     ] {
         let (image, _) = render(&ctx, frame, mode, regions, spp, mis);
-        let mean = mean_luminance(&image);
-        assert!(
-            (mean / reference_mean - 1.0).abs() < 0.01,
-            "{name}: mean {mean} vs reference {reference_mean}"
-        );
+        assert_mean_near(&image, &reference, 0.01, name);
         out.push((
             format!("{name}, {spp} spp"),
             relative_rmse(&image, &reference),
@@ -248,10 +253,11 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
     r.render(64, &mut |_, _| {}).unwrap();
     let combined = r.read().unwrap().image;
     assert!(ctx.errors.take().is_empty());
-    let (m_ref, m_split) = (mean_luminance(&reference), mean_luminance(&combined));
-    assert!(
-        (m_split / m_ref - 1.0).abs() < 0.01,
-        "residual + lights {m_split} vs map {m_ref}"
+    assert_mean_near(
+        &combined,
+        &reference,
+        0.01,
+        "residual + lights against the map",
     );
     // And with far less noise than the map alone at the same samples.
     let (plain, _) = render(&ctx, &frame, Mode::Environment, 1, 64, false);
@@ -295,7 +301,6 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
         size: (48, 36),
     };
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, false, 1234);
-    let reference_mean = mean_luminance(&reference);
     for (name, mode, regions, spp, mis, tolerance) in [
         ("stratified", Mode::Stratified, 64, 256, false, 0.01),
         (
@@ -317,11 +322,7 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
         ),
     ] {
         let (image, _) = render(&ctx, &frame, mode, regions, spp, mis);
-        let mean = mean_luminance(&image);
-        assert!(
-            (mean / reference_mean - 1.0).abs() < tolerance,
-            "{name}: mean {mean} vs reference {reference_mean}"
-        );
+        assert_mean_near(&image, &reference, tolerance, name);
     }
 }
 
@@ -397,11 +398,7 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
         e_split < 0.5 * e_lights,
         "the specular lobe from the map ({e_split}) should be far closer to the reference than from 64 point lights ({e_lights})"
     );
-    let (mean, reference_mean) = (mean_luminance(&split), mean_luminance(&reference));
-    assert!(
-        (mean / reference_mean - 1.0).abs() < 0.02,
-        "split: mean {mean} vs reference {reference_mean}"
-    );
+    assert_mean_near(&split, &reference, 0.02, "split");
 }
 
 #[test]
@@ -411,14 +408,9 @@ fn brdf_sampling_makes_mis_pay_on_a_glossy_material() {
     let map = banded_sky();
     let frame = sphere_view(&scene, &map);
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, false, 1234);
-    let reference_mean = mean_luminance(&reference);
     // Unbiased with the GGX lobe's own sampling in the mix.
     let (mis, rays_mis) = render(&ctx, &frame, Mode::Environment, 1, 256, true);
-    let mean = mean_luminance(&mis);
-    assert!(
-        (mean / reference_mean - 1.0).abs() < 0.01,
-        "MIS: mean {mean} vs reference {reference_mean}"
-    );
+    assert_mean_near(&mis, &reference, 0.01, "MIS");
     // And less noisy than map sampling alone for the same shadow rays.
     let (plain, rays_plain) = render(&ctx, &frame, Mode::Environment, 1, 512, false);
     let (e_mis, e_plain) = (
