@@ -2,7 +2,9 @@
 // Each triangle hit is shown to accept_hit (shading.wgsl: alpha modes and
 // single-sided materials; trace.wgsl: always), which may let the ray on.
 // The CPU twin is mediancut_core::bvh (same slab test, same Moller-Trumbore,
-// same visiting order), and a test compares the two ray by ray.
+// same visiting order, but exact boxes where these are quantized outward,
+// so that a ray here may visit a few more nodes), and a test compares the
+// two ray by ray.
 
 @group(0) @binding(1) var<storage, read> nodes: array<Node>;
 @group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
@@ -28,7 +30,31 @@ struct Hit {
 }
 
 fn tree_is_empty() -> bool {
-    return nodes[0].count == 0u && nodes[0].first == NO_HIT;
+    return nodes[0].first == NO_HIT && (nodes[0].scale >> 24u) == 0u;
+}
+
+// The number of triangles of a leaf, 0 for an inner node.
+fn leaf_count(n: Node) -> u32 {
+    return n.scale >> 24u;
+}
+
+// An inner node's children's boxes, decoded: [min a, max a, min b, max b].
+// Lanes load 8 words a visit this way rather than 14 (two full-precision
+// boxes and the node's own links): storage loads are what lavapipe's
+// traversal spends its time on.
+fn child_boxes(n: Node) -> array<vec3f, 4> {
+    let m = vec4u(255u);
+    let q0 = vec4f(vec4u(n.boxes.x, n.boxes.x >> 8u, n.boxes.x >> 16u, n.boxes.x >> 24u) & m);
+    let q1 = vec4f(vec4u(n.boxes.y, n.boxes.y >> 8u, n.boxes.y >> 16u, n.boxes.y >> 24u) & m);
+    let q2 = vec4f(vec4u(n.boxes.z, n.boxes.z >> 8u, n.boxes.z >> 16u, n.boxes.z >> 24u) & m);
+    let e = vec3u(n.scale, n.scale >> 8u, n.scale >> 16u) & vec3u(255u);
+    let step = bitcast<vec3f>(e << vec3u(23u));
+    return array<vec3f, 4>(
+        n.origin + q0.xyz * step,
+        n.origin + vec3f(q0.w, q1.xy) * step,
+        n.origin + vec3f(q1.zw, q2.x) * step,
+        n.origin + q2.yzw * step,
+    );
 }
 
 // 1 / d with components of magnitude below 1e-20 nudged away from zero, so
@@ -39,14 +65,14 @@ fn safe_inverse(d: vec3f) -> vec3f {
     return vec3f(1.0) / select(d, nudged, abs(d) < tiny);
 }
 
-// Entry distance into the node's box, T_INF on a miss.
-fn slab(n: Node, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32) -> f32 {
-    let t0 = (n.min - origin) * inv;
-    let t1 = (n.max - origin) * inv;
-    let lo = min(t0, t1);
-    let hi = max(t0, t1);
-    let near = max(max(max(lo.x, lo.y), lo.z), t_min);
-    let far = min(min(min(hi.x, hi.y), hi.z), t_max);
+// Entry distance into the box lo .. hi, T_INF on a miss.
+fn slab(lo: vec3f, hi: vec3f, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32) -> f32 {
+    let t0 = (lo - origin) * inv;
+    let t1 = (hi - origin) * inv;
+    let near_t = min(t0, t1);
+    let far_t = max(t0, t1);
+    let near = max(max(max(near_t.x, near_t.y), near_t.z), t_min);
+    let far = min(min(min(far_t.x, far_t.y), far_t.z), t_max);
     return select(T_INF, near, near <= far);
 }
 
@@ -80,17 +106,17 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
     if (tree_is_empty()) {
         return hit;
     }
+    // No test of the root's own box (a node holds its children's): a ray
+    // that misses the scene stops after the root's visit.
     let inv = safe_inverse(direction);
-    if (slab(nodes[0], origin, inv, t_min, t_max) >= T_INF) {
-        return hit;
-    }
     var sp = 0u;
     var node = 0u;
     loop {
         let n = nodes[node];
         var descended = false;
-        if (n.count > 0u) {
-            for (var i = n.first; i < n.first + n.count; i++) {
+        let count = leaf_count(n);
+        if (count > 0u) {
+            for (var i = n.first; i < n.first + count; i++) {
                 let r = intersect_triangle(triangles[i], origin, direction, t_min, hit.t);
                 if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, true)) {
                     hit = Hit(r.x, i, r.y, r.z);
@@ -99,8 +125,9 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
         } else {
             let a = n.first;
             let b = n.first + 1u;
-            let ta = slab(nodes[a], origin, inv, t_min, hit.t);
-            let tb = slab(nodes[b], origin, inv, t_min, hit.t);
+            let boxes = child_boxes(n);
+            let ta = slab(boxes[0], boxes[1], origin, inv, t_min, hit.t);
+            let tb = slab(boxes[2], boxes[3], origin, inv, t_min, hit.t);
             let a_first = ta <= tb;
             let near = select(b, a, a_first);
             let far = select(a, b, a_first);
@@ -147,9 +174,6 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
         return false;
     }
     let inv = safe_inverse(direction);
-    if (slab(nodes[0], origin, inv, t_min, t_max) >= T_INF) {
-        return false;
-    }
     var sp = 0u;
     var node = 0u;
     var blocked = false;
@@ -158,8 +182,9 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
     loop {
         let n = nodes[node];
         var descended = false;
-        if (n.count > 0u) {
-            for (var i = n.first; i < n.first + n.count; i++) {
+        let count = leaf_count(n);
+        if (count > 0u) {
+            for (var i = n.first; i < n.first + count; i++) {
                 let r = intersect_triangle(triangles[i], origin, direction, t_min, t_max);
                 if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, false)) {
                     blocked = true;
@@ -169,8 +194,9 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
         } else {
             let a = n.first;
             let b = n.first + 1u;
-            let ta = slab(nodes[a], origin, inv, t_min, t_max);
-            let tb = slab(nodes[b], origin, inv, t_min, t_max);
+            let boxes = child_boxes(n);
+            let ta = slab(boxes[0], boxes[1], origin, inv, t_min, t_max);
+            let tb = slab(boxes[2], boxes[3], origin, inv, t_min, t_max);
             let a_first = ta <= tb;
             let near = select(b, a, a_first);
             let far = select(a, b, a_first);

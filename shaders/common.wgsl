@@ -10,13 +10,17 @@ const INV_PI: f32 = 0.318309886183791;
 const T_INF: f32 = 3.0e38;
 const NO_HIT: u32 = 0xffffffffu;
 
-// A BVH node: count == 0 marks an inner node whose children are `first`
-// and `first + 1`; a leaf holds triangles first .. first + count. An empty
-// scene is a root with count 0 and first == NO_HIT.
+// A BVH node (mediancut_gpu::layout::pack_nodes). An inner node (count 0
+// in bits 24-31 of scale) has children `first` and `first + 1`, whose boxes
+// it holds: 8 bits per bound and axis, in steps of 2^(e - 127) from origin
+// (its own box's minimum corner), e in bits 0-7, 8-15, 16-23 of scale for
+// x, y, z; the bytes of boxes are the first child's min x, y, z and max x,
+// y, z, then the second's. A leaf holds triangles first .. first + count.
+// An empty scene is a root with count 0 and first == NO_HIT.
 struct Node {
-    min: vec3f,
-    count: u32,
-    max: vec3f,
+    origin: vec3f,
+    scale: u32,
+    boxes: vec3u,
     first: u32,
 }
 

@@ -9,7 +9,9 @@ use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
 use mediancut_core::scene::{AlphaMode, Scene};
 
-use crate::layout::{GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle};
+use crate::layout::{
+    GpuEnvLayout, GpuLight, GpuMaterial, GpuNode, GpuShading, GpuTriangle, pack_nodes,
+};
 
 /// The bit of a texture's wrap word that marks linear (not sRGB) texels.
 pub const LINEAR_TEXTURE_BIT: u32 = 31;
@@ -41,7 +43,7 @@ pub struct PreparedScene {
 
 impl PreparedScene {
     pub fn new(scene: &Scene, bvh: &Bvh) -> Self {
-        let nodes = bvh.nodes.iter().map(GpuNode::from).collect();
+        let nodes = pack_nodes(&bvh.nodes);
         let mut triangles = Vec::with_capacity(bvh.order.len());
         let mut shading = Vec::with_capacity(bvh.order.len());
         for (i, &original) in bvh.order.iter().enumerate() {

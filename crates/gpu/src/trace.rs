@@ -4,7 +4,7 @@
 use mediancut_core::bvh::Bvh;
 use wgpu::util::DeviceExt;
 
-use crate::layout::{GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle};
+use crate::layout::{GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle, pack_nodes};
 use crate::renderer::RenderError;
 use crate::shaders::TRACE_KERNEL;
 use crate::tracer::{SceneAccel, Tracer};
@@ -21,7 +21,7 @@ pub fn trace_rays(
 ) -> Result<Vec<GpuHit>, RenderError> {
     crate::tracer::check_device(device, tracer)?;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let nodes: Vec<GpuNode> = bvh.nodes.iter().map(GpuNode::from).collect();
+    let nodes: Vec<GpuNode> = pack_nodes(&bvh.nodes);
     let mut triangles: Vec<GpuTriangle> = bvh
         .triangles
         .iter()
