@@ -37,8 +37,7 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
     let mis = params.mis != 0u;
     var rng = at.rng;
     // The map's strategy.
-    let u = vec2f(rng_next(&rng), rng_next(&rng));
-    let light = sample_environment(u);
+    let light = sample_environment(&rng);
     let cos_light = dot(surface.normal, light.direction);
     if (cos_light > 0.0 && light.pdf > 0.0) {
         *shadow_rays += 1u;

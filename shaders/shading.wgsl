@@ -64,12 +64,13 @@ struct Params {
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
-// mediancut_gpu::pack).
+// mediancut_gpu::pack): alias tables of (threshold, alias as u32 bits)
+// pairs over the rows and within each row, and the cells' weights.
 struct EnvLayout {
-    marginal_cdf: u32,
-    marginal_func: u32,
-    conditional_cdf: u32,
+    marginal_alias: u32,
+    conditional_alias: u32,
     conditional_func: u32,
+    _pad0: u32,
 }
 
 // Per-triangle shading attributes, in BVH order.
@@ -237,25 +238,15 @@ fn map_texel(direction_world: vec3f) -> MapTexel {
     return MapTexel(x, y, uv.y);
 }
 
-// The two arrays that hold piecewise-constant tables.
-const TABLES_ENV: u32 = 0u;
-const TABLES_STRATA: u32 = 1u;
-
-fn table(which: u32, i: u32) -> f32 {
-    if (which == TABLES_STRATA) {
-        return strata[i];
-    }
-    return env[i];
-}
-
-// The last index i in [0, n) with cdf[base + i] <= u (cdf[base] = 0).
-fn find_interval(which: u32, base: u32, n: u32, u: f32) -> u32 {
+// The last index i in [0, n) with strata[base + i] <= u (a CDF from
+// strata[base] = 0).
+fn find_interval(base: u32, n: u32, u: f32) -> u32 {
     var first = 0u;
     var len = n + 1u;
     while (len > 0u) {
         let half = len >> 1u;
         let middle = first + half;
-        if (table(which, base + middle) <= u) {
+        if (strata[base + middle] <= u) {
             first = middle + 1u;
             len -= half + 1u;
         } else {
@@ -266,12 +257,12 @@ fn find_interval(which: u32, base: u32, n: u32, u: f32) -> u32 {
 }
 
 // Sample one piecewise-constant 1D distribution whose n + 1 CDF entries
-// start at cdf in `which` table: (piece, x in [0, 1)), as
+// start at cdf in `strata`: (piece, x in [0, 1)), as
 // PiecewiseConstant1D::sample.
-fn sample_piece(which: u32, cdf: u32, n: u32, u: f32) -> vec2f {
-    let piece = find_interval(which, cdf, n, u);
-    let c0 = table(which, cdf + piece);
-    let c1 = table(which, cdf + piece + 1u);
+fn sample_piece(cdf: u32, n: u32, u: f32) -> vec2f {
+    let piece = find_interval(cdf, n, u);
+    let c0 = strata[cdf + piece];
+    let c1 = strata[cdf + piece + 1u];
     var d = u - c0;
     if (c1 - c0 > 0.0) {
         d /= c1 - c0;
@@ -287,20 +278,36 @@ struct EnvSample {
     radiance: vec3f,
 }
 
+// Draw a piece of an alias table of n entries from `base` in `env`
+// (mediancut_core::distribution::AliasTable::sample): u.x picks the column,
+// u.y keeps it or takes its alias. Returns the piece and where u.x fell
+// within its column, uniform in [0, 1).
+fn sample_alias(base: u32, n: u32, u: vec2f) -> vec2f {
+    let x = u.x * f32(n);
+    let i = min(u32(x), n - 1u);
+    let entry = vec2f(env[base + 2u * i], env[base + 2u * i + 1u]);
+    let piece = select(bitcast<u32>(entry.y), i, u.y < entry.x);
+    return vec2f(f32(piece), clamp(x - f32(i), 0.0, 0.99999994));
+}
+
 // Draw a direction from the luminance x sin(theta) distribution over the
-// map (pbrt's PiecewiseConstant2D, tables built by mediancut_core).
-fn sample_environment(u: vec2f) -> EnvSample {
+// map's cells: the row by the row weights, the cell within the row by its
+// weight (alias tables from mediancut_gpu::pack, built from the same
+// weights as pbrt's PiecewiseConstant2D, so the density is map_pdf_uv's),
+// then uniformly within the cell. Four numbers from `rng`: an alias draw
+// is O(1), where inverting the CDFs took ~20 dependent reads a sample.
+fn sample_environment(rng: ptr<function, u32>) -> EnvSample {
     let w = params.env_width / params.env_cell;
     let h = params.env_height / params.env_cell;
     let tables = params.env_layout;
-
-    let row_sample = sample_piece(TABLES_ENV, tables.marginal_cdf, h, u.y);
-    let row = u32(row_sample.x);
-    let v = row_sample.y;
-    let col_sample = sample_piece(TABLES_ENV, tables.conditional_cdf + row * (w + 1u), w, u.x);
-    let col = u32(col_sample.x);
-    let uu = col_sample.y;
-
+    let row_draw = sample_alias(tables.marginal_alias, h, vec2f(rng_next(rng), rng_next(rng)));
+    let row = u32(row_draw.x);
+    let col_draw = sample_alias(tables.conditional_alias + 2u * row * w, w, vec2f(rng_next(rng), rng_next(rng)));
+    let col = u32(col_draw.x);
+    // Within the cell: the fractions of the two column draws, each uniform
+    // and independent of the cell chosen.
+    let uu = min((f32(col) + col_draw.y) / f32(w), 0.99999994);
+    let v = min((f32(row) + row_draw.y) / f32(h), 0.99999994);
     return env_sample(row, col, uu, v, map_pdf_uv(row, col));
 }
 
@@ -353,12 +360,12 @@ fn sample_region(light: Light, u: vec2f) -> EnvSample {
     let r = light.region;
     let rows = r.w - r.y;
     let columns = r.z - r.x;
-    let row_sample = sample_piece(TABLES_STRATA, light.rows_cdf, rows, u.y);
+    let row_sample = sample_piece(light.rows_cdf, rows, u.y);
     let i = u32(row_sample.x);
     let row = r.y + i;
     let v = (f32(r.y) + row_sample.y * f32(rows)) / f32(h);
     let column_cdf = light.rows_cdf + rows + 1u + i * (columns + 1u);
-    let col_sample = sample_piece(TABLES_STRATA, column_cdf, columns, u.x);
+    let col_sample = sample_piece(column_cdf, columns, u.x);
     let col = r.x + u32(col_sample.x);
     let uu = (f32(r.x) + col_sample.y * f32(columns)) / f32(w);
     return env_sample(row, col, uu, v, map_pdf_uv(row, col) / light.mass);

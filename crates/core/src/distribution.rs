@@ -165,6 +165,102 @@ impl PiecewiseConstant2D {
     }
 }
 
+/// Walker's alias method (Vose's construction): draws one of `n` pieces
+/// with probability proportional to its weight in O(1), from one uniform
+/// number for the piece and one for the test against its threshold, where
+/// inverting a CDF takes log n dependent reads. On the GPU that search was
+/// a good part of a map sample's cost (shading.wgsl, sample_environment).
+#[derive(Debug, Clone)]
+pub struct AliasTable {
+    /// For piece i: keep i when the test number is below threshold[i],
+    /// else take alias[i].
+    threshold: Vec<f32>,
+    alias: Vec<u32>,
+}
+
+impl AliasTable {
+    /// Build from non-negative weights (absolute values are used). Weights
+    /// that are all zero give the uniform distribution, as
+    /// [`PiecewiseConstant1D`] does.
+    ///
+    /// # Panics
+    /// If `weights` is empty.
+    pub fn new(weights: &[f32]) -> Self {
+        assert!(
+            !weights.is_empty(),
+            "a distribution needs at least one piece"
+        );
+        let n = weights.len();
+        let total: f64 = weights.iter().map(|w| w.abs() as f64).sum();
+        // Each piece's weight in units of the mean, so that 1 fills a column.
+        let mut scaled: Vec<f64> = match total > 0.0 {
+            true => weights
+                .iter()
+                .map(|w| w.abs() as f64 * n as f64 / total)
+                .collect(),
+            false => vec![1.0; n],
+        };
+        let mut threshold = vec![1.0f32; n];
+        let mut alias: Vec<u32> = (0..n as u32).collect();
+        let (mut small, mut large): (Vec<usize>, Vec<usize>) =
+            (0..n).partition(|&i| scaled[i] < 1.0);
+        while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+            small.pop();
+            threshold[s] = scaled[s] as f32;
+            alias[s] = l as u32;
+            // The large piece gives the small one's column what it lacks.
+            scaled[l] -= 1.0 - scaled[s];
+            if scaled[l] < 1.0 {
+                large.pop();
+                small.push(l);
+            }
+        }
+        // What is left fills whole columns, up to rounding.
+        for i in small.into_iter().chain(large) {
+            threshold[i] = 1.0;
+            alias[i] = i as u32;
+        }
+        AliasTable { threshold, alias }
+    }
+
+    pub fn len(&self) -> usize {
+        self.threshold.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.threshold.is_empty()
+    }
+
+    pub fn thresholds(&self) -> &[f32] {
+        &self.threshold
+    }
+
+    pub fn aliases(&self) -> &[u32] {
+        &self.alias
+    }
+
+    /// The piece drawn by `u_piece` (which column) and `u_test` (whether to
+    /// keep it or take its alias), both uniform in [0, 1).
+    pub fn sample(&self, u_piece: f32, u_test: f32) -> usize {
+        let i = ((u_piece * self.len() as f32) as usize).min(self.len() - 1);
+        match u_test < self.threshold[i] {
+            true => i,
+            false => self.alias[i] as usize,
+        }
+    }
+
+    /// The probability of each piece that the table holds: its own column's
+    /// kept share plus what the columns aliased to it give.
+    pub fn probabilities(&self) -> Vec<f64> {
+        let n = self.len() as f64;
+        let mut p: Vec<f64> = self.threshold.iter().map(|&t| t as f64 / n).collect();
+        for (i, &a) in self.alias.iter().enumerate() {
+            p[a as usize] += (1.0 - self.threshold[i] as f64) / n;
+        }
+        p
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,5 +299,52 @@ mod tests {
             }
         }
         assert!((sum - 1.0).abs() < 1e-5, "{sum}");
+    }
+
+    #[test]
+    fn alias_table_holds_the_weights() {
+        let weights = [0.0f32, 3.0, 1.0, 0.5, 7.25, 0.0, 2.0, 1e-6, 4.0];
+        let table = AliasTable::new(&weights);
+        let total: f64 = weights.iter().map(|&w| w as f64).sum();
+        for (p, &w) in table.probabilities().iter().zip(&weights) {
+            assert!(
+                (p - w as f64 / total).abs() < 1e-7,
+                "{p} against {}",
+                w as f64 / total
+            );
+        }
+        // Zero weights are never drawn, whatever the numbers.
+        for k in 0..1000 {
+            let i = table.sample(k as f32 / 1000.0, ((k * 7919) % 1000) as f32 / 1000.0);
+            assert!(weights[i] > 0.0, "drew piece {i}");
+        }
+        let uniform = AliasTable::new(&[0.0; 4]);
+        assert_eq!(uniform.probabilities(), vec![0.25; 4]);
+    }
+
+    #[test]
+    fn alias_table_draws_by_weight() {
+        let weights: Vec<f32> = (0..37).map(|i| ((i * 13) % 11) as f32 + 0.25).collect();
+        let table = AliasTable::new(&weights);
+        let n = 400_000;
+        let mut counts = vec![0usize; weights.len()];
+        let mut state = 0x2545f491u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state >> 8) as f32 / 16777216.0
+        };
+        for _ in 0..n {
+            counts[table.sample(next(), next())] += 1;
+        }
+        let total: f32 = weights.iter().sum();
+        for (c, w) in counts.iter().zip(&weights) {
+            let expected = n as f64 * (*w / total) as f64;
+            assert!(
+                (*c as f64 - expected).abs() < 5.0 * expected.sqrt() + 1.0,
+                "{c} against {expected}"
+            );
+        }
     }
 }

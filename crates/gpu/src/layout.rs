@@ -247,14 +247,15 @@ pub struct GpuParams {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
 pub struct GpuEnvLayout {
-    /// The marginal CDF over rows (H + 1 entries).
-    pub marginal_cdf: u32,
-    /// The marginal function (H entries).
-    pub marginal_func: u32,
-    /// The conditional CDFs, one per row (H x (W + 1) entries).
-    pub conditional_cdf: u32,
-    /// The conditional functions (H x W entries).
+    /// The alias table over rows (H entries of two elements: the threshold,
+    /// and the alias as u32 bits), drawn by row weight.
+    pub marginal_alias: u32,
+    /// One alias table per row (H x W entries of two elements), drawn by
+    /// the cells' weights within the row.
+    pub conditional_alias: u32,
+    /// The cells' weights (H x W entries), the density's numerator.
     pub conditional_func: u32,
+    pub _pad0: u32,
 }
 
 /// `TraceParams` in trace.wgsl.
@@ -364,7 +365,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "EnvLayout",
             size_of::<GpuEnvLayout>(),
-            fields!(GpuEnvLayout; marginal_cdf, marginal_func, conditional_cdf, conditional_func),
+            fields!(GpuEnvLayout; marginal_alias, conditional_alias, conditional_func, _pad0),
         ),
         (
             "TraceParams",

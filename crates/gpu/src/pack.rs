@@ -4,6 +4,7 @@
 
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
+use mediancut_core::distribution::AliasTable;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
@@ -161,15 +162,19 @@ impl PackedEnvironment {
         let dist = sampler.distribution();
         let k = sampler.cell() as usize;
         let (w, h) = (map.width() as usize / k, map.height() as usize / k);
-        let mut data = Vec::with_capacity(2 * h + 1 + h * (w + 1) + h * w);
+        let mut data = Vec::with_capacity(2 * h + 3 * h * w);
         let offset = |data: &Vec<f32>| data.len() as u32;
-        let marginal_cdf = offset(&data);
-        data.extend_from_slice(dist.marginal().cdf());
-        let marginal_func = offset(&data);
-        data.extend_from_slice(dist.marginal().func());
-        let conditional_cdf = offset(&data);
+        let push_alias = |data: &mut Vec<f32>, weights: &[f32]| {
+            let table = AliasTable::new(weights);
+            for (&t, &a) in table.thresholds().iter().zip(table.aliases()) {
+                data.extend_from_slice(&[t, f32::from_bits(a)]);
+            }
+        };
+        let marginal_alias = offset(&data);
+        push_alias(&mut data, dist.marginal().func());
+        let conditional_alias = offset(&data);
         for c in dist.conditionals() {
-            data.extend_from_slice(c.cdf());
+            push_alias(&mut data, c.func());
         }
         let conditional_func = offset(&data);
         for c in dist.conditionals() {
@@ -178,10 +183,10 @@ impl PackedEnvironment {
         PackedEnvironment {
             data,
             layout: GpuEnvLayout {
-                marginal_cdf,
-                marginal_func,
-                conditional_cdf,
+                marginal_alias,
+                conditional_alias,
                 conditional_func,
+                _pad0: 0,
             },
             width: map.width(),
             height: map.height(),
@@ -437,11 +442,28 @@ mod tests {
         let dist = sampler.distribution();
         let l = packed.layout;
         let at = |start: u32, len: usize| &packed.data[start as usize..start as usize + len];
-        assert_eq!(l.marginal_cdf, 0);
-        assert_eq!(at(l.marginal_cdf, 4), dist.marginal().cdf());
-        assert_eq!(at(l.marginal_func, 3), dist.marginal().func());
+        let alias = |start: u32, len: usize| {
+            let words = at(start, 2 * len);
+            let thresholds: Vec<f32> = words.iter().step_by(2).copied().collect();
+            let aliases: Vec<u32> = words
+                .iter()
+                .skip(1)
+                .step_by(2)
+                .map(|a| a.to_bits())
+                .collect();
+            (thresholds, aliases)
+        };
+        let expect = |weights: &[f32]| {
+            let t = AliasTable::new(weights);
+            (t.thresholds().to_vec(), t.aliases().to_vec())
+        };
+        assert_eq!(l.marginal_alias, 0);
+        assert_eq!(alias(l.marginal_alias, 3), expect(dist.marginal().func()));
         for (row, c) in dist.conditionals().iter().enumerate() {
-            assert_eq!(at(l.conditional_cdf + row as u32 * 7, 7), c.cdf());
+            assert_eq!(
+                alias(l.conditional_alias + row as u32 * 12, 6),
+                expect(c.func())
+            );
             assert_eq!(at(l.conditional_func + row as u32 * 6, 6), c.func());
         }
         assert_eq!(packed.data.len(), l.conditional_func as usize + 6 * 3);

@@ -74,9 +74,10 @@ fn an_8k_uniform_map_passes_the_furnace_in_every_lighting() {
     let memory = bench.renderer.env_memory();
     assert_eq!(memory.cell, 2);
     assert_eq!(memory.texture_bytes, 8192 * 4096 * 16);
-    // The tables on 4096x2048 cells: about 8 bytes a cell.
+    // The tables on 4096x2048 cells: about 12 bytes a cell (a weight and
+    // an alias entry), within lavapipe's 128 MiB a binding.
     assert!(
-        memory.table_bytes < 4096 * 2048 * 9,
+        memory.table_bytes < 4096 * 2048 * 13,
         "{} bytes of tables",
         memory.table_bytes
     );
