@@ -2,9 +2,11 @@
 // Each triangle hit is shown to accept_hit (shading.wgsl: alpha modes and
 // single-sided materials; trace.wgsl: always), which may let the ray on.
 // The CPU twin is mediancut_core::bvh (same slab test, same Moller-Trumbore,
-// same visiting order, but exact boxes where these are quantized outward,
-// so that a ray here may visit a few more nodes), and a test compares the
-// two ray by ray.
+// the same traversal), and a test compares the two ray by ray. The twin
+// has exact boxes where these are quantized outward, and tests the root's
+// own box: a ray here may visit a few more nodes, or visit two in the other
+// order where their quantized entry distances tie, so that of two
+// triangles hit at exactly the same distance it may report the other.
 
 @group(0) @binding(1) var<storage, read> nodes: array<Node>;
 @group(0) @binding(2) var<storage, read> triangles: array<Triangle>;

@@ -64,8 +64,9 @@ struct Params {
 }
 
 // Where the sampling tables start in `env`, in elements (computed once, by
-// mediancut_gpu::pack): alias tables of (threshold, alias as u32 bits)
-// pairs over the rows and within each row, and the cells' weights.
+// mediancut_gpu::pack): alias tables of (threshold, alias) pairs over the
+// rows and within each row (the alias an integer stored as an f32 value),
+// and the cells' weights.
 struct EnvLayout {
     marginal_alias: u32,
     conditional_alias: u32,
@@ -286,7 +287,7 @@ fn sample_alias(base: u32, n: u32, u: vec2f) -> vec2f {
     let x = u.x * f32(n);
     let i = min(u32(x), n - 1u);
     let entry = vec2f(env[base + 2u * i], env[base + 2u * i + 1u]);
-    let piece = select(bitcast<u32>(entry.y), i, u.y < entry.x);
+    let piece = select(u32(entry.y), i, u.y < entry.x);
     return vec2f(f32(piece), clamp(x - f32(i), 0.0, 0.99999994));
 }
 
@@ -295,7 +296,8 @@ fn sample_alias(base: u32, n: u32, u: vec2f) -> vec2f {
 // weight (alias tables from mediancut_gpu::pack, built from the same
 // weights as pbrt's PiecewiseConstant2D, so the density is map_pdf_uv's),
 // then uniformly within the cell. Four numbers from `rng`: an alias draw
-// is O(1), where inverting the CDFs took ~20 dependent reads a sample.
+// reads one (threshold, alias) pair, where inverting the two CDFs took ~20
+// dependent reads a sample.
 fn sample_environment(rng: ptr<function, u32>) -> EnvSample {
     let w = params.env_width / params.env_cell;
     let h = params.env_height / params.env_cell;
@@ -304,8 +306,8 @@ fn sample_environment(rng: ptr<function, u32>) -> EnvSample {
     let row = u32(row_draw.x);
     let col_draw = sample_alias(tables.conditional_alias + 2u * row * w, w, vec2f(rng_next(rng), rng_next(rng)));
     let col = u32(col_draw.x);
-    // Within the cell: the fractions of the two column draws, each uniform
-    // and independent of the cell chosen.
+    // Within the cell: where u.x fell within its alias-table column in each
+    // of the two draws, uniform and independent of the cell chosen.
     let uu = min((f32(col) + col_draw.y) / f32(w), 0.99999994);
     let v = min((f32(row) + row_draw.y) / f32(h), 0.99999994);
     return env_sample(row, col, uu, v, map_pdf_uv(row, col));

@@ -1,9 +1,11 @@
 //! A bounding volume hierarchy over triangles: a binned SAH build, the flat
-//! node layout the GPU walks, a `validate()` that walks the tree, and the
-//! CPU traversal the tests compare the GPU against.
+//! node layout the GPU's is packed from (`mediancut_gpu::layout::pack_nodes`
+//! keeps the node order and quantizes each inner node's children's boxes
+//! outward), a `validate()` that walks the tree, and the CPU traversal the
+//! tests compare the GPU against.
 //!
-//! Our own builder rather than a crate: the node layout is the one the WGSL
-//! traversal reads (below), the build is ~200 lines, and it lets the CPU and
+//! Our own builder rather than a crate: the node order is the one the WGSL
+//! traversal walks (below), the build is ~200 lines, and it lets the CPU and
 //! GPU share every detail of the ray-triangle test.
 //!
 //! Layout: `Node { min: vec3f, count: u32, max: vec3f, first: u32 }`, 32
@@ -16,7 +18,8 @@ use glam::Vec3;
 
 use crate::scene::Triangle;
 
-/// One node of the flattened tree (mirrored by `mediancut-gpu`'s layout).
+/// One node of the flattened tree (packed for the GPU by `mediancut-gpu`'s
+/// `layout::pack_nodes`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Node {
     pub min: [f32; 3],

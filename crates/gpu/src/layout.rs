@@ -33,11 +33,17 @@ pub struct GpuNode {
 /// power-of-two step per axis spanning the node's own box, so that every
 /// decoded box (computed as the shader does, origin + q x step, exact but
 /// for one rounding) contains the exact one. Rays then find the same hits
-/// as with the exact boxes; they may visit a few more nodes.
+/// as with the exact boxes (but for ties between triangles at exactly the
+/// same distance); they may visit a few more nodes.
+///
+/// # Panics
+/// On a leaf of 256 triangles or more (the builder makes at most 4), or,
+/// in debug builds, a child outside its parent's box.
 pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
     nodes
         .iter()
         .map(|n| {
+            assert!(n.count < 256, "a leaf of {} triangles", n.count);
             if n.count > 0 || n.first == u32::MAX {
                 return GpuNode {
                     origin: [0.0; 3],
@@ -57,6 +63,10 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
                 scale |= exponent << (8 * axis);
                 for (c, child) in children.iter().enumerate() {
                     let (lo, hi) = (child.min[axis], child.max[axis]);
+                    debug_assert!(
+                        lo >= n.min[axis] && hi <= n.max[axis],
+                        "a child outside its parent"
+                    );
                     let mut q_lo = ((lo - origin) / step).floor().clamp(0.0, 255.0) as u32;
                     while q_lo > 0 && decoded(q_lo) > lo {
                         q_lo -= 1;
@@ -92,7 +102,9 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
 /// step, which a flat axis also gets).
 fn step_exponent(min: f32, max: f32) -> u32 {
     let extent = (max - min).max(0.0);
-    let mut exponent = if extent > 0.0 {
+    let mut exponent = if !extent.is_finite() {
+        254
+    } else if extent > 0.0 {
         ((extent / 255.0).log2().ceil() as i32 + 127).clamp(1, 254) as u32
     } else {
         1
@@ -248,7 +260,7 @@ pub struct GpuParams {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
 pub struct GpuEnvLayout {
     /// The alias table over rows (H entries of two elements: the threshold,
-    /// and the alias as u32 bits), drawn by row weight.
+    /// and the alias as an f32 value), drawn by row weight.
     pub marginal_alias: u32,
     /// One alias table per row (H x W entries of two elements), drawn by
     /// the cells' weights within the row.

@@ -167,7 +167,10 @@ impl PackedEnvironment {
         let push_alias = |data: &mut Vec<f32>, weights: &[f32]| {
             let table = AliasTable::new(weights);
             for (&t, &a) in table.thresholds().iter().zip(table.aliases()) {
-                data.extend_from_slice(&[t, f32::from_bits(a)]);
+                // The alias as a value (exact: a row or column index, at
+                // most 16384), not as bits, which would be a subnormal
+                // float that some drivers flush to zero.
+                data.extend_from_slice(&[t, a as f32]);
             }
         };
         let marginal_alias = offset(&data);
@@ -445,12 +448,7 @@ mod tests {
         let alias = |start: u32, len: usize| {
             let words = at(start, 2 * len);
             let thresholds: Vec<f32> = words.iter().step_by(2).copied().collect();
-            let aliases: Vec<u32> = words
-                .iter()
-                .skip(1)
-                .step_by(2)
-                .map(|a| a.to_bits())
-                .collect();
+            let aliases: Vec<u32> = words.iter().skip(1).step_by(2).map(|&a| a as u32).collect();
             (thresholds, aliases)
         };
         let expect = |weights: &[f32]| {
