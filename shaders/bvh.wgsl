@@ -32,7 +32,7 @@ struct Hit {
 }
 
 fn tree_is_empty() -> bool {
-    return nodes[0].first == NO_HIT && (nodes[0].scale >> 24u) == 0u;
+    return nodes[0].first == NO_HIT && leaf_count(nodes[0]) == 0u;
 }
 
 // The number of triangles of a leaf, 0 for an inner node.

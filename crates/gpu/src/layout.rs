@@ -58,7 +58,7 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
             for axis in 0..3 {
                 let origin = n.min[axis];
                 let exponent = step_exponent(origin, n.max[axis]);
-                let step = f32::from_bits(exponent << 23);
+                let step = quantization_step(exponent);
                 let decoded = |q: u32| origin + q as f32 * step;
                 scale |= exponent << (8 * axis);
                 for (c, child) in children.iter().enumerate() {
@@ -97,6 +97,12 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
         .collect()
 }
 
+/// The step of a biased exponent: 2^(exponent - 127), as the shader makes it
+/// (child_boxes in bvh.wgsl: the exponent bits of an f32).
+fn quantization_step(exponent: u32) -> f32 {
+    f32::from_bits(exponent << 23)
+}
+
 /// The biased exponent of the smallest power-of-two step with which 255
 /// steps from `min` reach `max` in f32 arithmetic (at least 1: a normal
 /// step, which a flat axis also gets).
@@ -109,7 +115,7 @@ fn step_exponent(min: f32, max: f32) -> u32 {
     } else {
         1
     };
-    while exponent < 254 && min + 255.0 * f32::from_bits(exponent << 23) < max {
+    while exponent < 254 && min + 255.0 * quantization_step(exponent) < max {
         exponent += 1;
     }
     exponent
@@ -412,7 +418,7 @@ mod tests {
     fn decoded(n: &GpuNode) -> [([f32; 3], [f32; 3]); 2] {
         let bytes: Vec<u8> = n.boxes.iter().flat_map(|w| w.to_le_bytes()).collect();
         let value = |byte: usize, axis: usize| {
-            let step = f32::from_bits(((n.scale >> (8 * axis)) & 255) << 23);
+            let step = quantization_step((n.scale >> (8 * axis)) & 255);
             n.origin[axis] + bytes[byte] as f32 * step
         };
         let corner = |first: usize| std::array::from_fn(|axis| value(first + axis, axis));
