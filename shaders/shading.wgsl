@@ -128,8 +128,8 @@ const MODEL_METALLIC_ROUGHNESS: u32 = 1u;
 struct Light {
     // Unit vector toward the light, world space.
     direction: vec3f,
-    // Stratified mode: where the region's row CDF starts in `strata`.
-    rows_cdf: u32,
+    // Stratified mode: where the region's alias tables start in `strata`.
+    tables: u32,
     irradiance: vec3f,
     // Stratified mode: the region's share of the map's sampling weight
     // (luminance x sin theta), the probability that sample_environment
@@ -163,9 +163,10 @@ const TEXTURE_HEADER_WORDS: u32 = 11u;
 @group(0) @binding(11) var env_texels: texture_2d<f32>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
-// Stratified mode: for each region, from lights[k].rows_cdf, the CDF over
-// its rows of the sampling weight inside it (rows + 1 entries), then each
-// row's CDF over the region's columns (columns + 1 entries each).
+// Stratified mode: for each region, from lights[k].tables, the alias
+// table over its rows of the sampling weight inside it (rows entries),
+// then each row's alias table over the region's columns (columns entries
+// each); an entry is two f32 as in `env` (sample_alias).
 @group(0) @binding(9) var<storage, read> strata: array<f32>;
 
 struct CameraRay {
@@ -239,39 +240,6 @@ fn map_texel(direction_world: vec3f) -> MapTexel {
     return MapTexel(x, y, uv.y);
 }
 
-// The last index i in [0, n) with strata[base + i] <= u (a CDF from
-// strata[base] = 0).
-fn find_interval(base: u32, n: u32, u: f32) -> u32 {
-    var first = 0u;
-    var len = n + 1u;
-    while (len > 0u) {
-        let half = len >> 1u;
-        let middle = first + half;
-        if (strata[base + middle] <= u) {
-            first = middle + 1u;
-            len -= half + 1u;
-        } else {
-            len = half;
-        }
-    }
-    return clamp(first, 1u, n) - 1u;
-}
-
-// Sample one piecewise-constant 1D distribution whose n + 1 CDF entries
-// start at cdf in `strata`: (piece, x in [0, 1)), as
-// PiecewiseConstant1D::sample.
-fn sample_piece(cdf: u32, n: u32, u: f32) -> vec2f {
-    let piece = find_interval(cdf, n, u);
-    let c0 = strata[cdf + piece];
-    let c1 = strata[cdf + piece + 1u];
-    var d = u - c0;
-    if (c1 - c0 > 0.0) {
-        d /= c1 - c0;
-    }
-    let x = min((f32(piece) + clamp(d, 0.0, 1.0)) / f32(n), 0.99999994);
-    return vec2f(f32(piece), x);
-}
-
 struct EnvSample {
     direction: vec3f,
     // Solid-angle density; 0 where the mapping is singular.
@@ -284,9 +252,24 @@ struct EnvSample {
 // u.y keeps it or takes its alias. Returns the piece and where u.x fell
 // within its column, uniform in [0, 1).
 fn sample_alias(base: u32, n: u32, u: vec2f) -> vec2f {
+    let i = alias_column(n, u.x);
+    return alias_draw(n, u, i, vec2f(env[base + 2u * i], env[base + 2u * i + 1u]));
+}
+
+// As sample_alias, from a table in `strata` (stratified mode's regions).
+fn sample_stratum_alias(base: u32, n: u32, u: vec2f) -> vec2f {
+    let i = alias_column(n, u.x);
+    return alias_draw(n, u, i, vec2f(strata[base + 2u * i], strata[base + 2u * i + 1u]));
+}
+
+// The column of an alias table of n that x in [0, 1) falls in.
+fn alias_column(n: u32, x: f32) -> u32 {
+    return min(u32(x * f32(n)), n - 1u);
+}
+
+// The draw of sample_alias, given column i's entry (threshold, alias).
+fn alias_draw(n: u32, u: vec2f, i: u32, entry: vec2f) -> vec2f {
     let x = u.x * f32(n);
-    let i = min(u32(x), n - 1u);
-    let entry = vec2f(env[base + 2u * i], env[base + 2u * i + 1u]);
     let piece = select(u32(entry.y), i, u.y < entry.x);
     return vec2f(f32(piece), clamp(x - f32(i), 0.0, 0.99999994));
 }
@@ -351,25 +334,24 @@ fn env_sample(row: u32, col: u32, uu: f32, v: f32, pdf_uv: f32) -> EnvSample {
 }
 
 // Draw a direction inside a light's region from the map's distribution
-// restricted to it (stratified mode): the row from the region's CDF over
-// its rows, the column from that row's CDF over the region's columns (both
-// built in f64 by mediancut_gpu::pack, after lights[k].rows_cdf). The
-// texel's probability is then weight / region weight, so pdf_uv =
-// map_pdf_uv / light.mass.
-fn sample_region(light: Light, u: vec2f) -> EnvSample {
+// restricted to it (stratified mode): the row from the region's alias
+// table over its rows, the column from that row's table over the region's
+// columns (mediancut_gpu::pack, after lights[k].tables), each in O(1) as
+// sample_environment draws. The texel's probability is then weight /
+// region weight, so pdf_uv = map_pdf_uv / light.mass.
+fn sample_region(light: Light, u: vec4f) -> EnvSample {
     let w = params.env_width / params.env_cell;
     let h = params.env_height / params.env_cell;
     let r = light.region;
     let rows = r.w - r.y;
     let columns = r.z - r.x;
-    let row_sample = sample_piece(light.rows_cdf, rows, u.y);
-    let i = u32(row_sample.x);
+    let row_draw = sample_stratum_alias(light.tables, rows, u.xy);
+    let i = u32(row_draw.x);
     let row = r.y + i;
-    let v = (f32(r.y) + row_sample.y * f32(rows)) / f32(h);
-    let column_cdf = light.rows_cdf + rows + 1u + i * (columns + 1u);
-    let col_sample = sample_piece(column_cdf, columns, u.x);
-    let col = r.x + u32(col_sample.x);
-    let uu = (f32(r.x) + col_sample.y * f32(columns)) / f32(w);
+    let col_draw = sample_stratum_alias(light.tables + 2u * (rows + i * columns), columns, u.zw);
+    let col = r.x + u32(col_draw.x);
+    let uu = min((f32(col) + col_draw.y) / f32(w), 0.99999994);
+    let v = min((f32(row) + row_draw.y) / f32(h), 0.99999994);
     return env_sample(row, col, uu, v, map_pdf_uv(row, col) / light.mass);
 }
 

@@ -23,7 +23,7 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
         // Random numbers of their own per region, the same whichever
         // chunk the region falls in.
         var rng = pcg_hash(at.rng ^ pcg_hash(k));
-        let u = vec2f(rng_next(&rng), rng_next(&rng));
+        let u = vec4f(rng_next(&rng), rng_next(&rng), rng_next(&rng), rng_next(&rng));
         let d = sample_region(light, u);
         let cos_theta = dot(surface.normal, d.direction);
         if (cos_theta <= 0.0 || d.pdf <= 0.0) {

@@ -200,8 +200,8 @@ pub struct GpuMaterial {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct GpuLight {
     pub direction: [f32; 3],
-    /// Stratified mode: where the region's row CDF starts in `strata`.
-    pub rows_cdf: u32,
+    /// Stratified mode: where the region's alias tables start in `strata`.
+    pub tables: u32,
     pub irradiance: [f32; 3],
     /// Stratified mode: the region's share of the map's sampling weight.
     pub mass: f32,
@@ -369,7 +369,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Light",
             size_of::<GpuLight>(),
-            fields!(GpuLight; direction, rows_cdf, irradiance, mass, region),
+            fields!(GpuLight; direction, tables, irradiance, mass, region),
         ),
         (
             "Params",

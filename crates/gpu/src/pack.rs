@@ -164,15 +164,6 @@ impl PackedEnvironment {
         let (w, h) = (map.width() as usize / k, map.height() as usize / k);
         let mut data = Vec::with_capacity(2 * h + 3 * h * w);
         let offset = |data: &Vec<f32>| data.len() as u32;
-        let push_alias = |data: &mut Vec<f32>, weights: &[f32]| {
-            let table = AliasTable::new(weights);
-            for (&t, &a) in table.thresholds().iter().zip(table.aliases()) {
-                // The alias as a value (exact: a row or column index, at
-                // most 16384), not as bits, which would be a subnormal
-                // float that some drivers flush to zero.
-                data.extend_from_slice(&[t, a as f32]);
-            }
-        };
         let marginal_alias = offset(&data);
         push_alias(&mut data, dist.marginal().func());
         let conditional_alias = offset(&data);
@@ -215,7 +206,7 @@ pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
         .filter(|l| carries_energy(l))
         .map(|l| GpuLight {
             direction: l.direction.map(|c| c as f32),
-            rows_cdf: 0,
+            tables: 0,
             irradiance: l.irradiance.map(|c| c as f32),
             mass: 0.0,
             region: [l.region.x0, l.region.y0, l.region.x1, l.region.y1],
@@ -223,22 +214,15 @@ pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
         .collect()
 }
 
-/// The CDF of `weights` (`len + 1` entries from 0 to 1); uniform when they
-/// are all zero.
-fn push_cdf(out: &mut Vec<f32>, weights: &[f64]) {
-    let total: f64 = weights.iter().sum();
-    let n = weights.len();
-    out.push(0.0);
-    let mut running = 0.0f64;
-    for (i, w) in weights.iter().enumerate() {
-        running += w;
-        out.push(if total > 0.0 {
-            (running / total) as f32
-        } else {
-            (i + 1) as f32 / n as f32
-        });
+/// The alias table of `weights` (uniform when they are all zero), two f32
+/// an entry: the threshold, then the alias as a value (exact: a row or
+/// column index, at most 16384), not as bits, which would be a subnormal
+/// float that some drivers flush to zero.
+fn push_alias(data: &mut Vec<f32>, weights: &[f32]) {
+    let table = AliasTable::new(weights);
+    for (&t, &a) in table.thresholds().iter().zip(table.aliases()) {
+        data.extend_from_slice(&[t, a as f32]);
     }
-    *out.last_mut().expect("at least one weight") = 1.0;
 }
 
 fn carries_energy(l: &DirectionalLight) -> bool {
@@ -246,14 +230,15 @@ fn carries_energy(l: &DirectionalLight) -> bool {
 }
 
 /// The lights with their regions as strata of the map's sampling
-/// distribution (stratified mode), and each region's CDF over its rows.
+/// distribution (stratified mode), and each region's alias tables.
 pub struct PackedStrata {
     pub lights: Vec<GpuLight>,
-    /// Per region, from its light's `rows_cdf`: the CDF over its rows
-    /// (`rows + 1` entries), then for each row the CDF over the region's
-    /// columns (`columns + 1` entries each), built in f64 so that a region
-    /// beside a sun keeps exact odds.
-    pub rows_cdf: Vec<f32>,
+    /// Per region, from its light's `tables`: the alias table over its rows
+    /// (`rows` entries of two f32), then for each row the alias table over
+    /// the region's columns (`columns` entries each). Alias tables keep each
+    /// piece's own odds, where a CDF's running sums in f32 would lose a dim
+    /// row beside a sun.
+    pub tables: Vec<f32>,
 }
 
 impl PackedStrata {
@@ -286,7 +271,7 @@ impl PackedStrata {
             .map(|&f| f as f64)
             .sum();
         let mut lights = Vec::new();
-        let mut rows_cdf = Vec::new();
+        let mut tables = Vec::new();
         let regions: Vec<&DirectionalLight> =
             set.lights.iter().filter(|l| carries_energy(l)).collect();
         let n = regions.len() as f64;
@@ -316,15 +301,16 @@ impl PackedStrata {
                 .collect();
             let row_weights: Vec<f64> = weights.iter().map(|row| row.iter().sum()).collect();
             let mass: f64 = row_weights.iter().sum();
-            light.rows_cdf = rows_cdf.len() as u32;
+            light.tables = tables.len() as u32;
             light.mass = if total > 0.0 {
                 (mass / total) as f32
             } else {
                 0.0
             };
-            push_cdf(&mut rows_cdf, &row_weights);
+            let as_f32 = |w: &[f64]| w.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+            push_alias(&mut tables, &as_f32(&row_weights));
             for columns in &weights {
-                push_cdf(&mut rows_cdf, columns);
+                push_alias(&mut tables, &as_f32(columns));
             }
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
@@ -332,7 +318,7 @@ impl PackedStrata {
             light.irradiance = light.irradiance.map(|c| c * part);
             lights.extend(std::iter::repeat_n(light, copies as usize));
         }
-        PackedStrata { lights, rows_cdf }
+        PackedStrata { lights, tables }
     }
 }
 
@@ -375,15 +361,39 @@ mod tests {
             copies > 1 && (copies as f32 - 16.0 * share).abs() <= 1.0,
             "{copies} copies, share {share}"
         );
-        // Each region's row CDF, and each row's column CDF, rise from 0 to 1.
-        for l in &strata.lights {
-            let rows = (l.region[3] - l.region[1]) as usize;
-            let columns = (l.region[2] - l.region[0]) as usize;
-            let mut at = l.rows_cdf as usize;
-            for len in std::iter::once(rows).chain(std::iter::repeat_n(columns, rows)) {
-                let cdf = &strata.rows_cdf[at..at + len + 1];
-                assert!(cdf[0] == 0.0 && cdf[len] == 1.0 && cdf.windows(2).all(|w| w[0] <= w[1]));
-                at += len + 1;
+        // Each region's alias tables draw its texels with the odds of
+        // their weights: the row from the row table, the column from that
+        // row's table (the probabilities an alias table gives each piece).
+        let dist = sampler.distribution();
+        for l in strata.lights.iter().filter(|l| l.mass > 0.0) {
+            let [x0, y0, x1, y1] = l.region.map(|c| c as usize);
+            let (rows, columns) = (y1 - y0, x1 - x0);
+            let odds = |at: usize, n: usize| {
+                let mut p = vec![0.0f64; n];
+                for i in 0..n {
+                    let (t, a) = (strata.tables[at + 2 * i], strata.tables[at + 2 * i + 1]);
+                    p[i] += t as f64 / n as f64;
+                    p[a as usize] += (1.0 - t as f64) / n as f64;
+                }
+                p
+            };
+            let weight = |y: usize, x: usize| dist.conditionals()[y].func()[x] as f64;
+            let region: f64 = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (y, x)))
+                .map(|(y, x)| weight(y, x))
+                .sum();
+            let row_odds = odds(l.tables as usize, rows);
+            for (i, y) in (y0..y1).enumerate() {
+                let column_odds = odds(l.tables as usize + 2 * (rows + i * columns), columns);
+                for (j, x) in (x0..x1).enumerate() {
+                    let drawn = row_odds[i] * column_odds[j];
+                    let expected = weight(y, x) / region;
+                    assert!(
+                        (drawn - expected).abs() <= 1e-6 + 1e-5 * expected,
+                        "texel ({x}, {y}) of {:?}: drawn with {drawn}, weight share {expected}",
+                        l.region
+                    );
+                }
             }
         }
     }

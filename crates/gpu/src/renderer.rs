@@ -448,17 +448,17 @@ impl Renderer {
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
         let strata = PackedStrata::new(set, map, sampler);
-        self.send_lights(&strata.lights, &strata.rows_cdf, true)
+        self.send_lights(&strata.lights, &strata.tables, true)
     }
 
     fn send_lights(
         &mut self,
         lights: &[GpuLight],
-        rows_cdf: &[f32],
+        tables: &[f32],
         has_strata: bool,
     ) -> Result<(), RenderError> {
         self.buffers.lights = self.storage_buffer("light list", bytemuck::cast_slice(lights))?;
-        self.buffers.strata = self.storage_buffer("strata", bytemuck::cast_slice(rows_cdf))?;
+        self.buffers.strata = self.storage_buffer("strata", bytemuck::cast_slice(tables))?;
         self.light_count = lights.len() as u32;
         self.has_strata = has_strata;
         self.buffers_changed();
