@@ -307,10 +307,19 @@ impl PackedStrata {
             } else {
                 0.0
             };
-            let as_f32 = |w: &[f64]| w.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-            push_alias(&mut tables, &as_f32(&row_weights));
-            for columns in &weights {
-                push_alias(&mut tables, &as_f32(columns));
+            // The rows' weights as shares of the region's (summed in f64,
+            // which f32 sums of a huge map could overflow); the columns'
+            // are the distribution's own f32 values.
+            let row_shares: Vec<f32> = row_weights
+                .iter()
+                .map(|&w| if mass > 0.0 { (w / mass) as f32 } else { 0.0 })
+                .collect();
+            push_alias(&mut tables, &row_shares);
+            for y in r.y0..r.y1 {
+                push_alias(
+                    &mut tables,
+                    &dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize],
+                );
             }
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
@@ -329,8 +338,15 @@ mod tests {
 
     #[test]
     fn strata_keep_the_sums_and_share_samples_by_weight() {
-        // A map whose one bright texel carries most of the weight.
+        // A map whose one bright texel carries most of the weight, on a
+        // ramp across the columns (so that each row's column table has
+        // odds of its own to get right).
         let mut map = EnvMap::uniform(32, 16, [0.1; 3]);
+        for y in 0..16 {
+            for x in 0..32 {
+                *map.texel_mut(x, y) = [0.1 + 0.02 * x as f32; 3];
+            }
+        }
         *map.texel_mut(20, 8) = [500.0; 3];
         let sampler = EnvSampler::new(&map);
         let set = cut_lights(
