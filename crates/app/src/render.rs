@@ -154,7 +154,15 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let adapter = context.adapter_name();
     let t = Instant::now();
     let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
-    let mut renderer = Renderer::new(&context.device, &context.queue, tracer)?;
+    // Building the pipelines compiles every kernel: about a minute on
+    // lavapipe the first time (the driver caches them; later runs take a
+    // second), which should not look like a hang. Shown on a terminal only.
+    let compiling = indicatif::ProgressBar::new_spinner();
+    compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
+    compiling.enable_steady_tick(std::time::Duration::from_millis(250));
+    let renderer = Renderer::new(&context.device, &context.queue, tracer);
+    compiling.finish_and_clear();
+    let mut renderer = renderer?;
     let pipelines_ms = ms(t);
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
