@@ -8,7 +8,7 @@ use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::ToneMappedFormat;
 use mediancut_gpu::renderer::RenderOutput;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 use crate::error::{Result, usage};
 use crate::inputs::{
@@ -154,15 +154,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let adapter = context.adapter_name();
     let t = Instant::now();
     let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
-    // Building the pipelines compiles every kernel: about a minute on
-    // lavapipe the first time (the driver caches them; later runs take a
-    // second), which should not look like a hang. Shown on a terminal only.
-    let compiling = indicatif::ProgressBar::new_spinner();
-    compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
-    compiling.enable_steady_tick(std::time::Duration::from_millis(250));
-    let renderer = Renderer::new(&context.device, &context.queue, tracer);
-    compiling.finish_and_clear();
-    let mut renderer = renderer?;
+    let mut renderer = new_renderer(&context, tracer)?;
     let pipelines_ms = ms(t);
     let t = Instant::now();
     renderer.upload_scene(&scene, &bvh)?;
@@ -320,4 +312,17 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     wrote.extend(args.stats.iter().map(|e| e.display().to_string()));
     println!("  wrote {}", wrote.join(", "));
     Ok(())
+}
+
+/// A renderer on `context`, its pipelines built. That compiles every
+/// kernel: about a minute on lavapipe the first time (the driver caches
+/// them; later runs take a second), so a spinner says so on a terminal
+/// rather than the command looking hung.
+pub(crate) fn new_renderer(context: &GpuContext, tracer: Tracer) -> Result<Renderer> {
+    let compiling = indicatif::ProgressBar::new_spinner();
+    compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
+    compiling.enable_steady_tick(std::time::Duration::from_millis(250));
+    let renderer = Renderer::new(&context.device, &context.queue, tracer);
+    compiling.finish_and_clear();
+    Ok(renderer?)
 }

@@ -33,7 +33,7 @@ use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
 use mediancut_core::lights::{CutOptions, Placement, regions_figure};
 use mediancut_core::partition::Method;
-use mediancut_gpu::{GpuContext, Mode, Renderer};
+use mediancut_gpu::{GpuContext, Mode};
 use serde_json::json;
 
 use crate::error::{Result, io, usage};
@@ -194,7 +194,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     let context = GpuContext::new(args.gpu.adapter.as_deref())?;
     let adapter = context.adapter_name();
     let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
-    let mut renderer = Renderer::new(&context.device, &context.queue, tracer)?;
+    let mut renderer = crate::render::new_renderer(&context, tracer)?;
     renderer.upload_scene(&scene, &bvh)?;
     let t = Instant::now();
     let sampler = EnvSampler::new(&map);
