@@ -291,15 +291,13 @@ impl PackedStrata {
                 continue;
             }
             // The region's sampling weights, row by row.
-            let weights: Vec<Vec<f64>> = (r.y0..r.y1)
-                .map(|y| {
-                    dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize]
-                        .iter()
-                        .map(|&f| f as f64)
-                        .collect()
-                })
+            let rows: Vec<&[f32]> = (r.y0..r.y1)
+                .map(|y| &dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize])
                 .collect();
-            let row_weights: Vec<f64> = weights.iter().map(|row| row.iter().sum()).collect();
+            let row_weights: Vec<f64> = rows
+                .iter()
+                .map(|row| row.iter().map(|&f| f as f64).sum())
+                .collect();
             let mass: f64 = row_weights.iter().sum();
             light.tables = tables.len() as u32;
             light.mass = if total > 0.0 {
@@ -315,11 +313,8 @@ impl PackedStrata {
                 .map(|&w| if mass > 0.0 { (w / mass) as f32 } else { 0.0 })
                 .collect();
             push_alias(&mut tables, &row_shares);
-            for y in r.y0..r.y1 {
-                push_alias(
-                    &mut tables,
-                    &dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize],
-                );
+            for columns in rows {
+                push_alias(&mut tables, columns);
             }
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
