@@ -8,7 +8,13 @@
 // order where their quantized entry distances tie, so that of two
 // triangles hit at exactly the same distance it may report the other.
 
-@group(0) @binding(1) var<storage, read> nodes: array<Node>;
+// The nodes, two RGBA32Uint texels each, NODE_ROW_TEXELS a row
+// (mediancut_gpu::layout::node_texels): a texture rather than a storage
+// buffer, because lavapipe fetches a texel with one 16-byte load a lane
+// where it loads storage word by word, each word with its own bounds and
+// mask test (README's Performance section has the gain).
+@group(0) @binding(1) var nodes: texture_2d<u32>;
+const NODE_ROW_TEXELS: u32 = 4096u;
 @group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
 
 const STACK_SIZE: u32 = 64u;
@@ -31,8 +37,13 @@ struct Hit {
     b2: f32,
 }
 
-fn tree_is_empty() -> bool {
-    return nodes[0].first == NO_HIT && leaf_count(nodes[0]) == 0u;
+// Node i: texels 2i and 2i + 1, both in one row (its width is even).
+fn node_at(i: u32) -> Node {
+    let x = (2u * i) % NODE_ROW_TEXELS;
+    let y = (2u * i) / NODE_ROW_TEXELS;
+    let a = textureLoad(nodes, vec2u(x, y), 0);
+    let b = textureLoad(nodes, vec2u(x + 1u, y), 0);
+    return Node(bitcast<vec3f>(a.xyz), a.w, b.xyz, b.w);
 }
 
 // The number of triangles of a leaf, 0 for an inner node.
@@ -105,16 +116,15 @@ fn intersect_triangle(tri: Triangle, origin: vec3f, direction: vec3f, t_min: f32
 
 fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
     var hit = Hit(t_max, NO_HIT, 0.0, 0.0);
-    if (tree_is_empty()) {
-        return hit;
-    }
     // No test of the root's own box (a node holds its children's): a ray
-    // that misses the scene stops after the root's visit.
+    // that misses the scene stops after the root's visit. The empty tree's
+    // root (an inner node without children, first == NO_HIT) is visited
+    // and left, as in occluded.
     let inv = safe_inverse(direction);
     var sp = 0u;
     var node = 0u;
     loop {
-        let n = nodes[node];
+        let n = node_at(node);
         var descended = false;
         let count = leaf_count(n);
         if (count > 0u) {
@@ -124,7 +134,7 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
                     hit = Hit(r.x, i, r.y, r.z);
                 }
             }
-        } else {
+        } else if (n.first != NO_HIT) {
             let a = n.first;
             let b = n.first + 1u;
             let boxes = child_boxes(n);
@@ -172,9 +182,6 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
 // where pushing both and testing them after the pop costs lavapipe twice
 // the scattered stack writes), and it stops at the first triangle hit.
 fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
-    if (tree_is_empty()) {
-        return false;
-    }
     let inv = safe_inverse(direction);
     var sp = 0u;
     var node = 0u;
@@ -182,7 +189,7 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
     // No return inside the loop: one exit, so that every lane of a SIMD
     // group leaves the same way.
     loop {
-        let n = nodes[node];
+        let n = node_at(node);
         var descended = false;
         let count = leaf_count(n);
         if (count > 0u) {
@@ -193,7 +200,7 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
                     break;
                 }
             }
-        } else {
+        } else if (n.first != NO_HIT) {
             let a = n.first;
             let b = n.first + 1u;
             let boxes = child_boxes(n);

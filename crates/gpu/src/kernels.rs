@@ -6,14 +6,15 @@ use crate::plan::Mode;
 use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, STRATIFIED_KERNEL};
 use crate::tracer::Tracer;
 
-/// Bindings of the lighting kernels, in the order of common.wgsl and
-/// shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1-7 the
-/// scene, map and lights (read-only storage), 8 the accumulator, 9 the
-/// strata of stratified mode; 11 the map's texels (a texture); with ray
-/// queries, 10 the acceleration
-/// structure (ray_query.wgsl; binding 1, the BVH's nodes, stays in the
-/// layout unused).
-pub const STORAGE_BINDINGS: u32 = 9;
+/// Bindings of the lighting kernels, in the order of common.wgsl, bvh.wgsl
+/// and shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1
+/// the BVH's nodes (a texture), 2-7 the scene, map and lights (read-only
+/// storage), 8 the accumulator, 9 the strata of stratified mode; 11 the
+/// map's texels (a texture); with ray queries, 10 the acceleration
+/// structure (ray_query.wgsl; binding 1 stays in the layout unused).
+pub const NODES_BINDING: u32 = 1;
+/// The storage buffers bound, bindings 2-9: WebGPU's default limit of 8.
+pub const STORAGE_BINDINGS: u32 = 8;
 /// The acceleration structure's binding (ray-query tracer only).
 pub const ACCEL_BINDING: u32 = 10;
 /// The map's texels, a texture (shading.wgsl).
@@ -53,17 +54,23 @@ impl RenderKernels {
             },
             count: None,
         }];
-        entries.extend((1..=STORAGE_BINDINGS).map(storage));
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: ENV_TEXELS_BINDING,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        });
+        let texture =
+            |binding: u32, sample_type: wgpu::TextureSampleType| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Texture {
+                    sample_type,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            };
+        entries.push(texture(NODES_BINDING, wgpu::TextureSampleType::Uint));
+        entries.extend((2..2 + STORAGE_BINDINGS).map(storage));
+        entries.push(texture(
+            ENV_TEXELS_BINDING,
+            wgpu::TextureSampleType::Float { filterable: false },
+        ));
         if tracer == Tracer::RayQuery {
             entries.push(wgpu::BindGroupLayoutEntry {
                 binding: ACCEL_BINDING,
@@ -84,10 +91,7 @@ impl RenderKernels {
             immediate_size: 0,
         });
         let pipeline = |kernel: &Kernel| {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(kernel.name),
-                source: wgpu::ShaderSource::Wgsl(kernel.source_for(tracer).into()),
-            });
+            let module = kernel.module(device, tracer);
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(kernel.name),
                 layout: Some(&pipeline_layout),

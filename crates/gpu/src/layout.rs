@@ -97,6 +97,23 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
         .collect()
 }
 
+/// Texels a row of the node texture (`NODE_ROW_TEXELS` in bvh.wgsl). The
+/// kernels read the nodes from an RGBA32Uint texture, two texels a node,
+/// rather than from a storage buffer: lavapipe fetches a texel for each
+/// lane with one 16-byte load, where it loads a storage buffer word by
+/// word and lane by lane, each load with its own bounds and mask test.
+pub const NODE_ROW_TEXELS: u32 = 4096;
+
+/// The nodes as the node texture's texels, row after row of
+/// [`NODE_ROW_TEXELS`] (node `i` at texels `2i` and `2i + 1`), the last row
+/// padded with zeros; and the texture's height.
+pub fn node_texels(nodes: &[GpuNode]) -> (Vec<[u32; 4]>, u32) {
+    let mut texels: Vec<[u32; 4]> = bytemuck::cast_slice(nodes).to_vec();
+    let height = (texels.len() as u32).div_ceil(NODE_ROW_TEXELS).max(1);
+    texels.resize((height * NODE_ROW_TEXELS) as usize, [0; 4]);
+    (texels, height)
+}
+
 /// The step of a biased exponent: 2^(exponent - 127), as the shader makes it
 /// (child_boxes in bvh.wgsl: the exponent bits of an f32).
 fn quantization_step(exponent: u32) -> f32 {
@@ -467,6 +484,42 @@ mod tests {
             growth < 4.0 / 255.0,
             "boxes grew by {growth} of their parent"
         );
+    }
+
+    #[test]
+    fn node_texels_put_each_node_in_two_texels_of_one_row() {
+        let nodes: Vec<GpuNode> = (0..NODE_ROW_TEXELS + 3)
+            .map(|i| GpuNode {
+                origin: [i as f32, 0.5, -1.0],
+                scale: i << 8,
+                boxes: [i, !i, i ^ 0x5555],
+                first: u32::MAX - i,
+            })
+            .collect();
+        let (texels, height) = node_texels(&nodes);
+        assert_eq!(
+            height, 3,
+            "4099 nodes are 8198 texels: two full rows and a padded one"
+        );
+        assert_eq!(texels.len(), (height * NODE_ROW_TEXELS) as usize);
+        for (i, n) in nodes.iter().enumerate() {
+            // As node_at in bvh.wgsl.
+            let (x, y) = (
+                (2 * i) % NODE_ROW_TEXELS as usize,
+                (2 * i) / NODE_ROW_TEXELS as usize,
+            );
+            let a = texels[y * NODE_ROW_TEXELS as usize + x];
+            let b = texels[y * NODE_ROW_TEXELS as usize + x + 1];
+            let decoded = GpuNode {
+                origin: [a[0], a[1], a[2]].map(f32::from_bits),
+                scale: a[3],
+                boxes: [b[0], b[1], b[2]],
+                first: b[3],
+            };
+            assert_eq!(&decoded, n, "node {i}");
+        }
+        assert!(texels[2 * nodes.len()..].iter().all(|t| *t == [0; 4]));
+        assert_eq!(node_texels(&[]).1, 1, "an empty tree still makes a texture");
     }
 
     #[test]

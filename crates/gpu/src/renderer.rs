@@ -44,6 +44,10 @@ pub enum RenderError {
     )]
     TooFewBindings { available: u32, needed: u32 },
     #[error(
+        "this device allows textures of {available} texels a side; the renderer's BVH texture is {needed} wide (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
+    )]
+    TextureSideTooSmall { available: u32, needed: u32 },
+    #[error(
         "--tracer ray-query: the adapter '{adapter}' ({driver}) has no ray queries (VK_KHR_ray_query); use --tracer bvh or auto, or a driver that has them (lavapipe from Mesa 24 or later, or a GPU with ray tracing)"
     )]
     NoRayQueries { adapter: String, driver: String },
@@ -51,6 +55,10 @@ pub enum RenderError {
         "the scene has {triangles} triangles, above this adapter's limit of {limit} per acceleration structure; use --tracer bvh"
     )]
     TooManyTriangles { triangles: usize, limit: usize },
+    #[error(
+        "the scene's BVH has {nodes} nodes, above this adapter's limit of {limit} (a texture of {NODE_ROW_TEXELS} texels by max_texture_dimension_2d, two texels a node); split the scene"
+    )]
+    TooManyNodes { nodes: usize, limit: usize },
     #[error(
         "the map is {width}x{height}, above this adapter's texture limit of {limit} texels a side; downsample it"
     )]
@@ -104,7 +112,8 @@ const MIN_BINDING_BYTES: u64 = 256;
 
 /// The per-scene data on the GPU: one buffer per binding of the kernels.
 struct SceneBuffers {
-    nodes: wgpu::Buffer,
+    /// The BVH's nodes (binding 1, a texture: layout::node_texels).
+    nodes: wgpu::TextureView,
     triangles: wgpu::Buffer,
     shading: wgpu::Buffer,
     materials: wgpu::Buffer,
@@ -198,6 +207,13 @@ impl Renderer {
                 needed: STORAGE_BINDINGS,
             });
         }
+        let side = device.limits().max_texture_dimension_2d;
+        if side < NODE_ROW_TEXELS {
+            return Err(RenderError::TextureSideTooSmall {
+                available: side,
+                needed: NODE_ROW_TEXELS,
+            });
+        }
         let placeholder = |label: &str, extra: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -218,7 +234,7 @@ impl Renderer {
                     mapped_at_creation: false,
                 }),
                 SceneBuffers {
-                    nodes: placeholder("nodes", none),
+                    nodes: node_texture(device, queue, &[]).create_view(&Default::default()),
                     triangles: placeholder("triangles", none),
                     shading: placeholder("shading", none),
                     materials: placeholder("materials", none),
@@ -356,7 +372,18 @@ impl Renderer {
             })?;
             self.buffers.accel = Some(accel);
         }
-        self.buffers.nodes = self.storage_buffer("BVH", bytemuck::cast_slice(&prepared.nodes))?;
+        let side = self.device.limits().max_texture_dimension_2d;
+        let limit = side as usize * (NODE_ROW_TEXELS / 2) as usize;
+        if prepared.nodes.len() > limit {
+            return Err(RenderError::TooManyNodes {
+                nodes: prepared.nodes.len(),
+                limit,
+            });
+        }
+        self.buffers.nodes = validated(&self.device, || {
+            Ok(node_texture(&self.device, &self.queue, &prepared.nodes))
+        })?
+        .create_view(&Default::default());
         self.buffers.triangles =
             self.storage_buffer("triangle list", bytemuck::cast_slice(&prepared.triangles))?;
         self.buffers.shading =
@@ -834,6 +861,41 @@ impl Renderer {
     }
 }
 
+/// The BVH's nodes as a texture (layout::node_texels), filled.
+pub(crate) fn node_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    nodes: &[GpuNode],
+) -> wgpu::Texture {
+    let (texels, height) = node_texels(nodes);
+    let size = wgpu::Extent3d {
+        width: NODE_ROW_TEXELS,
+        height,
+        depth_or_array_layers: 1,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("BVH nodes"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Uint,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        bytemuck::cast_slice(&texels),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(NODE_ROW_TEXELS * 16),
+            rows_per_image: Some(height),
+        },
+        size,
+    );
+    texture
+}
+
 /// A texture for a map's texels: RGBA f32, read with textureLoad.
 fn env_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
@@ -874,7 +936,6 @@ fn bind_group(
     b: &SceneBuffers,
 ) -> wgpu::BindGroup {
     let storage = [
-        &b.nodes,
         &b.triangles,
         &b.shading,
         &b.materials,
@@ -897,10 +958,14 @@ fn bind_group(
             .iter()
             .enumerate()
             .map(|(i, buffer)| wgpu::BindGroupEntry {
-                binding: i as u32 + 1,
+                binding: i as u32 + 2,
                 resource: buffer.as_entire_binding(),
             }),
     );
+    entries.push(wgpu::BindGroupEntry {
+        binding: crate::kernels::NODES_BINDING,
+        resource: wgpu::BindingResource::TextureView(&b.nodes),
+    });
     entries.push(wgpu::BindGroupEntry {
         binding: crate::kernels::ENV_TEXELS_BINDING,
         resource: wgpu::BindingResource::TextureView(&b.env_texels),

@@ -82,6 +82,30 @@ impl Kernel {
         head + &body
     }
 
+    /// The kernel's shader module for `tracer`, compiled without the loop
+    /// counters that wgpu otherwise adds to every loop (so that a loop that
+    /// never ends cannot be assumed away by the driver's compiler). Every
+    /// loop of these kernels is bounded: the sample and light loops by
+    /// their parameters, the leaf loops by a leaf's count, the stack pops
+    /// by the stack's depth, and a traversal visits each node at most once,
+    /// the BVH being a tree (the builder makes one; `Bvh::validate`, which
+    /// the tests run, checks that every node is reached exactly once from
+    /// the root). The counters cost lavapipe about 5 % of a render. Bounds
+    /// checks stay on.
+    pub fn module(&self, device: &wgpu::Device, tracer: Tracer) -> wgpu::ShaderModule {
+        let checks = wgpu::ShaderRuntimeChecks {
+            force_loop_bounding: false,
+            ..wgpu::ShaderRuntimeChecks::checked()
+        };
+        let descriptor = wgpu::ShaderModuleDescriptor {
+            label: Some(self.name),
+            source: wgpu::ShaderSource::Wgsl(self.source_for(tracer).into()),
+        };
+        // SAFETY: the loops of every kernel terminate (above), which is
+        // all that turning off force_loop_bounding asks of the caller.
+        unsafe { device.create_shader_module_trusted(descriptor, checks) }
+    }
+
     /// Whether the kernel traces rays (and so has a ray-query form).
     pub fn traces(&self) -> bool {
         self.files.iter().any(|f| f.name == BVH.name)

@@ -30,10 +30,7 @@ pub fn trace_rays(
     if triangles.is_empty() {
         triangles.push(bytemuck::Zeroable::zeroed());
     }
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("trace"),
-        source: wgpu::ShaderSource::Wgsl(TRACE_KERNEL.source_for(tracer).into()),
-    });
+    let module = TRACE_KERNEL.module(device, tracer);
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("trace"),
         layout: None,
@@ -60,7 +57,8 @@ pub fn trace_rays(
         bytemuck::bytes_of(&params),
         wgpu::BufferUsages::UNIFORM,
     );
-    let nodes_buffer = init("nodes", bytemuck::cast_slice(&nodes), storage);
+    let nodes_view =
+        crate::renderer::node_texture(device, queue, &nodes).create_view(&Default::default());
     let triangles_buffer = init("triangles", bytemuck::cast_slice(&triangles), storage);
     let mut padded_rays = rays.to_vec();
     if padded_rays.is_empty() {
@@ -79,7 +77,7 @@ pub fn trace_rays(
         Tracer::Bvh => None,
     };
     // Each tracer's module declares only the bindings it uses: the nodes
-    // and triangles (1, 2) for the BVH, the acceleration structure (10)
+    // (a texture) and triangles (1, 2) for the BVH, the acceleration structure (10)
     // for ray queries.
     let mut entries = vec![
         wgpu::BindGroupEntry {
@@ -102,8 +100,8 @@ pub fn trace_rays(
         }),
         None => entries.extend([
             wgpu::BindGroupEntry {
-                binding: 1,
-                resource: nodes_buffer.as_entire_binding(),
+                binding: crate::kernels::NODES_BINDING,
+                resource: wgpu::BindingResource::TextureView(&nodes_view),
             },
             wgpu::BindGroupEntry {
                 binding: 2,

@@ -39,3 +39,35 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
         "{message}"
     );
 }
+
+#[test]
+fn a_device_with_too_narrow_textures_is_a_clear_error() {
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    // WebGPU's downlevel limit: 2048 texels a side, half the BVH texture's width.
+    let limits = wgpu::Limits {
+        max_texture_dimension_2d: 2048,
+        ..mediancut_gpu::context::required_limits(&context.adapter)
+    };
+    let (device, queue) =
+        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("narrow textures"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .unwrap();
+    let err = match Renderer::new(&device, &queue, Tracer::Bvh) {
+        Ok(_) => panic!("a renderer on a device with 2048-texel textures"),
+        Err(e) => e,
+    };
+    assert!(
+        matches!(
+            err,
+            RenderError::TextureSideTooSmall {
+                available: 2048,
+                needed: 4096
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("2048 texels a side"), "{err}");
+}
