@@ -9,11 +9,12 @@
 // triangles hit at exactly the same distance it may report the other.
 
 // The nodes, two RGBA32Uint texels each, NODE_ROW_TEXELS a row
-// (mediancut_gpu::layout::node_texels): a texture rather than a storage
-// buffer, because lavapipe fetches a texel with one 16-byte load a lane
-// where it loads storage word by word, each word with its own bounds and
-// mask test (README's Performance section has the gain).
-@group(0) @binding(1) var nodes: texture_2d<u32>;
+// (mediancut_gpu::layout::node_texels), in a read-only storage texture:
+// lavapipe loads a texel of it with one 16-byte load a lane, where it
+// loads a storage buffer word by word, each word with its own bounds and
+// mask test, and a sampled texture's textureLoad looks up each lane's mip
+// level first (README's Performance section has the gains).
+@group(0) @binding(1) var nodes: texture_storage_2d<rgba32uint, read>;
 const NODE_ROW_TEXELS: u32 = 4096u;
 @group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
 
@@ -41,8 +42,8 @@ struct Hit {
 fn node_at(i: u32) -> Node {
     let x = (2u * i) % NODE_ROW_TEXELS;
     let y = (2u * i) / NODE_ROW_TEXELS;
-    let a = textureLoad(nodes, vec2u(x, y), 0);
-    let b = textureLoad(nodes, vec2u(x + 1u, y), 0);
+    let a = textureLoad(nodes, vec2u(x, y));
+    let b = textureLoad(nodes, vec2u(x + 1u, y));
     return Node(bitcast<vec3f>(a.xyz), a.w, b.xyz, b.w);
 }
 

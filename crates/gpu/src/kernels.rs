@@ -8,7 +8,7 @@ use crate::tracer::Tracer;
 
 /// Bindings of the lighting kernels, in the order of common.wgsl, bvh.wgsl
 /// and shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1
-/// the BVH's nodes (a texture), 2-7 the scene, map and lights (read-only
+/// the BVH's nodes (a read-only storage texture), 2-7 the scene, map and lights (read-only
 /// storage), 8 the accumulator, 9 the strata of stratified mode; 11 the
 /// map's texels (a texture); with ray queries, 10 the acceleration
 /// structure (ray_query.wgsl; binding 1 stays in the layout unused).
@@ -65,7 +65,16 @@ impl RenderKernels {
                 },
                 count: None,
             };
-        entries.push(texture(NODES_BINDING, wgpu::TextureSampleType::Uint));
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: NODES_BINDING,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::ReadOnly,
+                format: wgpu::TextureFormat::Rgba32Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        });
         entries.extend((2..2 + STORAGE_BINDINGS).map(storage));
         entries.push(texture(
             ENV_TEXELS_BINDING,

@@ -98,10 +98,11 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
 }
 
 /// Texels a row of the node texture (`NODE_ROW_TEXELS` in bvh.wgsl). The
-/// kernels read the nodes from an RGBA32Uint texture, two texels a node,
-/// rather than from a storage buffer: lavapipe fetches a texel for each
-/// lane with one 16-byte load, where it loads a storage buffer word by
-/// word and lane by lane, each load with its own bounds and mask test.
+/// kernels read the nodes from a read-only RGBA32Uint storage texture,
+/// two texels a node, rather than from a storage buffer: lavapipe loads a
+/// texel for each lane with one 16-byte load, where it loads a storage
+/// buffer word by word and lane by lane, each load with its own bounds and
+/// mask test (bvh.wgsl).
 pub const NODE_ROW_TEXELS: u32 = 4096;
 
 /// The nodes as the node texture's texels, row after row of
