@@ -9,14 +9,10 @@
 // triangles hit at exactly the same distance it may report the other.
 
 // The nodes, two RGBA32Uint texels each, NODE_ROW_TEXELS a row
-// (mediancut_gpu::layout::node_texels), in a read-only storage texture:
-// lavapipe loads a texel of it with one 16-byte load a lane, where it
-// loads a storage buffer word by word, each word with its own bounds and
-// mask test, and a sampled texture's textureLoad looks up each lane's mip
-// level first (README's Performance section has the gains).
+// (mediancut_gpu::layout::node_texels), in a read-only storage texture,
+// as the triangles are (common.wgsl).
 @group(0) @binding(1) var nodes: texture_storage_2d<rgba32uint, read>;
 const NODE_ROW_TEXELS: u32 = 4096u;
-@group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
 
 const STACK_SIZE: u32 = 64u;
 
@@ -130,7 +126,7 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
         let count = leaf_count(n);
         if (count > 0u) {
             for (var i = n.first; i < n.first + count; i++) {
-                let r = intersect_triangle(triangles[i], origin, direction, t_min, hit.t);
+                let r = intersect_triangle(triangle_at(i), origin, direction, t_min, hit.t);
                 if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, true)) {
                     hit = Hit(r.x, i, r.y, r.z);
                 }
@@ -195,7 +191,7 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
         let count = leaf_count(n);
         if (count > 0u) {
             for (var i = n.first; i < n.first + count; i++) {
-                let r = intersect_triangle(triangles[i], origin, direction, t_min, t_max);
+                let r = intersect_triangle(triangle_at(i), origin, direction, t_min, t_max);
                 if (r.w > 0.0 && accept_hit(i, r.y, r.z, direction, false)) {
                     blocked = true;
                     break;

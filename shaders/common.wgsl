@@ -34,6 +34,27 @@ struct Triangle {
     _pad2: u32,
 }
 
+// The triangles, three RGBA32Uint texels each (v0 and material, e1, e2),
+// TRIANGLE_ROW a row (mediancut_gpu::layout::triangle_texels), and the
+// BVH's nodes likewise (bvh.wgsl), are read-only storage textures rather
+// than storage buffers: lavapipe loads a texel of one with one 16-byte
+// load a lane, where it loads a storage buffer word by word, each word
+// with its own bounds and mask test, and a sampled texture's textureLoad
+// looks up each lane's mip level first (README's Performance section has
+// the gains).
+@group(0) @binding(2) var triangles: texture_storage_2d<rgba32uint, read>;
+const TRIANGLE_ROW: u32 = 1024u;
+
+// Triangle i: texels 3i .. 3i + 2 of its row.
+fn triangle_at(i: u32) -> Triangle {
+    let x = 3u * (i % TRIANGLE_ROW);
+    let y = i / TRIANGLE_ROW;
+    let a = textureLoad(triangles, vec2u(x, y));
+    let b = textureLoad(triangles, vec2u(x + 1u, y));
+    let c = textureLoad(triangles, vec2u(x + 2u, y));
+    return Triangle(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w);
+}
+
 // -- Random numbers: a PCG hash per (pixel, sample), then PCG steps. --
 
 fn pcg_hash(v: u32) -> u32 {

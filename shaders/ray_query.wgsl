@@ -8,7 +8,6 @@
 // Kernel::source moves this `enable` to the top of the joined module.
 enable wgpu_ray_query;
 
-@group(0) @binding(2) var<storage, read> triangles: array<Triangle>;
 @group(0) @binding(10) var scene_accel: acceleration_structure;
 
 struct Hit {

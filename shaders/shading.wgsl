@@ -468,7 +468,7 @@ struct Surface {
 }
 
 fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
-    let tri = triangles[hit.triangle];
+    let tri = triangle_at(hit.triangle);
     let sh = shading[hit.triangle];
     let b0 = 1.0 - hit.b1 - hit.b2;
     let p = tri.v0 + hit.b1 * tri.e1 + hit.b2 * tri.e2;
@@ -549,7 +549,7 @@ fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -
     if ((params.surface_tests & surface_tests_for(camera)) == 0u) {
         return true;
     }
-    let tri = triangles[triangle];
+    let tri = triangle_at(triangle);
     let m = materials[tri.material];
     if (camera && m.double_sided == 0u && dot(cross(tri.e1, tri.e2), direction) > 0.0) {
         return false;

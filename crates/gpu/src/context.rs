@@ -162,9 +162,8 @@ fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
 
 /// The limits the renderer asks for: WebGPU's defaults, with the adapter's
 /// own buffer size and texture side limits so that large scenes and maps
-/// fit where the hardware allows (the BVH's nodes and the map are
-/// textures), and at least the storage buffers the kernels bind (WebGPU's
-/// default of 8).
+/// fit where the hardware allows (the BVH, the triangles and the map are
+/// textures), and at least the storage buffers the kernels bind.
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let available = adapter.limits();
     let defaults = wgpu::Limits::default();

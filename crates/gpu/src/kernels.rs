@@ -8,13 +8,15 @@ use crate::tracer::Tracer;
 
 /// Bindings of the lighting kernels, in the order of common.wgsl, bvh.wgsl
 /// and shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1
-/// the BVH's nodes (a read-only storage texture), 2-7 the scene, map and lights (read-only
-/// storage), 8 the accumulator, 9 the strata of stratified mode; 11 the
-/// map's texels (a texture); with ray queries, 10 the acceleration
+/// and 2 the BVH's nodes and its triangles (read-only storage textures),
+/// 3-7 the rest of the scene, the map's tables and the lights (read-only
+/// storage buffers), 8 the accumulator, 9 the strata of stratified mode;
+/// 11 the map's texels (a texture); with ray queries, 10 the acceleration
 /// structure (ray_query.wgsl; binding 1 stays in the layout unused).
 pub const NODES_BINDING: u32 = 1;
-/// The storage buffers bound, bindings 2-9: WebGPU's default limit of 8.
-pub const STORAGE_BINDINGS: u32 = 8;
+pub const TRIANGLES_BINDING: u32 = 2;
+/// The storage buffers bound, bindings 3-9.
+pub const STORAGE_BINDINGS: u32 = 7;
 /// The acceleration structure's binding (ray-query tracer only).
 pub const ACCEL_BINDING: u32 = 10;
 /// The map's texels, a texture (shading.wgsl).
@@ -65,17 +67,19 @@ impl RenderKernels {
                 },
                 count: None,
             };
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: NODES_BINDING,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture {
-                access: wgpu::StorageTextureAccess::ReadOnly,
-                format: wgpu::TextureFormat::Rgba32Uint,
-                view_dimension: wgpu::TextureViewDimension::D2,
-            },
-            count: None,
-        });
-        entries.extend((2..2 + STORAGE_BINDINGS).map(storage));
+        entries.extend([NODES_BINDING, TRIANGLES_BINDING].map(|binding| {
+            wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::ReadOnly,
+                    format: wgpu::TextureFormat::Rgba32Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            }
+        }));
+        entries.extend((3..3 + STORAGE_BINDINGS).map(storage));
         entries.push(texture(
             ENV_TEXELS_BINDING,
             wgpu::TextureSampleType::Float { filterable: false },

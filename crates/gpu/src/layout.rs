@@ -98,21 +98,35 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
 }
 
 /// Texels a row of the node texture (`NODE_ROW_TEXELS` in bvh.wgsl). The
-/// kernels read the nodes from a read-only RGBA32Uint storage texture,
-/// two texels a node, rather than from a storage buffer: lavapipe loads a
+/// kernels read the nodes and the triangles from read-only RGBA32Uint
+/// storage textures rather than from storage buffers: lavapipe loads a
 /// texel for each lane with one 16-byte load, where it loads a storage
 /// buffer word by word and lane by lane, each load with its own bounds and
 /// mask test (bvh.wgsl).
 pub const NODE_ROW_TEXELS: u32 = 4096;
+/// Triangles a row of the triangle texture (`TRIANGLE_ROW` in bvh.wgsl),
+/// three texels each.
+pub const TRIANGLE_ROW: u32 = 1024;
 
 /// The nodes as the node texture's texels, row after row of
 /// [`NODE_ROW_TEXELS`] (node `i` at texels `2i` and `2i + 1`), the last row
-/// padded with zeros; and the texture's height.
-pub fn node_texels(nodes: &[GpuNode]) -> (Vec<[u32; 4]>, u32) {
-    let mut texels: Vec<[u32; 4]> = bytemuck::cast_slice(nodes).to_vec();
-    let height = (texels.len() as u32).div_ceil(NODE_ROW_TEXELS).max(1);
-    texels.resize((height * NODE_ROW_TEXELS) as usize, [0; 4]);
-    (texels, height)
+/// padded with zeros; and the texture's width and height.
+pub fn node_texels(nodes: &[GpuNode]) -> (Vec<[u32; 4]>, u32, u32) {
+    texel_rows(bytemuck::cast_slice(nodes), NODE_ROW_TEXELS)
+}
+
+/// The triangles as the triangle texture's texels, [`TRIANGLE_ROW`] to a
+/// row (triangle `i` at texels `3i` .. `3i + 2`: v0 and material, e1, e2),
+/// the last row padded with zeros; and the texture's width and height.
+pub fn triangle_texels(triangles: &[GpuTriangle]) -> (Vec<[u32; 4]>, u32, u32) {
+    texel_rows(bytemuck::cast_slice(triangles), 3 * TRIANGLE_ROW)
+}
+
+fn texel_rows(texels: &[[u32; 4]], width: u32) -> (Vec<[u32; 4]>, u32, u32) {
+    let height = (texels.len() as u32).div_ceil(width).max(1);
+    let mut rows = texels.to_vec();
+    rows.resize((height * width) as usize, [0; 4]);
+    (rows, width, height)
 }
 
 /// The step of a biased exponent: 2^(exponent - 127), as the shader makes it
@@ -497,7 +511,8 @@ mod tests {
                 first: u32::MAX - i,
             })
             .collect();
-        let (texels, height) = node_texels(&nodes);
+        let (texels, width, height) = node_texels(&nodes);
+        assert_eq!(width, NODE_ROW_TEXELS);
         assert_eq!(
             height, 3,
             "4099 nodes are 8198 texels: two full rows and a padded one"
@@ -520,7 +535,40 @@ mod tests {
             assert_eq!(&decoded, n, "node {i}");
         }
         assert!(texels[2 * nodes.len()..].iter().all(|t| *t == [0; 4]));
-        assert_eq!(node_texels(&[]).1, 1, "an empty tree still makes a texture");
+        assert_eq!(node_texels(&[]).2, 1, "an empty tree still makes a texture");
+    }
+
+    #[test]
+    fn triangle_texels_put_each_triangle_in_three_texels_of_one_row() {
+        let triangles: Vec<GpuTriangle> = (0..TRIANGLE_ROW + 5)
+            .map(|i| GpuTriangle {
+                v0: [i as f32, -2.0, 0.25],
+                material: i % 7,
+                e1: [1.0, i as f32 * 0.5, 0.0],
+                _pad1: 0,
+                e2: [0.0, 3.0, -(i as f32)],
+                _pad2: 0,
+            })
+            .collect();
+        let (texels, width, height) = triangle_texels(&triangles);
+        assert_eq!((width, height), (3 * TRIANGLE_ROW, 2));
+        for (i, t) in triangles.iter().enumerate() {
+            // As triangle_at in bvh.wgsl.
+            let row = TRIANGLE_ROW as usize;
+            let first = (i / row) * width as usize + 3 * (i % row);
+            let [a, b, c] = [0, 1, 2].map(|k| texels[first + k]);
+            let f = |t: [u32; 4]| [t[0], t[1], t[2]].map(f32::from_bits);
+            let decoded = GpuTriangle {
+                v0: f(a),
+                material: a[3],
+                e1: f(b),
+                _pad1: b[3],
+                e2: f(c),
+                _pad2: c[3],
+            };
+            assert_eq!(&decoded, t, "triangle {i}");
+        }
+        assert!(texels[3 * triangles.len()..].iter().all(|t| *t == [0; 4]));
     }
 
     #[test]

@@ -56,9 +56,14 @@ pub enum RenderError {
     )]
     TooManyTriangles { triangles: usize, limit: usize },
     #[error(
-        "the scene's BVH has {nodes} nodes, above this adapter's limit of {limit} (a texture of {NODE_ROW_TEXELS} texels by max_texture_dimension_2d, two texels a node); split the scene"
+        "the scene has {count} {what}, above this adapter's limit of {limit} ({per_row} a row of a texture of max_texture_dimension_2d rows); split the scene"
     )]
-    TooManyNodes { nodes: usize, limit: usize },
+    SceneTooLarge {
+        what: &'static str,
+        count: usize,
+        limit: usize,
+        per_row: u32,
+    },
     #[error(
         "the map is {width}x{height}, above this adapter's texture limit of {limit} texels a side; downsample it"
     )]
@@ -112,9 +117,10 @@ const MIN_BINDING_BYTES: u64 = 256;
 
 /// The per-scene data on the GPU: one buffer per binding of the kernels.
 struct SceneBuffers {
-    /// The BVH's nodes (binding 1, a texture: layout::node_texels).
+    /// The BVH's nodes and triangles (bindings 1 and 2, read-only storage
+    /// textures: layout::node_texels, triangle_texels).
     nodes: wgpu::TextureView,
-    triangles: wgpu::Buffer,
+    triangles: wgpu::TextureView,
     shading: wgpu::Buffer,
     materials: wgpu::Buffer,
     textures: wgpu::Buffer,
@@ -234,8 +240,8 @@ impl Renderer {
                     mapped_at_creation: false,
                 }),
                 SceneBuffers {
-                    nodes: node_texture(device, queue, &[]).create_view(&Default::default()),
-                    triangles: placeholder("triangles", none),
+                    nodes: texel_texture(device, queue, "BVH nodes", node_texels(&[])),
+                    triangles: texel_texture(device, queue, "triangles", triangle_texels(&[])),
                     shading: placeholder("shading", none),
                     materials: placeholder("materials", none),
                     textures: placeholder("textures", none),
@@ -372,20 +378,37 @@ impl Renderer {
             })?;
             self.buffers.accel = Some(accel);
         }
-        let side = self.device.limits().max_texture_dimension_2d;
-        let limit = side as usize * (NODE_ROW_TEXELS / 2) as usize;
-        if prepared.nodes.len() > limit {
-            return Err(RenderError::TooManyNodes {
-                nodes: prepared.nodes.len(),
-                limit,
-            });
+        let side = self.device.limits().max_texture_dimension_2d as usize;
+        for (what, count, per_row) in [
+            ("BVH nodes", prepared.nodes.len(), NODE_ROW_TEXELS / 2),
+            ("triangles", prepared.triangles.len(), TRIANGLE_ROW),
+        ] {
+            let limit = side * per_row as usize;
+            if count > limit {
+                return Err(RenderError::SceneTooLarge {
+                    what,
+                    count,
+                    limit,
+                    per_row,
+                });
+            }
         }
-        self.buffers.nodes = validated(&self.device, || {
-            Ok(node_texture(&self.device, &self.queue, &prepared.nodes))
-        })?
-        .create_view(&Default::default());
-        self.buffers.triangles =
-            self.storage_buffer("triangle list", bytemuck::cast_slice(&prepared.triangles))?;
+        (self.buffers.nodes, self.buffers.triangles) = validated(&self.device, || {
+            Ok((
+                texel_texture(
+                    &self.device,
+                    &self.queue,
+                    "BVH nodes",
+                    node_texels(&prepared.nodes),
+                ),
+                texel_texture(
+                    &self.device,
+                    &self.queue,
+                    "triangles",
+                    triangle_texels(&prepared.triangles),
+                ),
+            ))
+        })?;
         self.buffers.shading =
             self.storage_buffer("shading data", bytemuck::cast_slice(&prepared.shading))?;
         self.buffers.materials =
@@ -861,20 +884,22 @@ impl Renderer {
     }
 }
 
-/// The BVH's nodes as a texture (layout::node_texels), filled.
-pub(crate) fn node_texture(
+/// A read-only storage texture of RGBA32Uint texels, filled: `rows` is
+/// (texels, width, height), as layout::node_texels and triangle_texels
+/// make them.
+pub(crate) fn texel_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    nodes: &[GpuNode],
-) -> wgpu::Texture {
-    let (texels, height) = node_texels(nodes);
+    label: &str,
+    (texels, width, height): (Vec<[u32; 4]>, u32, u32),
+) -> wgpu::TextureView {
     let size = wgpu::Extent3d {
-        width: NODE_ROW_TEXELS,
+        width,
         height,
         depth_or_array_layers: 1,
     };
     let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("BVH nodes"),
+        label: Some(label),
         size,
         mip_level_count: 1,
         sample_count: 1,
@@ -888,12 +913,12 @@ pub(crate) fn node_texture(
         bytemuck::cast_slice(&texels),
         wgpu::TexelCopyBufferLayout {
             offset: 0,
-            bytes_per_row: Some(NODE_ROW_TEXELS * 16),
+            bytes_per_row: Some(width * 16),
             rows_per_image: Some(height),
         },
         size,
     );
-    texture
+    texture.create_view(&Default::default())
 }
 
 /// A texture for a map's texels: RGBA f32, read with textureLoad.
@@ -936,7 +961,6 @@ fn bind_group(
     b: &SceneBuffers,
 ) -> wgpu::BindGroup {
     let storage = [
-        &b.triangles,
         &b.shading,
         &b.materials,
         &b.textures,
@@ -958,13 +982,17 @@ fn bind_group(
             .iter()
             .enumerate()
             .map(|(i, buffer)| wgpu::BindGroupEntry {
-                binding: i as u32 + 2,
+                binding: i as u32 + 3,
                 resource: buffer.as_entire_binding(),
             }),
     );
     entries.push(wgpu::BindGroupEntry {
         binding: crate::kernels::NODES_BINDING,
         resource: wgpu::BindingResource::TextureView(&b.nodes),
+    });
+    entries.push(wgpu::BindGroupEntry {
+        binding: crate::kernels::TRIANGLES_BINDING,
+        resource: wgpu::BindingResource::TextureView(&b.triangles),
     });
     entries.push(wgpu::BindGroupEntry {
         binding: crate::kernels::ENV_TEXELS_BINDING,

@@ -4,7 +4,9 @@
 use mediancut_core::bvh::Bvh;
 use wgpu::util::DeviceExt;
 
-use crate::layout::{GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle, pack_nodes};
+use crate::layout::{
+    GpuHit, GpuNode, GpuRay, GpuTraceParams, GpuTriangle, node_texels, pack_nodes, triangle_texels,
+};
 use crate::renderer::RenderError;
 use crate::shaders::TRACE_KERNEL;
 use crate::tracer::{SceneAccel, Tracer};
@@ -57,9 +59,9 @@ pub fn trace_rays(
         bytemuck::bytes_of(&params),
         wgpu::BufferUsages::UNIFORM,
     );
-    let nodes_view =
-        crate::renderer::node_texture(device, queue, &nodes).create_view(&Default::default());
-    let triangles_buffer = init("triangles", bytemuck::cast_slice(&triangles), storage);
+    let texture = |label, rows| crate::renderer::texel_texture(device, queue, label, rows);
+    let nodes_view = texture("nodes", node_texels(&nodes));
+    let triangles_view = texture("triangles", triangle_texels(&triangles));
     let mut padded_rays = rays.to_vec();
     if padded_rays.is_empty() {
         padded_rays.push(bytemuck::Zeroable::zeroed());
@@ -77,8 +79,8 @@ pub fn trace_rays(
         Tracer::Bvh => None,
     };
     // Each tracer's module declares only the bindings it uses: the nodes
-    // (a texture) and triangles (1, 2) for the BVH, the acceleration structure (10)
-    // for ray queries.
+    // and triangles (1, 2: textures) for the BVH, the acceleration
+    // structure (10) for ray queries.
     let mut entries = vec![
         wgpu::BindGroupEntry {
             binding: 0,
@@ -104,8 +106,8 @@ pub fn trace_rays(
                 resource: wgpu::BindingResource::TextureView(&nodes_view),
             },
             wgpu::BindGroupEntry {
-                binding: 2,
-                resource: triangles_buffer.as_entire_binding(),
+                binding: crate::kernels::TRIANGLES_BINDING,
+                resource: wgpu::BindingResource::TextureView(&triangles_view),
             },
         ]),
     }
