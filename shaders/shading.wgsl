@@ -158,9 +158,10 @@ struct Accumulator {
 const TEXTURE_HEADER_WORDS: u32 = 11u;
 // The map's sampling tables, at the offsets of params.env_layout.
 @group(0) @binding(6) var<storage, read> env: array<f32>;
-// The map's texels, RGBA f32 (a texture: an 8K map is 512 MiB, more than
+// The map's texels, RGBA f32 (a read-only storage texture, as the triangles
+// are in common.wgsl; a texture because an 8K map is 512 MiB, more than
 // one storage binding holds on many adapters).
-@group(0) @binding(11) var env_texels: texture_2d<f32>;
+@group(0) @binding(11) var env_texels: texture_storage_2d<rgba32float, read>;
 @group(0) @binding(7) var<storage, read> lights: array<Light>;
 @group(0) @binding(8) var<storage, read_write> accumulator: Accumulator;
 // Stratified mode: for each region, from lights[k].tables, the alias
@@ -193,7 +194,7 @@ fn map_from_world(d: vec3f) -> vec3f {
 }
 
 fn env_texel(x: u32, y: u32) -> vec3f {
-    return textureLoad(env_texels, vec2u(x, y), 0).rgb * params.env_scale;
+    return textureLoad(env_texels, vec2u(x, y)).rgb * params.env_scale;
 }
 
 // The radiance a ray leaving the scene sees (nearest texel: the piecewise

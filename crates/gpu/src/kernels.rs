@@ -11,7 +11,7 @@ use crate::tracer::Tracer;
 /// and 2 the BVH's nodes and its triangles (read-only storage textures),
 /// 3-7 the rest of the scene, the map's tables and the lights (read-only
 /// storage buffers), 8 the accumulator, 9 the strata of stratified mode;
-/// 11 the map's texels (a texture); with ray queries, 10 the acceleration
+/// 11 the map's texels (a read-only storage texture); with ray queries, 10 the acceleration
 /// structure (ray_query.wgsl; binding 1 stays in the layout unused).
 pub const NODES_BINDING: u32 = 1;
 pub const TRIANGLES_BINDING: u32 = 2;
@@ -19,7 +19,7 @@ pub const TRIANGLES_BINDING: u32 = 2;
 pub const STORAGE_BINDINGS: u32 = 7;
 /// The acceleration structure's binding (ray-query tracer only).
 pub const ACCEL_BINDING: u32 = 10;
-/// The map's texels, a texture (shading.wgsl).
+/// The map's texels, a read-only storage texture (shading.wgsl).
 pub const ENV_TEXELS_BINDING: u32 = 11;
 /// The one storage binding the kernels write.
 const ACCUMULATOR_BINDING: u32 = 8;
@@ -56,33 +56,29 @@ impl RenderKernels {
             },
             count: None,
         }];
-        let texture =
-            |binding: u32, sample_type: wgpu::TextureSampleType| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Texture {
-                    sample_type,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            };
-        entries.extend([NODES_BINDING, TRIANGLES_BINDING].map(|binding| {
-            wgpu::BindGroupLayoutEntry {
+        let read_only_texture =
+            |binding: u32, format: wgpu::TextureFormat| wgpu::BindGroupLayoutEntry {
                 binding,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::StorageTexture {
                     access: wgpu::StorageTextureAccess::ReadOnly,
-                    format: wgpu::TextureFormat::Rgba32Uint,
+                    format,
                     view_dimension: wgpu::TextureViewDimension::D2,
                 },
                 count: None,
-            }
-        }));
+            };
+        entries.push(read_only_texture(
+            NODES_BINDING,
+            wgpu::TextureFormat::Rgba32Uint,
+        ));
+        entries.push(read_only_texture(
+            TRIANGLES_BINDING,
+            wgpu::TextureFormat::Rgba32Uint,
+        ));
         entries.extend((3..3 + STORAGE_BINDINGS).map(storage));
-        entries.push(texture(
+        entries.push(read_only_texture(
             ENV_TEXELS_BINDING,
-            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureFormat::Rgba32Float,
         ));
         if tracer == Tracer::RayQuery {
             entries.push(wgpu::BindGroupLayoutEntry {

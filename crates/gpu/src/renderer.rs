@@ -921,7 +921,7 @@ pub(crate) fn texel_texture(
     texture.create_view(&Default::default())
 }
 
-/// A texture for a map's texels: RGBA f32, read with textureLoad.
+/// A texture for a map's texels: RGBA f32, a read-only storage texture (see triangle_at in common.wgsl for why not a sampled one).
 fn env_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("environment map texels"),
@@ -934,7 +934,7 @@ fn env_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture 
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     })
 }
