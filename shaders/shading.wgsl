@@ -147,8 +147,43 @@ struct Accumulator {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(3) var<storage, read> shading: array<Shading>;
-@group(0) @binding(4) var<storage, read> materials: array<Material>;
+// Each triangle's Shading (eight RGBA32Uint texels, SHADING_ROW a row) and
+// each Material (five texels, MATERIAL_ROW a row), in read-only storage
+// textures as the triangles are (common.wgsl; the layout is
+// mediancut_gpu::layout::shading_texels and material_texels).
+@group(0) @binding(3) var shading: texture_storage_2d<rgba32uint, read>;
+@group(0) @binding(4) var materials: texture_storage_2d<rgba32uint, read>;
+const SHADING_ROW: u32 = 512u;
+const MATERIAL_ROW: u32 = 512u;
+
+fn shading_at(i: u32) -> Shading {
+    let x = 8u * (i % SHADING_ROW);
+    let y = i / SHADING_ROW;
+    var t: array<vec4u, 8>;
+    for (var k = 0u; k < 8u; k++) {
+        t[k] = textureLoad(shading, vec2u(x + k, y));
+    }
+    return Shading(
+        bitcast<vec3f>(t[0].xyz), t[0].w, bitcast<vec3f>(t[1].xyz), t[1].w,
+        bitcast<vec3f>(t[2].xyz), t[2].w, bitcast<vec2f>(t[3].xy), bitcast<vec2f>(t[3].zw),
+        bitcast<vec2f>(t[4].xy), bitcast<vec2f>(t[4].zw),
+        bitcast<vec4f>(t[5]), bitcast<vec4f>(t[6]), bitcast<vec4f>(t[7]),
+    );
+}
+
+fn material_at(i: u32) -> Material {
+    let x = 5u * (i % MATERIAL_ROW);
+    let y = i / MATERIAL_ROW;
+    var t: array<vec4u, 5>;
+    for (var k = 0u; k < 5u; k++) {
+        t[k] = textureLoad(materials, vec2u(x + k, y));
+    }
+    return Material(
+        bitcast<vec4f>(t[0]), t[1].x, t[1].y, bitcast<f32>(t[1].z), bitcast<f32>(t[1].w),
+        t[2].x, t[2].y, t[2].z, bitcast<f32>(t[2].w), bitcast<vec4f>(t[3]),
+        t[4].x, bitcast<f32>(t[4].y), t[4].z, t[4].w,
+    );
+}
 // For texture t, a header of TEXTURE_HEADER_WORDS words at 11t: texel
 // offset, width, height, wrap_s | wrap_t << 16 (| linear << 31), its
 // KHR_texture_transform as six f32 bits (row-major 2x3), and its mip level
@@ -470,7 +505,7 @@ struct Surface {
 
 fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     let tri = triangle_at(hit.triangle);
-    let sh = shading[hit.triangle];
+    let sh = shading_at(hit.triangle);
     let b0 = 1.0 - hit.b1 - hit.b2;
     let p = tri.v0 + hit.b1 * tri.e1 + hit.b2 * tri.e2;
     let ng_file = normalize(cross(tri.e1, tri.e2));
@@ -487,7 +522,7 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
             ns = -ns;
         }
     }
-    let m = materials[tri.material];
+    let m = material_at(tri.material);
     let uv = b0 * sh.uv0 + hit.b1 * sh.uv1 + hit.b2 * sh.uv2;
     // Texture filtering by ray cones (Akenine-Moller et al., "Texture Level
     // of Detail Strategies for Real-Time Ray Tracing", 2019): the camera
@@ -551,14 +586,14 @@ fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -
         return true;
     }
     let tri = triangle_at(triangle);
-    let m = materials[tri.material];
+    let m = material_at(tri.material);
     if (camera && m.double_sided == 0u && dot(cross(tri.e1, tri.e2), direction) > 0.0) {
         return false;
     }
     if (m.alpha_mode == ALPHA_OPAQUE) {
         return true;
     }
-    let sh = shading[triangle];
+    let sh = shading_at(triangle);
     var alpha = m.base_color.a;
     if (m.texture != NO_HIT) {
         alpha *= sample_texture(m.texture, (1.0 - b1 - b2) * sh.uv0 + b1 * sh.uv1 + b2 * sh.uv2).a;

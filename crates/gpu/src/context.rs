@@ -175,6 +175,9 @@ pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
         max_storage_buffers_per_shader_stage: crate::kernels::STORAGE_BINDINGS
             .min(available.max_storage_buffers_per_shader_stage)
             .max(defaults.max_storage_buffers_per_shader_stage),
+        max_storage_textures_per_shader_stage: crate::kernels::STORAGE_TEXTURE_BINDINGS
+            .min(available.max_storage_textures_per_shader_stage)
+            .max(defaults.max_storage_textures_per_shader_stage),
         ..defaults
     }
 }

@@ -15,8 +15,12 @@ use crate::tracer::Tracer;
 /// structure (ray_query.wgsl; binding 1 stays in the layout unused).
 pub const NODES_BINDING: u32 = 1;
 pub const TRIANGLES_BINDING: u32 = 2;
-/// The storage buffers bound, bindings 3-9.
-pub const STORAGE_BINDINGS: u32 = 7;
+pub const SHADING_BINDING: u32 = 3;
+pub const MATERIALS_BINDING: u32 = 4;
+/// The storage buffers bound, bindings 5-9.
+pub const STORAGE_BINDINGS: u32 = 5;
+/// The read-only storage textures bound: bindings 1-4 and 11.
+pub const STORAGE_TEXTURE_BINDINGS: u32 = 5;
 /// The acceleration structure's binding (ray-query tracer only).
 pub const ACCEL_BINDING: u32 = 10;
 /// The map's texels, a read-only storage texture (shading.wgsl).
@@ -67,15 +71,15 @@ impl RenderKernels {
                 },
                 count: None,
             };
-        entries.push(read_only_texture(
+        for binding in [
             NODES_BINDING,
-            wgpu::TextureFormat::Rgba32Uint,
-        ));
-        entries.push(read_only_texture(
             TRIANGLES_BINDING,
-            wgpu::TextureFormat::Rgba32Uint,
-        ));
-        entries.extend((3..3 + STORAGE_BINDINGS).map(storage));
+            SHADING_BINDING,
+            MATERIALS_BINDING,
+        ] {
+            entries.push(read_only_texture(binding, wgpu::TextureFormat::Rgba32Uint));
+        }
+        entries.extend((5..5 + STORAGE_BINDINGS).map(storage));
         entries.push(read_only_texture(
             ENV_TEXELS_BINDING,
             wgpu::TextureFormat::Rgba32Float,

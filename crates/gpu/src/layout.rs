@@ -122,6 +122,24 @@ pub fn triangle_texels(triangles: &[GpuTriangle]) -> (Vec<[u32; 4]>, u32, u32) {
     texel_rows(bytemuck::cast_slice(triangles), 3 * TRIANGLE_ROW)
 }
 
+/// Shading records a row of the shading texture (`SHADING_ROW` in
+/// shading.wgsl), eight texels each.
+pub const SHADING_ROW: u32 = 512;
+/// Materials a row of the material texture (`MATERIAL_ROW`), five texels each.
+pub const MATERIAL_ROW: u32 = 512;
+
+/// The shading records as the shading texture's texels, [`SHADING_ROW`] to
+/// a row, the last row padded with zeros; and its width and height.
+pub fn shading_texels(shading: &[GpuShading]) -> (Vec<[u32; 4]>, u32, u32) {
+    texel_rows(bytemuck::cast_slice(shading), 8 * SHADING_ROW)
+}
+
+/// The materials as the material texture's texels, [`MATERIAL_ROW`] to a
+/// row, the last row padded with zeros; and its width and height.
+pub fn material_texels(materials: &[GpuMaterial]) -> (Vec<[u32; 4]>, u32, u32) {
+    texel_rows(bytemuck::cast_slice(materials), 5 * MATERIAL_ROW)
+}
+
 fn texel_rows(texels: &[[u32; 4]], width: u32) -> (Vec<[u32; 4]>, u32, u32) {
     let height = (texels.len() as u32).div_ceil(width).max(1);
     let mut rows = texels.to_vec();

@@ -16,7 +16,7 @@ use mediancut_core::scene::{Camera, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::display::{DisplayKernels, DisplayKind, FrameView};
-use crate::kernels::{RenderKernels, STORAGE_BINDINGS};
+use crate::kernels::{RenderKernels, STORAGE_BINDINGS, STORAGE_TEXTURE_BINDINGS};
 use crate::layout::*;
 use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, env_texels_rgba, pack_lights};
 pub use crate::plan::Mode;
@@ -40,9 +40,13 @@ pub enum RenderError {
     #[error("the GPU reported an error: {0}")]
     Gpu(String),
     #[error(
-        "this device allows {available} storage buffers per shader stage; the renderer binds {needed} (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
+        "this device allows {available} {what} per shader stage; the renderer binds {needed} (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
     )]
-    TooFewBindings { available: u32, needed: u32 },
+    TooFewBindings {
+        what: &'static str,
+        available: u32,
+        needed: u32,
+    },
     #[error(
         "this device allows textures of {available} texels a side; the renderer's BVH texture is {needed} wide (request the adapter's own limit, as mediancut_gpu::context::required_limits does)"
     )]
@@ -121,8 +125,9 @@ struct SceneBuffers {
     /// textures: layout::node_texels, triangle_texels).
     nodes: wgpu::TextureView,
     triangles: wgpu::TextureView,
-    shading: wgpu::Buffer,
-    materials: wgpu::Buffer,
+    /// Bindings 3 and 4, read-only storage textures as well.
+    shading: wgpu::TextureView,
+    materials: wgpu::TextureView,
     textures: wgpu::Buffer,
     env: wgpu::Buffer,
     /// The map's texels (binding 11).
@@ -206,12 +211,26 @@ impl Renderer {
         tracer: Tracer,
     ) -> Result<Self, RenderError> {
         check_device(device, tracer)?;
-        let available = device.limits().max_storage_buffers_per_shader_stage;
-        if available < STORAGE_BINDINGS {
-            return Err(RenderError::TooFewBindings {
-                available,
-                needed: STORAGE_BINDINGS,
-            });
+        let limits = device.limits();
+        for (what, available, needed) in [
+            (
+                "storage buffers",
+                limits.max_storage_buffers_per_shader_stage,
+                STORAGE_BINDINGS,
+            ),
+            (
+                "storage textures",
+                limits.max_storage_textures_per_shader_stage,
+                STORAGE_TEXTURE_BINDINGS,
+            ),
+        ] {
+            if available < needed {
+                return Err(RenderError::TooFewBindings {
+                    what,
+                    available,
+                    needed,
+                });
+            }
         }
         let side = device.limits().max_texture_dimension_2d;
         if side < NODE_ROW_TEXELS {
@@ -242,8 +261,8 @@ impl Renderer {
                 SceneBuffers {
                     nodes: texel_texture(device, queue, "BVH nodes", node_texels(&[])),
                     triangles: texel_texture(device, queue, "triangles", triangle_texels(&[])),
-                    shading: placeholder("shading", none),
-                    materials: placeholder("materials", none),
+                    shading: texel_texture(device, queue, "shading", shading_texels(&[])),
+                    materials: texel_texture(device, queue, "materials", material_texels(&[])),
                     textures: placeholder("textures", none),
                     env: placeholder("environment", none),
                     env_texels: env_texture(device, 1, 1).create_view(&Default::default()),
@@ -381,7 +400,10 @@ impl Renderer {
         let side = self.device.limits().max_texture_dimension_2d as usize;
         for (what, count, per_row) in [
             ("BVH nodes", prepared.nodes.len(), NODE_ROW_TEXELS / 2),
+            // Shading records, one per triangle, take the most texels.
+            ("triangles", prepared.shading.len(), SHADING_ROW),
             ("triangles", prepared.triangles.len(), TRIANGLE_ROW),
+            ("materials", prepared.materials.len(), MATERIAL_ROW),
         ] {
             let limit = side * per_row as usize;
             if count > limit {
@@ -393,26 +415,21 @@ impl Renderer {
                 });
             }
         }
-        (self.buffers.nodes, self.buffers.triangles) = validated(&self.device, || {
-            Ok((
-                texel_texture(
-                    &self.device,
-                    &self.queue,
-                    "BVH nodes",
-                    node_texels(&prepared.nodes),
-                ),
-                texel_texture(
-                    &self.device,
-                    &self.queue,
-                    "triangles",
-                    triangle_texels(&prepared.triangles),
-                ),
-            ))
+        let textures = validated(&self.device, || {
+            let texture = |label, rows| texel_texture(&self.device, &self.queue, label, rows);
+            Ok([
+                texture("BVH nodes", node_texels(&prepared.nodes)),
+                texture("triangles", triangle_texels(&prepared.triangles)),
+                texture("shading", shading_texels(&prepared.shading)),
+                texture("materials", material_texels(&prepared.materials)),
+            ])
         })?;
-        self.buffers.shading =
-            self.storage_buffer("shading data", bytemuck::cast_slice(&prepared.shading))?;
-        self.buffers.materials =
-            self.storage_buffer("material list", bytemuck::cast_slice(&prepared.materials))?;
+        [
+            self.buffers.nodes,
+            self.buffers.triangles,
+            self.buffers.shading,
+            self.buffers.materials,
+        ] = textures;
         self.buffers.textures =
             self.storage_buffer("texture set", bytemuck::cast_slice(&prepared.textures))?;
         self.ray_epsilon = prepared.ray_epsilon;
@@ -960,15 +977,7 @@ fn bind_group(
     params: &wgpu::Buffer,
     b: &SceneBuffers,
 ) -> wgpu::BindGroup {
-    let storage = [
-        &b.shading,
-        &b.materials,
-        &b.textures,
-        &b.env,
-        &b.lights,
-        &b.accumulator,
-        &b.strata,
-    ];
+    let storage = [&b.textures, &b.env, &b.lights, &b.accumulator, &b.strata];
     let mut entries = vec![wgpu::BindGroupEntry {
         binding: 0,
         resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -982,7 +991,7 @@ fn bind_group(
             .iter()
             .enumerate()
             .map(|(i, buffer)| wgpu::BindGroupEntry {
-                binding: i as u32 + 3,
+                binding: i as u32 + 5,
                 resource: buffer.as_entire_binding(),
             }),
     );
@@ -990,10 +999,16 @@ fn bind_group(
         binding: crate::kernels::NODES_BINDING,
         resource: wgpu::BindingResource::TextureView(&b.nodes),
     });
-    entries.push(wgpu::BindGroupEntry {
-        binding: crate::kernels::TRIANGLES_BINDING,
-        resource: wgpu::BindingResource::TextureView(&b.triangles),
-    });
+    for (binding, view) in [
+        (crate::kernels::TRIANGLES_BINDING, &b.triangles),
+        (crate::kernels::SHADING_BINDING, &b.shading),
+        (crate::kernels::MATERIALS_BINDING, &b.materials),
+    ] {
+        entries.push(wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        });
+    }
     entries.push(wgpu::BindGroupEntry {
         binding: crate::kernels::ENV_TEXELS_BINDING,
         resource: wgpu::BindingResource::TextureView(&b.env_texels),

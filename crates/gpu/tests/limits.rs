@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::scene::{Material, Scene, shapes};
+use mediancut_core::scene::{IDENTITY_UV, Material, Scene, Texture, Wrap, shapes};
 use mediancut_gpu::{RenderError, Renderer, Tracer};
 
 #[test]
@@ -21,13 +21,26 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
             ..Default::default()
         }))
         .unwrap();
+    // The geometry lives in textures; the glTF textures' texels (a 256 KiB
+    // image) in a storage buffer.
     let scene = Scene {
         name: "big".into(),
-        triangles: shapes::sphere(Vec3::ZERO, 1.0, 64, 32, 0),
-        materials: vec![Material::default()],
+        triangles: shapes::sphere(Vec3::ZERO, 1.0, 16, 8, 0),
+        materials: vec![Material {
+            texture: Some(0),
+            ..Material::default()
+        }],
+        textures: vec![Texture {
+            width: 256,
+            height: 256,
+            texels: vec![0xff80_8080; 256 * 256],
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+            srgb: true,
+            transform: IDENTITY_UV,
+        }],
         ..Default::default()
     };
-    assert!(scene.triangles.len() * 48 > 1 << 16);
     let mut r = Renderer::new(&device, &queue, Tracer::Bvh).unwrap();
     let err = r
         .upload_scene(&scene, &Bvh::build(&scene.triangles))
@@ -70,4 +83,36 @@ fn a_device_with_too_narrow_textures_is_a_clear_error() {
         "{err}"
     );
     assert!(err.to_string().contains("2048 texels a side"), "{err}");
+}
+
+#[test]
+fn a_device_with_too_few_storage_textures_is_a_clear_error() {
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    // WebGPU's default: 4 storage textures per stage; the kernels bind 5.
+    let limits = wgpu::Limits {
+        max_storage_textures_per_shader_stage: 4,
+        ..mediancut_gpu::context::required_limits(&context.adapter)
+    };
+    let (device, queue) =
+        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("few storage textures"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .unwrap();
+    let err = match Renderer::new(&device, &queue, Tracer::Bvh) {
+        Ok(_) => panic!("a renderer on a device with 4 storage textures"),
+        Err(e) => e,
+    };
+    assert!(
+        matches!(
+            err,
+            RenderError::TooFewBindings {
+                what: "storage textures",
+                available: 4,
+                needed: 5
+            }
+        ),
+        "{err}"
+    );
 }
