@@ -49,9 +49,8 @@ fn leaf_count(n: Node) -> u32 {
 }
 
 // An inner node's children's boxes, decoded: [min a, max a, min b, max b].
-// Lanes load 8 words a visit this way rather than 14 (two full-precision
-// boxes and the node's own links): storage loads are what lavapipe's
-// traversal spends its time on.
+// A visit loads 8 words (two texels) this way rather than 14 (two
+// full-precision boxes and the node's own links).
 fn child_boxes(n: Node) -> array<vec3f, 4> {
     let m = vec4u(255u);
     let q0 = vec4f(vec4u(n.boxes.x, n.boxes.x >> 8u, n.boxes.x >> 16u, n.boxes.x >> 24u) & m);

@@ -139,7 +139,7 @@ impl Bvh {
                 cb.grow(centroids[i as usize]);
             }
             if start == end {
-                // Only an empty scene; traversal checks for it first.
+                // Only an empty scene (traversal visits its root and leaves).
                 b = Aabb {
                     min: Vec3::ZERO,
                     max: Vec3::ZERO,
@@ -217,7 +217,48 @@ impl Bvh {
         self.check().map_err(InvalidBvh)
     }
 
+    /// The part of [`Bvh::validate`] that a traversal's termination and its
+    /// reads depend on, cheap enough to run before every upload: from the
+    /// root, every child index and leaf range in range and no node reached
+    /// twice (no cycle, no shared child), so that a traversal visits each
+    /// node at most once. The GPU kernels rely on it (their loops run
+    /// without wgpu's loop counters: mediancut_gpu::shaders).
+    pub fn validate_tree(&self) -> Result<(), InvalidBvh> {
+        let n = self.nodes.len();
+        let fail = |m: String| Err(InvalidBvh(m));
+        if n == 0 {
+            return fail("no root node".into());
+        }
+        let mut reached = vec![false; n];
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            if std::mem::replace(&mut reached[i], true) {
+                return fail(format!("node {i} is reached twice"));
+            }
+            let node = &self.nodes[i];
+            if node.count > 0 {
+                let end = node.first as usize + node.count as usize;
+                if node.first == u32::MAX || end > self.triangles.len() {
+                    return fail(format!("leaf {i} references triangles past the end"));
+                }
+            } else if node.first == u32::MAX {
+                // The empty tree's root: traversal visits it and leaves.
+            } else {
+                let first = node.first as usize;
+                if first + 1 >= n {
+                    return fail(format!(
+                        "node {i}: children {first}, {} out of range ({n} nodes)",
+                        first + 1
+                    ));
+                }
+                stack.extend([first, first + 1]);
+            }
+        }
+        Ok(())
+    }
+
     fn check(&self) -> Result<(), String> {
+        self.validate_tree().map_err(|e| e.0)?;
         let n = self.nodes.len();
         let mut reached = vec![0u32; n];
         let mut triangle_seen = vec![0u32; self.triangles.len()];
@@ -280,8 +321,8 @@ impl Bvh {
     /// The closest hit with `t` in `(t_min, t_max)`.
     pub fn intersect(&self, origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Option<Hit> {
         let inv = safe_inverse(direction);
-        // An empty scene has a root leaf with no triangles; the GPU checks
-        // the triangle count the same way.
+        // An empty scene has a root with no triangles (the GPU visits it and
+        // leaves, first being NO_HIT).
         if self.triangles.is_empty()
             || slab(&self.nodes[0], origin, inv, t_min, t_max) == f32::INFINITY
         {

@@ -121,3 +121,43 @@ fn degenerate_scenes() {
     mixed.push(tri([Vec3::ZERO, Vec3::X, Vec3::X * 2.0]));
     check_traversal(&mixed, 1000, 7);
 }
+
+#[test]
+fn a_bvh_that_is_not_a_tree_is_refused_without_walking_forever() {
+    let scene = mediancut_core::scene::default_scene();
+    let good = Bvh::build(&scene.triangles);
+    good.validate_tree().unwrap();
+    let root_first = good.nodes[0].first as usize;
+    assert_eq!(
+        good.nodes[0].count, 0,
+        "the default scene's root is an inner node"
+    );
+    // A child pointing back at the root: a cycle.
+    let mut cycle = good.clone();
+    let inner = (root_first..cycle.nodes.len())
+        .find(|&i| cycle.nodes[i].count == 0)
+        .unwrap();
+    cycle.nodes[inner].first = 0;
+    let err = cycle.validate_tree().unwrap_err().to_string();
+    assert!(err.contains("reached twice"), "{err}");
+    assert!(cycle.validate().is_err());
+    // Children past the end, and a leaf past the triangles.
+    let mut out = good.clone();
+    out.nodes[0].first = out.nodes.len() as u32 - 1;
+    assert!(
+        out.validate_tree()
+            .unwrap_err()
+            .to_string()
+            .contains("out of range")
+    );
+    let mut leaf = good.clone();
+    let l = leaf.nodes.iter().position(|n| n.count > 0).unwrap();
+    leaf.nodes[l].first = leaf.triangles.len() as u32;
+    assert!(
+        leaf.validate_tree()
+            .unwrap_err()
+            .to_string()
+            .contains("past the end")
+    );
+    Bvh::build(&[]).validate_tree().unwrap();
+}

@@ -162,8 +162,9 @@ fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
 
 /// The limits the renderer asks for: WebGPU's defaults, with the adapter's
 /// own buffer size and texture side limits so that large scenes and maps
-/// fit where the hardware allows (the BVH, the triangles and the map are
-/// textures), and at least the storage buffers the kernels bind.
+/// fit where the hardware allows (the BVH, the triangles, their shading
+/// attributes, the materials and the map are textures), and at least the
+/// storage buffers and storage textures the kernels bind.
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let available = adapter.limits();
     let defaults = wgpu::Limits::default();

@@ -6,13 +6,14 @@ use crate::plan::Mode;
 use crate::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, STRATIFIED_KERNEL};
 use crate::tracer::Tracer;
 
-/// Bindings of the lighting kernels, in the order of common.wgsl, bvh.wgsl
-/// and shading.wgsl: 0 the parameters (a dynamic offset per dispatch), 1
-/// and 2 the BVH's nodes and its triangles (read-only storage textures),
-/// 3-7 the rest of the scene, the map's tables and the lights (read-only
-/// storage buffers), 8 the accumulator, 9 the strata of stratified mode;
-/// 11 the map's texels (a read-only storage texture); with ray queries, 10 the acceleration
-/// structure (ray_query.wgsl; binding 1 stays in the layout unused).
+/// Bindings of the lighting kernels (common.wgsl, bvh.wgsl, shading.wgsl):
+/// 0 the parameters (a dynamic offset per dispatch); read-only storage
+/// textures 1-4, the BVH's nodes, the triangles, their shading attributes
+/// and the materials, and 11, the map's texels; storage buffers 5-7, the
+/// glTF textures' texels, the map's sampling tables and the lights, 8 the
+/// accumulator (read-write) and 9 the strata of stratified mode; with ray
+/// queries, 10 the acceleration structure (ray_query.wgsl; binding 1
+/// stays in the layout unused).
 pub const NODES_BINDING: u32 = 1;
 pub const TRIANGLES_BINDING: u32 = 2;
 pub const SHADING_BINDING: u32 = 3;

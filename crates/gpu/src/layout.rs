@@ -102,9 +102,9 @@ pub fn pack_nodes(nodes: &[mediancut_core::bvh::Node]) -> Vec<GpuNode> {
 /// storage textures rather than from storage buffers: lavapipe loads a
 /// texel for each lane with one 16-byte load, where it loads a storage
 /// buffer word by word and lane by lane, each load with its own bounds and
-/// mask test (bvh.wgsl).
+/// mask test (common.wgsl).
 pub const NODE_ROW_TEXELS: u32 = 4096;
-/// Triangles a row of the triangle texture (`TRIANGLE_ROW` in bvh.wgsl),
+/// Triangles a row of the triangle texture (`TRIANGLE_ROW` in common.wgsl),
 /// three texels each.
 pub const TRIANGLE_ROW: u32 = 1024;
 
@@ -571,7 +571,7 @@ mod tests {
         let (texels, width, height) = triangle_texels(&triangles);
         assert_eq!((width, height), (3 * TRIANGLE_ROW, 2));
         for (i, t) in triangles.iter().enumerate() {
-            // As triangle_at in bvh.wgsl.
+            // As triangle_at in common.wgsl.
             let row = TRIANGLE_ROW as usize;
             let first = (i / row) * width as usize + 3 * (i % row);
             let [a, b, c] = [0, 1, 2].map(|k| texels[first + k]);
@@ -587,6 +587,77 @@ mod tests {
             assert_eq!(&decoded, t, "triangle {i}");
         }
         assert!(texels[3 * triangles.len()..].iter().all(|t| *t == [0; 4]));
+    }
+
+    /// Record `i` of `stride` texels in rows of `per_row` records, as
+    /// shading_at and material_at (shading.wgsl) address it.
+    fn record(texels: &[[u32; 4]], width: u32, per_row: u32, stride: u32, i: u32) -> Vec<u32> {
+        let first = (i / per_row) * width + stride * (i % per_row);
+        (first..first + stride)
+            .flat_map(|t| texels[t as usize])
+            .collect()
+    }
+
+    #[test]
+    fn shading_and_material_texels_keep_each_record_whole_in_one_row() {
+        let shading: Vec<GpuShading> = (0..SHADING_ROW + 3)
+            .map(|i| {
+                let f = i as f32;
+                GpuShading {
+                    n0: [f, 0.5, -1.0],
+                    flat_shaded: i % 2,
+                    n1: [0.0, f, 2.0],
+                    _pad0: 0,
+                    n2: [1.0, 1.0, f],
+                    _pad1: 0,
+                    uv0: [f, 0.25],
+                    uv1: [0.75, f],
+                    uv2: [f * 0.5, 1.0],
+                    _pad2: [0.0; 2],
+                    t0: [1.0, 0.0, 0.0, f],
+                    t1: [0.0, 1.0, f, -1.0],
+                    t2: [f, 0.0, 1.0, 1.0],
+                }
+            })
+            .collect();
+        let (texels, width, height) = shading_texels(&shading);
+        assert_eq!((width, height), (8 * SHADING_ROW, 2));
+        for (i, s) in shading.iter().enumerate() {
+            let words = record(&texels, width, SHADING_ROW, 8, i as u32);
+            assert_eq!(
+                words,
+                bytemuck::cast_slice::<_, u32>(std::slice::from_ref(s)),
+                "shading {i}"
+            );
+        }
+        let materials: Vec<GpuMaterial> = (0..MATERIAL_ROW + 2)
+            .map(|i| GpuMaterial {
+                base_color: [i as f32, 0.5, 0.25, 1.0],
+                texture: i,
+                model: i % 2,
+                metallic: 0.125,
+                roughness: i as f32 / 1000.0,
+                metallic_roughness_texture: u32::MAX - i,
+                emissive_texture: 7,
+                normal_texture: i ^ 3,
+                normal_scale: 0.5,
+                emissive: [0.0, i as f32, 2.0, 0.0],
+                alpha_mode: i % 3,
+                alpha_cutoff: 0.5,
+                double_sided: 1,
+                _pad: 0,
+            })
+            .collect();
+        let (texels, width, height) = material_texels(&materials);
+        assert_eq!((width, height), (5 * MATERIAL_ROW, 2));
+        for (i, m) in materials.iter().enumerate() {
+            let words = record(&texels, width, MATERIAL_ROW, 5, i as u32);
+            assert_eq!(
+                words,
+                bytemuck::cast_slice::<_, u32>(std::slice::from_ref(m)),
+                "material {i}"
+            );
+        }
     }
 
     #[test]

@@ -72,6 +72,8 @@ pub enum RenderError {
         "the map is {width}x{height}, above this adapter's texture limit of {limit} texels a side; downsample it"
     )]
     MapTooLarge { width: u32, height: u32, limit: u32 },
+    #[error(transparent)]
+    InvalidBvh(#[from] mediancut_core::bvh::InvalidBvh),
     #[error("nothing to render: {0}")]
     NotReady(&'static str),
     #[error("the image size {width}x{height} is not usable (each side from 1 to {MAX_IMAGE_SIDE})")]
@@ -119,7 +121,8 @@ const WORKGROUP_X: u32 = 64;
 /// Placeholder and tiny buffers are padded to this, more than any element.
 const MIN_BINDING_BYTES: u64 = 256;
 
-/// The per-scene data on the GPU: one buffer per binding of the kernels.
+/// The per-scene data on the GPU: one texture or buffer per binding of the
+/// kernels.
 struct SceneBuffers {
     /// The BVH's nodes and triangles (bindings 1 and 2, read-only storage
     /// textures: layout::node_texels, triangle_texels).
@@ -385,18 +388,12 @@ impl Renderer {
     /// Send a scene (and its BVH) to the GPU; with ray queries, build its
     /// acceleration structure from the BVH's triangle order.
     pub fn upload_scene(&mut self, scene: &Scene, bvh: &Bvh) -> Result<(), RenderError> {
+        // The kernels' traversal ends because the BVH is a tree
+        // (shaders::Kernel::module): a BVH built elsewhere is checked here.
+        bvh.validate_tree()?;
         let prepared = PreparedScene::new(scene, bvh);
-        if self.tracer() == Tracer::RayQuery {
-            let accel = validated(&self.device, || {
-                SceneAccel::build(
-                    &self.device,
-                    &self.queue,
-                    &bvh.triangles,
-                    prepared.surface_tests != 0,
-                )
-            })?;
-            self.buffers.accel = Some(accel);
-        }
+        // Every check before anything is replaced, so that a refused scene
+        // leaves the previous one whole.
         let side = self.device.limits().max_texture_dimension_2d as usize;
         for (what, count, per_row) in [
             ("BVH nodes", prepared.nodes.len(), NODE_ROW_TEXELS / 2),
@@ -415,6 +412,19 @@ impl Renderer {
                 });
             }
         }
+        let texture_set =
+            self.storage_buffer("texture set", bytemuck::cast_slice(&prepared.textures))?;
+        let accel = match self.tracer() {
+            Tracer::RayQuery => Some(validated(&self.device, || {
+                SceneAccel::build(
+                    &self.device,
+                    &self.queue,
+                    &bvh.triangles,
+                    prepared.surface_tests != 0,
+                )
+            })?),
+            Tracer::Bvh => None,
+        };
         let textures = validated(&self.device, || {
             let texture = |label, rows| texel_texture(&self.device, &self.queue, label, rows);
             Ok([
@@ -430,8 +440,10 @@ impl Renderer {
             self.buffers.shading,
             self.buffers.materials,
         ] = textures;
-        self.buffers.textures =
-            self.storage_buffer("texture set", bytemuck::cast_slice(&prepared.textures))?;
+        self.buffers.textures = texture_set;
+        if accel.is_some() {
+            self.buffers.accel = accel;
+        }
         self.ray_epsilon = prepared.ray_epsilon;
         self.surface_tests = prepared.surface_tests;
         self.has_scene = true;
@@ -902,8 +914,8 @@ impl Renderer {
 }
 
 /// A read-only storage texture of RGBA32Uint texels, filled: `rows` is
-/// (texels, width, height), as layout::node_texels and triangle_texels
-/// make them.
+/// (texels, width, height), as layout::node_texels, triangle_texels,
+/// shading_texels and material_texels make them.
 pub(crate) fn texel_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,

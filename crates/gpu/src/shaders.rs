@@ -88,11 +88,13 @@ impl Kernel {
     /// loop of these kernels is bounded: the sample and light loops by
     /// their parameters, the leaf loops by a leaf's count, the stack pops
     /// by the stack's depth, and a traversal visits each node at most once,
-    /// the BVH being a tree (the builder makes one; `Bvh::validate`, which
-    /// the tests run, checks that every node is reached exactly once from
-    /// the root). The counters cost lavapipe about 5 % of a render. Bounds
-    /// checks stay on.
-    pub fn module(&self, device: &wgpu::Device, tracer: Tracer) -> wgpu::ShaderModule {
+    /// the BVH being a tree: the builder makes one, and every upload
+    /// (`Renderer::upload_scene`, `trace::trace_rays`) first checks it with
+    /// `Bvh::validate_tree`, so that a BVH built or altered elsewhere cannot
+    /// loop. The counters cost lavapipe about 5 % of a render. Bounds
+    /// checks stay on. Crate-private: only modules bound as this crate
+    /// binds them keep that promise.
+    pub(crate) fn module(&self, device: &wgpu::Device, tracer: Tracer) -> wgpu::ShaderModule {
         let checks = wgpu::ShaderRuntimeChecks {
             force_loop_bounding: false,
             ..wgpu::ShaderRuntimeChecks::checked()

@@ -22,6 +22,8 @@ pub fn trace_rays(
     tracer: Tracer,
 ) -> Result<Vec<GpuHit>, RenderError> {
     crate::tracer::check_device(device, tracer)?;
+    // As Renderer::upload_scene: the traversal ends because the BVH is a tree.
+    bvh.validate_tree()?;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let nodes: Vec<GpuNode> = pack_nodes(&bvh.nodes);
     let mut triangles: Vec<GpuTriangle> = bvh

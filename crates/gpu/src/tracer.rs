@@ -1,4 +1,4 @@
-//! The two ways the kernels trace rays: our own BVH in a storage buffer
+//! The two ways the kernels trace rays: our own BVH in a storage texture
 //! (bvh.wgsl, any adapter), or the driver's acceleration structure through
 //! ray queries (ray_query.wgsl, `VK_KHR_ray_query`: the RT cores of a GPU
 //! that has them, lavapipe's own traversal on the CPU).

@@ -116,3 +116,20 @@ fn a_device_with_too_few_storage_textures_is_a_clear_error() {
         "{err}"
     );
 }
+
+#[test]
+fn a_bvh_that_is_not_a_tree_is_refused_before_upload() {
+    // The kernels' traversal ends because the BVH is a tree; a cycle must
+    // not reach them.
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    let scene = mediancut_core::scene::default_scene();
+    let mut bvh = Bvh::build(&scene.triangles);
+    let inner = (1..bvh.nodes.len())
+        .find(|&i| bvh.nodes[i].count == 0)
+        .unwrap();
+    bvh.nodes[inner].first = 0;
+    let mut r = Renderer::new(&context.device, &context.queue, Tracer::Bvh).unwrap();
+    let err = r.upload_scene(&scene, &bvh).unwrap_err();
+    assert!(matches!(err, RenderError::InvalidBvh(_)), "{err}");
+    assert!(err.to_string().contains("reached twice"), "{err}");
+}

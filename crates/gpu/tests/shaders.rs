@@ -43,7 +43,7 @@ fn every_kernel_parses_and_validates() {
             }
         }
     }
-    // common.wgsl stands alone too: it declares no bindings and needs nothing.
+    // common.wgsl stands alone too: it declares only the triangles and needs nothing.
     if let Err(e) = parse_and_validate("common.wgsl", mediancut_gpu::shaders::COMMON.source) {
         errors.push(e);
     }
@@ -119,4 +119,26 @@ fn gpu_structs_match_the_wgsl_layouts() {
         }
     }
     assert!(errors.is_empty(), "{}", errors.join("\n"));
+}
+
+#[test]
+fn texture_row_constants_match_the_wgsl() {
+    use mediancut_gpu::layout::{MATERIAL_ROW, NODE_ROW_TEXELS, SHADING_ROW, TRIANGLE_ROW};
+    let kernel = &mediancut_gpu::shaders::ENVIRONMENT_KERNEL;
+    let module = parse_and_validate(kernel.name, &kernel.source()).unwrap();
+    let value = |name: &str| {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no const {name} in the WGSL"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("{name} is {e:?}"),
+        }
+    };
+    assert_eq!(value("NODE_ROW_TEXELS"), NODE_ROW_TEXELS);
+    assert_eq!(value("TRIANGLE_ROW"), TRIANGLE_ROW);
+    assert_eq!(value("SHADING_ROW"), SHADING_ROW);
+    assert_eq!(value("MATERIAL_ROW"), MATERIAL_ROW);
 }
