@@ -156,12 +156,16 @@ struct Accumulator {
 const SHADING_ROW: u32 = 512u;
 const MATERIAL_ROW: u32 = 512u;
 
+// Texel k of record i in a texture of records of `stride` texels,
+// `per_row` records a row.
+fn record_texel(t: texture_storage_2d<rgba32uint, read>, i: u32, per_row: u32, stride: u32, k: u32) -> vec4u {
+    return textureLoad(t, vec2u(stride * (i % per_row) + k, i / per_row));
+}
+
 fn shading_at(i: u32) -> Shading {
-    let x = 8u * (i % SHADING_ROW);
-    let y = i / SHADING_ROW;
     var t: array<vec4u, 8>;
     for (var k = 0u; k < 8u; k++) {
-        t[k] = textureLoad(shading, vec2u(x + k, y));
+        t[k] = record_texel(shading, i, SHADING_ROW, 8u, k);
     }
     return Shading(
         bitcast<vec3f>(t[0].xyz), t[0].w, bitcast<vec3f>(t[1].xyz), t[1].w,
@@ -172,11 +176,9 @@ fn shading_at(i: u32) -> Shading {
 }
 
 fn material_at(i: u32) -> Material {
-    let x = 5u * (i % MATERIAL_ROW);
-    let y = i / MATERIAL_ROW;
     var t: array<vec4u, 5>;
     for (var k = 0u; k < 5u; k++) {
-        t[k] = textureLoad(materials, vec2u(x + k, y));
+        t[k] = record_texel(materials, i, MATERIAL_ROW, 5u, k);
     }
     return Material(
         bitcast<vec4f>(t[0]), t[1].x, t[1].y, bitcast<f32>(t[1].z), bitcast<f32>(t[1].w),
@@ -184,6 +186,7 @@ fn material_at(i: u32) -> Material {
         t[4].x, bitcast<f32>(t[4].y), t[4].z, t[4].w,
     );
 }
+
 // For texture t, a header of TEXTURE_HEADER_WORDS words at 11t: texel
 // offset, width, height, wrap_s | wrap_t << 16 (| linear << 31), its
 // KHR_texture_transform as six f32 bits (row-major 2x3), and its mip level

@@ -1,26 +1,39 @@
-//! Scenes larger than one storage buffer binding allows fail with an error
-//! that names the limit, not with a GPU validation panic.
+//! Scenes larger than one storage buffer binding allows, devices with too
+//! few bindings or too narrow textures, and BVHs that are not trees fail
+//! with an error that names the problem, not with a GPU validation panic.
 
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::scene::{IDENTITY_UV, Material, Scene, Texture, Wrap, shapes};
 use mediancut_gpu::{RenderError, Renderer, Tracer};
 
+/// A device on the CPU adapter with the renderer's limits, changed by `change`.
+fn device_with(label: &str, change: impl FnOnce(&mut wgpu::Limits)) -> (wgpu::Device, wgpu::Queue) {
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    let mut limits = mediancut_gpu::context::required_limits(&context.adapter);
+    change(&mut limits);
+    pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some(label),
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .unwrap()
+}
+
+/// The error of a renderer on `device`, which must refuse it.
+fn refusal(device: &wgpu::Device, queue: &wgpu::Queue) -> RenderError {
+    match Renderer::new(device, queue, Tracer::Bvh) {
+        Ok(_) => panic!("a renderer on a device it should refuse"),
+        Err(e) => e,
+    }
+}
+
 #[test]
 fn a_scene_above_the_binding_limit_is_a_clear_error() {
-    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
     // A device that allows only 64 KiB per storage binding.
-    let limits = wgpu::Limits {
-        max_storage_buffer_binding_size: 1 << 16,
-        ..mediancut_gpu::context::required_limits(&context.adapter)
-    };
-    let (device, queue) =
-        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("small limits"),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .unwrap();
+    let (device, queue) = device_with("small limits", |l| {
+        l.max_storage_buffer_binding_size = 1 << 16
+    });
     // The geometry lives in textures; the glTF textures' texels (a 256 KiB
     // image) in a storage buffer.
     let scene = Scene {
@@ -55,23 +68,9 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
 
 #[test]
 fn a_device_with_too_narrow_textures_is_a_clear_error() {
-    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
     // WebGPU's downlevel limit: 2048 texels a side, half the BVH texture's width.
-    let limits = wgpu::Limits {
-        max_texture_dimension_2d: 2048,
-        ..mediancut_gpu::context::required_limits(&context.adapter)
-    };
-    let (device, queue) =
-        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("narrow textures"),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .unwrap();
-    let err = match Renderer::new(&device, &queue, Tracer::Bvh) {
-        Ok(_) => panic!("a renderer on a device with 2048-texel textures"),
-        Err(e) => e,
-    };
+    let (device, queue) = device_with("narrow textures", |l| l.max_texture_dimension_2d = 2048);
+    let err = refusal(&device, &queue);
     assert!(
         matches!(
             err,
@@ -87,23 +86,11 @@ fn a_device_with_too_narrow_textures_is_a_clear_error() {
 
 #[test]
 fn a_device_with_too_few_storage_textures_is_a_clear_error() {
-    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
     // WebGPU's default: 4 storage textures per stage; the kernels bind 5.
-    let limits = wgpu::Limits {
-        max_storage_textures_per_shader_stage: 4,
-        ..mediancut_gpu::context::required_limits(&context.adapter)
-    };
-    let (device, queue) =
-        pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("few storage textures"),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .unwrap();
-    let err = match Renderer::new(&device, &queue, Tracer::Bvh) {
-        Ok(_) => panic!("a renderer on a device with 4 storage textures"),
-        Err(e) => e,
-    };
+    let (device, queue) = device_with("few storage textures", |l| {
+        l.max_storage_textures_per_shader_stage = 4
+    });
+    let err = refusal(&device, &queue);
     assert!(
         matches!(
             err,
