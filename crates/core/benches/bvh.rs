@@ -18,17 +18,10 @@ fn bench(c: &mut Criterion) {
     });
     let bvh = Bvh::build(&scene.triangles);
     // Camera rays of a 160x120 image, and shadow rays from their hits toward the sun.
-    let (right, up, forward) = camera.basis();
-    let tan = (0.5 * camera.yfov_deg.to_radians()).tan();
     let eye = Vec3::from(camera.eye);
     let (w, h) = (160u32, 120u32);
     let rays: Vec<Vec3> = (0..w * h)
-        .map(|i| {
-            let (x, y) = ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
-            let nx = (2.0 * x / w as f32 - 1.0) * tan * w as f32 / h as f32;
-            let ny = (1.0 - 2.0 * y / h as f32) * tan;
-            (forward + nx * right + ny * up).normalize()
-        })
+        .map(|i| camera.ray_direction((w, h), ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5)))
         .collect();
     let sun = mediancut_core::sky::sun_direction();
     let origins: Vec<Vec3> = rays

@@ -169,7 +169,7 @@ impl PiecewiseConstant2D {
 /// with probability proportional to its weight in O(1), from one uniform
 /// number for the piece and one for the test against its threshold, where
 /// inverting a CDF takes log n dependent reads. On the GPU that search was
-/// a good part of a map sample's cost (shading.wgsl, sample_environment).
+/// a good part of a map sample's cost (envmap.wgsl, sample_environment).
 #[derive(Debug, Clone)]
 pub struct AliasTable {
     /// For piece i: keep i when the test number is below threshold[i],

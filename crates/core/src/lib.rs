@@ -4,7 +4,7 @@
 //!
 //! Nothing here knows about the GPU; `mediancut-gpu` consumes these types.
 //! Conventions (frames, the equirectangular mapping, units) are those of
-//! `DESIGN.md`, summarised in [`envmap`].
+//! `docs/design.md`, summarised in [`envmap`].
 
 pub mod brdf;
 pub mod bvh;

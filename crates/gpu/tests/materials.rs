@@ -478,12 +478,9 @@ fn ray_cones_filter_distant_textures_to_their_mean_and_keep_near_ones_sharp() {
     // Each pixel centre's level of detail, as surface_at computes it: the
     // cone (a pixel's angle at one sample) times t over cos, in texels
     // (8 texels to 4 units: 2 texels a unit).
-    let (right, up, forward) = camera.basis();
-    let tan_half = (0.5 * yfov.to_radians()).tan();
-    let cone = 2.0 * tan_half / size as f32;
+    let cone = 2.0 * camera.tan_half_fov() / size as f32;
     let lod_at = |x: u32, y: u32| {
-        let ndc = |i: u32| 2.0 * (i as f32 + 0.5) / size as f32 - 1.0;
-        let d = (forward + ndc(x) * tan_half * right - ndc(y) * tan_half * up).normalize();
+        let d = camera.ray_direction((size, size), (x as f32 + 0.5, y as f32 + 0.5));
         let t = -eye.y / d.y;
         (t > 0.0).then(|| (cone * t / -d.y * 2.0).log2())
     };

@@ -108,8 +108,6 @@ fn a_blocked_light_gives_zero_and_an_open_one_its_cosine() {
     );
     // Classify each pixel on the CPU: its four corners and centre must all
     // land on the floor, all lit or all shadowed.
-    let (right, up, forward) = camera.basis();
-    let tan = (0.5 * camera.yfov_deg.to_radians()).tan();
     let eye = Vec3::from(camera.eye);
     let lit_value = 0.5 / std::f32::consts::PI * std::f32::consts::PI * direction.y;
     let (mut lit, mut shadowed) = (0, 0);
@@ -118,9 +116,7 @@ fn a_blocked_light_gives_zero_and_an_open_one_its_cosine() {
             let mut class = None;
             let mut consistent = true;
             for (fx, fy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5)] {
-                let nx = 2.0 * (x as f32 + fx) / w as f32 - 1.0;
-                let ny = 1.0 - 2.0 * (y as f32 + fy) / h as f32;
-                let d = (forward + nx * tan * right + ny * tan * up).normalize();
+                let d = camera.ray_direction((w, h), (x as f32 + fx, y as f32 + fy));
                 let Some(hit) = bvh.intersect(eye, d, 0.0, f32::INFINITY) else {
                     consistent = false;
                     break;

@@ -33,8 +33,6 @@ fn sphere_under_a_sunny_sky_matches_a_cpu_sum() {
             transform: EnvTransform::default(),
         },
     );
-    let (right, up, forward) = camera.basis();
-    let tan = (0.5 * camera.yfov_deg.to_radians()).tan();
     let eye = Vec3::from(camera.eye);
     let mut worst = (0.0f32, 0, 0, 0.0, 0.0);
     let mut compared = 0;
@@ -45,9 +43,11 @@ fn sphere_under_a_sunny_sky_matches_a_cpu_sum() {
         let mut sum = 0.0f64;
         for sy in 0..4 {
             for sx in 0..4 {
-                let nx = 2.0 * (x as f32 + (sx as f32 + 0.5) / 4.0) / w as f32 - 1.0;
-                let ny = 1.0 - 2.0 * (y as f32 + (sy as f32 + 0.5) / 4.0) / h as f32;
-                let d = (forward + nx * tan * right + ny * tan * up).normalize();
+                let raster = (
+                    x as f32 + (sx as f32 + 0.5) / 4.0,
+                    y as f32 + (sy as f32 + 0.5) / 4.0,
+                );
+                let d = camera.ray_direction((w, h), raster);
                 let hit = bvh.intersect(eye, d, 0.0, f32::INFINITY)?;
                 let p = eye + d * hit.t;
                 // The shading normal, interpolated as the GPU does.

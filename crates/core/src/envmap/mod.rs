@@ -2,7 +2,7 @@
 //! exact per-pixel solid angles; the EXR / Radiance loaders ([`load`]) and
 //! the importance sampler ([`sampler`]) beside it.
 //!
-//! The mapping is fixed by `DESIGN.md` (Mitsuba 3's `envmap` convention):
+//! The mapping is fixed by `docs/design.md` (Mitsuba 3's `envmap` convention):
 //!
 //! - direction to texture: `u = atan2(x, -z) / 2pi` wrapped into [0, 1), `v = acos(y) / pi`
 //! - texture to direction: `phi = 2pi u`, `theta = pi v`,

@@ -1,5 +1,5 @@
 //! The files a light set is written to: `lights.json` (fields fixed by
-//! DESIGN.md), a glTF rig with `KHR_lights_punctual`, and the rigs of
+//! docs/design.md), a glTF rig with `KHR_lights_punctual`, and the rigs of
 //! other renderers: OpenUSD (UsdLux), Mitsuba 3 and pbrt-v4. All carry
 //! radiometric irradiance, as our maps hold radiance.
 

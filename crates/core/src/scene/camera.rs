@@ -1,5 +1,5 @@
 //! Cameras: the perspective camera a render uses, and the one rule that
-//! chooses it (DESIGN.md): explicit eye and target, else the scene's
+//! chooses it (docs/design.md): explicit eye and target, else the scene's
 //! camera, else an automatic framing of the scene's bounds.
 
 use glam::{Mat4, Vec3};
@@ -32,6 +32,34 @@ impl Camera {
         let right = forward.cross(up).normalize();
         let up = right.cross(forward);
         (right, up, forward)
+    }
+
+    /// tan(yfov / 2): half the image plane's height at distance 1.
+    pub fn tan_half_fov(&self) -> f32 {
+        (0.5 * self.yfov_deg.to_radians()).tan()
+    }
+
+    /// The image plane of a `width x height` image: (right, up, forward),
+    /// right and up scaled by the half-extents of the plane at distance 1,
+    /// so that the camera ray at normalized device coordinates (x, y) in
+    /// [-1, 1]^2 (y up) is `forward + x right + y up`. The GPU's camera
+    /// rays are made from these (frame.wgsl's `camera_ray`).
+    pub fn image_plane(&self, width: u32, height: u32) -> (Vec3, Vec3, Vec3) {
+        let (right, up, forward) = self.basis();
+        let tan_half = self.tan_half_fov();
+        let aspect = width as f32 / height as f32;
+        (right * tan_half * aspect, up * tan_half, forward)
+    }
+
+    /// The unit direction of the camera ray through raster position
+    /// `(x, y)` of a `size` image (pixels, y = 0 at the top: pixel (i, j)
+    /// spans [i, i + 1) x [j, j + 1)), as the GPU traces it. The one camera
+    /// ray of the CPU twins and the tests.
+    pub fn ray_direction(&self, size: (u32, u32), (x, y): (f32, f32)) -> Vec3 {
+        let (right, up, forward) = self.image_plane(size.0, size.1);
+        let ndc_x = 2.0 * x / size.0 as f32 - 1.0;
+        let ndc_y = 1.0 - 2.0 * y / size.1 as f32;
+        (forward + ndc_x * right + ndc_y * up).normalize()
     }
 
     /// A camera from a world-from-camera matrix (which may include scale):
@@ -132,7 +160,7 @@ pub enum CameraError {
 }
 
 impl Scene {
-    /// The camera DESIGN.md prescribes: explicit eye and target, else the
+    /// The camera docs/design.md prescribes: explicit eye and target, else the
     /// scene's camera (`request.index`, or its first), else an automatic
     /// framing of the bounds for an image of the given aspect ratio.
     pub fn camera(&self, request: &CameraRequest, aspect: f32) -> Result<Camera, CameraError> {

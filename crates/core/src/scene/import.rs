@@ -16,7 +16,7 @@
 //! cameras are skipped with a warning; files that require an extension we do
 //! not implement (Draco, meshopt, ...) are refused with an error that says so.
 //! Other material properties (metal, roughness, emission, normal maps) are
-//! ignored: the material model is Lambertian `albedo / pi` (DESIGN.md).
+//! ignored: the material model is Lambertian `albedo / pi` (docs/design.md).
 
 use std::path::{Path, PathBuf};
 

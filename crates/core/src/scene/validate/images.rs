@@ -1,0 +1,108 @@
+//! Images: their sources readable, their sizes within bounds; and the
+//! `data:` and relative URIs they and the buffers use.
+
+use std::path::{Path, PathBuf};
+
+use super::{BufferSources, MAX_IMAGE_SIDE, Validator};
+
+impl Validator<'_> {
+    /// Each image's dimensions from its header, before anything decodes it.
+    pub(super) fn images(&mut self, sources: &BufferSources) {
+        let r = self.root;
+        // External and data-URI buffers, read once however many images they hold.
+        let mut buffers: Vec<Option<Option<Vec<u8>>>> = vec![None; r.buffers.len()];
+        for (i, im) in r.images.iter().enumerate() {
+            let bytes: Option<Vec<u8>> = match (&im.uri, im.buffer_view) {
+                (Some(uri), _) if uri.starts_with("data:") => data_uri_bytes(uri),
+                (Some(uri), _) => resolve_uri(sources.dir, uri).and_then(|p| std::fs::read(p).ok()),
+                (None, Some(v)) => r.buffer_views.get(v.value()).and_then(|view| {
+                    let buffer = r.buffers.get(view.buffer.value())?;
+                    let start = view.byte_offset.map_or(0, |o| o.0) as usize;
+                    let end = start.checked_add(view.byte_length.0 as usize)?;
+                    let data = match &buffer.uri {
+                        None => return sources.blob?.get(start..end).map(<[u8]>::to_vec),
+                        Some(uri) => buffers[view.buffer.value()].get_or_insert_with(|| {
+                            if uri.starts_with("data:") {
+                                data_uri_bytes(uri)
+                            } else {
+                                std::fs::read(resolve_uri(sources.dir, uri)?).ok()
+                            }
+                        }),
+                    };
+                    data.as_ref()?.get(start..end).map(<[u8]>::to_vec)
+                }),
+                _ => None,
+            };
+            let Some(bytes) = bytes else { continue };
+            let reader =
+                ::image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format();
+            match reader.map(|r| r.into_dimensions()) {
+                Ok(Ok((w, h))) if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE => self.problem(
+                    format!("images[{i}]"),
+                    format!("{w}x{h} pixels, above the limit of {MAX_IMAGE_SIDE} on a side"),
+                ),
+                Ok(Ok(_)) => {}
+                Ok(Err(e)) => {
+                    self.problem(format!("images[{i}]"), format!("not a readable image: {e}"))
+                }
+                Err(e) => self.problem(format!("images[{i}]"), format!("cannot be read: {e}")),
+            }
+        }
+    }
+}
+
+/// The decoded length of a base64 data URI, if it is one.
+pub(super) fn data_uri_length(uri: &str) -> Option<u64> {
+    let (_, data) = uri.split_once(";base64,")?;
+    let data = data.trim_end_matches('=');
+    Some(data.len() as u64 * 3 / 4)
+}
+
+/// The bytes of a base64 data URI, if it is one and decodes.
+fn data_uri_bytes(uri: &str) -> Option<Vec<u8>> {
+    use base64::Engine;
+    let (_, data) = uri.split_once(";base64,")?;
+    base64::engine::general_purpose::STANDARD.decode(data).ok()
+}
+
+/// The file a (non-data) URI names, resolved as the glTF importer does:
+/// percent-decoded, relative to the glTF file's folder, `file:` URIs
+/// absolute.
+pub fn resolve_uri(dir: &Path, uri: &str) -> Option<PathBuf> {
+    if uri.starts_with("data:") {
+        return None;
+    }
+    let decoded = percent_decode(uri);
+    match decoded.strip_prefix("file://") {
+        Some(absolute) => Some(PathBuf::from(absolute)),
+        None => match decoded.strip_prefix("file:") {
+            Some(path) => Some(PathBuf::from(path)),
+            None => Some(dir.join(decoded)),
+        },
+    }
+}
+
+/// `%XX` escapes decoded (as UTF-8; a malformed escape is kept as it is).
+fn percent_decode(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        match (
+            bytes[i],
+            bytes.get(i + 1).and_then(|&b| hex(b)),
+            bytes.get(i + 2).and_then(|&b| hex(b)),
+        ) {
+            (b'%', Some(hi), Some(lo)) => {
+                out.push((hi * 16 + lo) as u8);
+                i += 3;
+            }
+            (b, _, _) => {
+                out.push(b);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
