@@ -1,5 +1,5 @@
 // BVH traversal: closest hit for camera rays, any hit for shadow rays.
-// Each triangle hit is shown to accept_hit (shading.wgsl: alpha modes and
+// Each triangle hit is shown to accept_hit (materials.wgsl: alpha modes and
 // single-sided materials; trace.wgsl: always), which may let the ray on.
 // The CPU twin is mediancut_core::bvh (same slab test, same Moller-Trumbore,
 // the same traversal), and a test compares the two ray by ray. The twin
@@ -8,11 +8,23 @@
 // order where their quantized entry distances tie, so that of two
 // triangles hit at exactly the same distance it may report the other.
 
-// The nodes, two RGBA32Uint texels each, NODE_ROW_TEXELS a row
-// (mediancut_gpu::layout::node_texels), in a read-only storage texture,
-// as the triangles are (common.wgsl).
-@group(0) @binding(1) var nodes: texture_storage_2d<rgba32uint, read>;
-const NODE_ROW_TEXELS: u32 = 4096u;
+// The nodes are two RGBA32Uint texels each, NODE_ROW_TEXELS a row
+// (mediancut_gpu::abi::node_texels), in a read-only storage texture, as
+// the triangles are (geometry.wgsl).
+
+// A BVH node (mediancut_gpu::pack::pack_nodes). An inner node (count 0
+// in bits 24-31 of scale) has children `first` and `first + 1`, whose boxes
+// it holds: 8 bits per bound and axis, in steps of 2^(e - 127) from origin
+// (its own box's minimum corner), e in bits 0-7, 8-15, 16-23 of scale for
+// x, y, z; the bytes of boxes are the first child's min x, y, z and max x,
+// y, z, then the second's. A leaf holds triangles first .. first + count.
+// An empty scene is a root with count 0 and first == NO_HIT.
+struct Node {
+    origin: vec3f,
+    scale: u32,
+    boxes: vec3u,
+    first: u32,
+}
 
 const STACK_SIZE: u32 = 64u;
 
@@ -21,18 +33,11 @@ const STACK_SIZE: u32 = 64u;
 // silently dropped work when a function with a local array was called
 // hundreds of times from one invocation (median cut with ~600+ lights).
 var<private> stack: array<u32, STACK_SIZE>;
+
 // trace_closest's entry distance of each pushed node: a pop skips the nodes
 // that begin beyond the closest hit found since the push (~5 % faster
 // camera rays on lavapipe).
 var<private> stack_t: array<f32, STACK_SIZE>;
-
-struct Hit {
-    t: f32,
-    // Index into `triangles`, NO_HIT on a miss.
-    triangle: u32,
-    b1: f32,
-    b2: f32,
-}
 
 // Node i: texels 2i and 2i + 1, both in one row (its width is even).
 fn node_at(i: u32) -> Node {
@@ -85,6 +90,26 @@ fn slab(lo: vec3f, hi: vec3f, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32)
     return select(T_INF, near, near <= far);
 }
 
+// The one child test of both traversals: an inner node's two children in
+// the order the ray meets their boxes (the first child on a tie), with
+// their entry distances, T_INF for a box it misses in (t_min, t_max).
+struct Children {
+    near: u32,
+    far: u32,
+    t_near: f32,
+    t_far: f32,
+}
+
+fn children_in_order(n: Node, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32) -> Children {
+    let boxes = child_boxes(n);
+    let ta = slab(boxes[0], boxes[1], origin, inv, t_min, t_max);
+    let tb = slab(boxes[2], boxes[3], origin, inv, t_min, t_max);
+    let a_first = ta <= tb;
+    let a = n.first;
+    let b = n.first + 1u;
+    return Children(select(b, a, a_first), select(a, b, a_first), min(ta, tb), max(ta, tb));
+}
+
 // Moller-Trumbore: vec4(t, b1, b2, 1) on a hit in (t_min, t_max), w = 0 otherwise.
 fn intersect_triangle(tri: Triangle, origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> vec4f {
     let p = cross(direction, tri.e2);
@@ -131,23 +156,14 @@ fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit
                 }
             }
         } else if (n.first != NO_HIT) {
-            let a = n.first;
-            let b = n.first + 1u;
-            let boxes = child_boxes(n);
-            let ta = slab(boxes[0], boxes[1], origin, inv, t_min, hit.t);
-            let tb = slab(boxes[2], boxes[3], origin, inv, t_min, hit.t);
-            let a_first = ta <= tb;
-            let near = select(b, a, a_first);
-            let far = select(a, b, a_first);
-            let t_near = min(ta, tb);
-            let t_far = max(ta, tb);
-            if (t_near < T_INF) {
-                if (t_far < T_INF && sp < STACK_SIZE) {
-                    stack[sp] = far;
-                    stack_t[sp] = t_far;
+            let c = children_in_order(n, origin, inv, t_min, hit.t);
+            if (c.t_near < T_INF) {
+                if (c.t_far < T_INF && sp < STACK_SIZE) {
+                    stack[sp] = c.far;
+                    stack_t[sp] = c.t_far;
                     sp += 1u;
                 }
-                node = near;
+                node = c.near;
                 descended = true;
             }
         }
@@ -197,20 +213,13 @@ fn occluded(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> bool {
                 }
             }
         } else if (n.first != NO_HIT) {
-            let a = n.first;
-            let b = n.first + 1u;
-            let boxes = child_boxes(n);
-            let ta = slab(boxes[0], boxes[1], origin, inv, t_min, t_max);
-            let tb = slab(boxes[2], boxes[3], origin, inv, t_min, t_max);
-            let a_first = ta <= tb;
-            let near = select(b, a, a_first);
-            let far = select(a, b, a_first);
-            if (min(ta, tb) < T_INF) {
-                if (max(ta, tb) < T_INF && sp < STACK_SIZE) {
-                    stack[sp] = far;
+            let c = children_in_order(n, origin, inv, t_min, t_max);
+            if (c.t_near < T_INF) {
+                if (c.t_far < T_INF && sp < STACK_SIZE) {
+                    stack[sp] = c.far;
                     sp += 1u;
                 }
-                node = near;
+                node = c.near;
                 descended = true;
             }
         }

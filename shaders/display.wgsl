@@ -23,19 +23,12 @@ struct AccumulatorView {
     pixels: array<vec4f>,
 }
 
-@group(0) @binding(0) var<uniform> display_params: DisplayParams;
-@group(0) @binding(1) var<storage, read> sums: AccumulatorView;
-@group(0) @binding(2) var output: texture_storage_2d<rgba8unorm, write>;
-
 fn srgb_encode(x: f32) -> f32 {
     if (x <= 0.0031308) {
         return 12.92 * x;
     }
     return 1.055 * pow(x, 1.0 / 2.4) - 0.055;
 }
-
-// The second frame of a difference view.
-@group(0) @binding(3) var<storage, read> sums_b: AccumulatorView;
 
 // The samples a pixel of row y has: every row `samples`, rows above
 // `rows_ahead` one more.
@@ -49,7 +42,7 @@ const NOT_YET: vec3f = vec3f(0.02, 0.03, 0.06);
 // A heat map of |A - B| relative to B's luminance: black (none) through
 // red and yellow to white (100 % or more); rows either frame has not
 // rendered yet are a dark blue-grey, not an error.
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, 1, 1)
 fn difference(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= display_params.width || gid.y >= display_params.height) {
         return;
@@ -70,7 +63,7 @@ fn difference(@builtin(global_invocation_id) gid: vec3u) {
     textureStore(output, vec2i(gid.xy), vec4f(c, 1.0));
 }
 
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, 1, 1)
 fn display(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= display_params.width || gid.y >= display_params.height) {
         return;

@@ -15,16 +15,6 @@
 // as in median_cut.wgsl; delta lights need no MIS. Only the first chunk
 // adds the map's samples, the background and the coverage.
 
-// The power heuristic's weight of a strategy of density a against b.
-fn power_heuristic(a: f32, b: f32) -> f32 {
-    let a2 = a * a;
-    let b2 = b * b;
-    if (a2 + b2 <= 0.0) {
-        return 0.0;
-    }
-    return a2 / (a2 + b2);
-}
-
 fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     let surface = at.surface;
     var radiance = vec3f(0.0);

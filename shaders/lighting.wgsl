@@ -12,9 +12,6 @@
 // by the samples taken, so the average is exact at any point.
 
 override LIGHTING: u32 = 0u;
-const LIGHTING_MEDIAN_CUT: u32 = 0u;
-const LIGHTING_ENVIRONMENT: u32 = 1u;
-const LIGHTING_STRATIFIED: u32 = 2u;
 
 // Where a lighting evaluates one camera sample.
 struct ShadePoint {
@@ -27,7 +24,7 @@ struct ShadePoint {
     first_chunk: bool,
 }
 
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, 1, 1)
 fn lighting(@builtin(global_invocation_id) gid: vec3u) {
     let pixel = pixel_index(gid);
     if (pixel == NO_HIT) {

@@ -1,26 +1,16 @@
 // Ray-query traversal (tracer `ray-query`): the driver's acceleration
 // structure in place of bvh.wgsl, with the same two functions and the same
-// Hit. The BLAS holds the triangles in the BVH's order (tracer.rs), so a
-// hit's primitive index is the index into `triangles`, and its
+// Hit (geometry.wgsl). The BLAS holds the triangles in the BVH's order
+// (mediancut_gpu::accel), so a hit's primitive index is the index into `triangles`, and its
 // barycentrics are those of the second and third vertices, as
 // Moller-Trumbore's b1 and b2.
 //
 // Kernel::source moves this `enable` to the top of the joined module.
 enable wgpu_ray_query;
 
-@group(0) @binding(10) var scene_accel: acceleration_structure;
-
-struct Hit {
-    t: f32,
-    // Index into `triangles`, NO_HIT on a miss.
-    triangle: u32,
-    b1: f32,
-    b2: f32,
-}
-
 // Triangles are opaque unless some material needs a look at each hit
-// (tracer.rs); then each candidate is committed only if accept_hit says so,
-// and rays that need no look (all_opaque) force opacity.
+// (mediancut_gpu::accel); then each candidate is committed only if
+// accept_hit says so, and rays that need no look (all_opaque) force opacity.
 fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
     var rq: ray_query;
     let flags = select(RAY_FLAG_NONE, RAY_FLAG_FORCE_OPAQUE, all_opaque(true));

@@ -16,10 +16,6 @@ struct TraceRay {
     t_max: f32,
 }
 
-@group(0) @binding(0) var<uniform> trace_params: TraceParams;
-@group(0) @binding(3) var<storage, read> rays: array<TraceRay>;
-@group(0) @binding(4) var<storage, read_write> hits: array<Hit>;
-
 // The traversal's hook: this kernel knows no materials, every hit stops a ray.
 fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -> bool {
     return true;
@@ -29,7 +25,7 @@ fn all_opaque(camera: bool) -> bool {
     return true;
 }
 
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, 1, 1)
 fn trace(@builtin(global_invocation_id) gid: vec3u) {
     let i = gid.x;
     if (i >= trace_params.ray_count) {

@@ -170,7 +170,7 @@ fn render_writes_png_exr_and_stats() {
     }
     assert_eq!(stats["mode"], "median-cut");
     assert_eq!(stats["lights"], 16);
-    // --tracer auto keeps the BVH on a CPU adapter (README, Performance);
+    // --tracer auto keeps the BVH on a CPU adapter (docs/performance.md);
     // a GPU with ray queries gets them.
     let tracer = stats["tracer"].as_str().unwrap();
     if stats["adapter"].as_str().unwrap().contains("llvmpipe") {
@@ -210,12 +210,12 @@ fn render_writes_png_exr_and_stats() {
 
 #[test]
 fn the_ray_query_tracer_renders_what_the_bvh_does() {
-    // Needs a driver with ray queries, as CI installs (README);
-    // MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1 skips it where none are.
-    if std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1") {
-        eprintln!("SKIPPED: render --tracer ray-query");
+    // Needs a driver with ray queries, as CI installs (docs/install.md).
+    let ctx = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
+    if !mediancut_gpu::device::ray_queries_for_tests(&ctx, "render --tracer ray-query") {
         return;
     }
+    drop(ctx);
     let dir = scratch("render-tracers");
     let mut means = Vec::new();
     for tracer in ["bvh", "ray-query"] {

@@ -19,8 +19,8 @@ const LARGE: u8 = 24;
 const LARGE_FRACTION: f64 = 0.005;
 
 /// Each golden holds for both tracers: the BVH, and ray queries where the
-/// driver has them (CI's Mesa 25 does; `MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1`
-/// skips them out loud on a driver known to lack them).
+/// driver has them (CI's Mesa 25 does; elsewhere they are skipped out loud,
+/// unless `MEDIANCUT_REQUIRE_RAY_QUERIES=1`).
 fn golden(mode: Mode, spp: u32, name: &str) {
     golden_of(default_scene(), mode, spp, name);
 }
@@ -54,15 +54,8 @@ fn glossy_scene() -> mediancut_core::scene::Scene {
 fn golden_of(scene: mediancut_core::scene::Scene, mode: Mode, spp: u32, name: &str) {
     let ctx = GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
     golden_with(&ctx, &scene, Tracer::Bvh, mode, spp, name);
-    if mediancut_gpu::tracer::has_ray_queries(&ctx.device) {
+    if mediancut_gpu::device::ray_queries_for_tests(&ctx, &format!("{name} with ray queries")) {
         golden_with(&ctx, &scene, Tracer::RayQuery, mode, spp, name);
-    } else {
-        assert!(
-            std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1"),
-            "no ray queries on '{}': the ray-query tracer goes untested (install lavapipe from Mesa 24+, or set MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1)",
-            ctx.adapter_name()
-        );
-        eprintln!("SKIPPED: {name} with ray queries (none on this adapter)");
     }
 }
 
@@ -100,6 +93,9 @@ fn golden_with(
         seed: 0,
         light_interleave: 1,
         mis: false,
+        specular_from_map: false,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

@@ -4,17 +4,16 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use mediancut_core::bvh::Bvh;
-use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::ToneMappedFormat;
 use mediancut_gpu::renderer::RenderOutput;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
+use mediancut_gpu::{Mode, RenderSettings};
 
 use crate::error::{Result, usage};
 use crate::inputs::{
     CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource,
-    check_outputs, load_map, load_scene_as, ms, parse_size, timed, write_json,
+    check_outputs, ms, parse_size, timed, write_json,
 };
+use crate::prepared::{Inputs, Prepared};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -138,41 +137,35 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         .map(mediancut_core::lights::LightSet::read_json)
         .transpose()?;
 
-    let (scene, load_scene_ms) = timed(|| load_scene_as(args.scene.as_deref(), args.look.clay));
-    let scene = scene?;
-    let (bvh, bvh_ms) = timed(|| Bvh::build(&scene.triangles));
-    let (map, load_map_ms) = timed(|| load_map(args.env.as_deref()));
-    let map = map?;
-    let (lights, median_cut_ms) = timed(|| args.cut.cut(&map, &transform));
+    let inputs = Inputs::load(args.scene.as_deref(), args.look.clay, args.env.as_deref())?;
+    let (lights, median_cut_ms) = timed(|| args.cut.cut(&inputs.0.map, &transform));
     let lights = lights?;
-    let (sampler, env_table_ms) = timed(|| EnvSampler::new(&map));
-
-    let camera = args.view.choose(&scene, args.size)?;
     let (width, height) = args.size;
-
-    let context = GpuContext::new(args.gpu.adapter.as_deref())?;
+    let Prepared {
+        inputs,
+        camera,
+        context,
+        tracer,
+        mut renderer,
+        input_times,
+        gpu_times,
+    } = Prepared::new(inputs, &args.view, args.size, &args.gpu)?;
     let adapter = context.adapter_name();
+    let Inputs {
+        scene,
+        bvh,
+        map,
+        sampler,
+    } = &inputs;
     let t = Instant::now();
-    let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
-    let mut renderer = new_renderer(&context, tracer)?;
-    let pipelines_ms = ms(t);
-    let t = Instant::now();
-    renderer.upload_scene(&scene, &bvh)?;
-    let t_env = Instant::now();
-    renderer.upload_environment(&map, &sampler)?;
-    let upload_map_ms = ms(t_env);
     // Stratified mode needs the regions as strata of the map; median cut
     // only the lights.
     match (mode, &rig) {
-        (Mode::Stratified, _) => renderer.upload_strata(&lights, &map, &sampler)?,
-        (_, Some(rig)) => {
-            renderer.upload_lights(rig)?;
-            renderer.set_lights_in_environment(true);
-        }
+        (Mode::Stratified, _) => renderer.upload_strata(&lights, map, sampler)?,
+        (_, Some(rig)) => renderer.upload_lights(rig)?,
         _ => renderer.upload_lights(&lights)?,
     }
-    renderer.set_specular_from_map(args.specular == SpecularSource::Environment);
-    let upload_ms = ms(t);
+    let upload_ms = gpu_times.upload_scene + gpu_times.upload_map + ms(t);
 
     let bar = indicatif::ProgressBar::new(1);
     bar.set_style(
@@ -202,6 +195,9 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             1
         },
         mis: args.mis && mode == Mode::Environment,
+        specular_from_map: args.specular == SpecularSource::Environment,
+        lights_in_environment: rig.is_some(),
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })?;
     renderer.render(args.spp, &mut |done, total| {
         bar.set_length(total as u64);
@@ -256,14 +252,14 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 "table_bytes": env_memory.table_bytes,
             },
             "ms": {
-                "load_scene": load_scene_ms,
-                "load_map": load_map_ms,
-                "bvh": bvh_ms,
+                "load_scene": input_times.load_scene,
+                "load_map": input_times.load_map,
+                "bvh": input_times.bvh,
                 "median_cut": median_cut_ms,
-                "env_table": env_table_ms,
-                "pipelines": pipelines_ms,
+                "env_table": input_times.env_table,
+                "pipelines": gpu_times.pipelines,
                 "upload": upload_ms,
-                "upload_map": upload_map_ms,
+                "upload_map": gpu_times.upload_map,
                 "render": render_ms,
                 "total": total_ms,
             },
@@ -312,17 +308,4 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     wrote.extend(args.stats.iter().map(|e| e.display().to_string()));
     println!("  wrote {}", wrote.join(", "));
     Ok(())
-}
-
-/// A renderer on `context`, its pipelines built. That compiles every
-/// kernel: about a minute on lavapipe the first time (the driver caches
-/// them; later runs take a second), so a spinner says so on a terminal
-/// rather than the command looking hung.
-pub(crate) fn new_renderer(context: &GpuContext, tracer: Tracer) -> Result<Renderer> {
-    let compiling = indicatif::ProgressBar::new_spinner();
-    compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
-    compiling.enable_steady_tick(std::time::Duration::from_millis(250));
-    let renderer = Renderer::new(&context.device, &context.queue, tracer);
-    compiling.finish_and_clear();
-    Ok(renderer?)
 }

@@ -44,14 +44,14 @@ fn frame_pixels(h: &mut Harness<'_, ViewerApp>) -> Vec<u8> {
 #[test]
 fn toggle_light_count_and_errors() {
     let mut h = harness((160, 120));
-    assert_eq!(h.state().mode, Mode::Environment);
+    assert_eq!(h.state().lighting.mode, Mode::Environment);
     run_until_samples(&mut h, 8);
     let environment = frame_pixels(&mut h);
 
     // The toggle switches the lighting; the image changes.
     h.get_by_label("Median cut").click();
     h.step();
-    assert_eq!(h.state().mode, Mode::MedianCut);
+    assert_eq!(h.state().lighting.mode, Mode::MedianCut);
     assert!(h.state().samples() <= 1, "accumulation restarts on toggle");
     run_until_samples(&mut h, 2);
     let median_cut = frame_pixels(&mut h);
@@ -71,23 +71,27 @@ fn toggle_light_count_and_errors() {
     h.get_by_role_and_label(eframe::egui::accesskit::Role::Slider, "lights 2^k")
         .set_value_accesskit(4.0);
     h.step();
-    assert_eq!(h.state().light_count, 16);
-    assert_eq!(h.state().lights.lights.len(), 16);
+    assert_eq!(h.state().lighting.light_count, 16);
+    assert_eq!(h.state().lighting.lights.lights.len(), 16);
     h.get_by_label("x2").click();
     h.step();
-    assert_eq!(h.state().lights.lights.len(), 32);
+    assert_eq!(h.state().lighting.lights.lights.len(), 32);
 
     // An unreadable file: the error is shown, and the app keeps rendering.
     let bad = std::env::temp_dir().join(format!("mediancut-viewer-bad-{}.exr", std::process::id()));
     std::fs::write(&bad, b"definitely not an image").unwrap();
     h.state_mut().open(&bad);
     h.step();
-    let error = h.state().error.clone().expect("the error is kept");
+    let error = h.state().panels.error.clone().expect("the error is kept");
     assert!(error.contains("mediancut-viewer-bad"), "{error}");
     h.get_by_label_contains("error:");
     let before = h.state().samples();
     run_until_samples(&mut h, before + 1);
-    assert_eq!(h.state().map.name, "built-in sky", "the map it had is kept");
+    assert_eq!(
+        h.state().inputs.map.name,
+        "built-in sky",
+        "the map it had is kept"
+    );
 }
 
 #[test]
@@ -95,14 +99,14 @@ fn snapshot_of_the_window_in_median_cut_mode() {
     let mut h = harness((160, 120));
     h.state_mut().toggle_mode();
     // Exactly 4 samples, whatever the frame budget did: deterministic pixels.
-    h.state_mut().stop_at = Some(4);
+    h.state_mut().pace.stop_at = Some(4);
     run_until_samples(&mut h, 4);
     for _ in 0..3 {
         h.step();
     }
     assert_eq!(h.state().samples(), 4);
     // Hide what changes from run to run.
-    h.state_mut().show_timings = false;
+    h.state_mut().pace.show_timings = false;
     h.step();
     let options = egui_kittest::SnapshotOptions::default()
         .threshold(SNAPSHOT_THRESHOLD)
@@ -187,13 +191,13 @@ fn a_dropped_map_is_opened() {
         .dropped_files
         .push(std::sync::Arc::new(Dropped(path.clone())));
     h.step();
-    assert_eq!(h.state().error, None);
-    assert_eq!(h.state().map.width(), 4);
-    assert!(h.state().map.name.contains("mediancut-viewer-drop"));
-    assert!((h.state().map.texel(0, 0)[0] - 1.0).abs() < 1e-6);
+    assert_eq!(h.state().panels.error, None);
+    assert_eq!(h.state().inputs.map.width(), 4);
+    assert!(h.state().inputs.map.name.contains("mediancut-viewer-drop"));
+    assert!((h.state().inputs.map.texel(0, 0)[0] - 1.0).abs() < 1e-6);
     // The lights follow the new map, their count limited to its 8 pixels.
-    assert_eq!(h.state().lights.map.width, 4);
-    assert_eq!(h.state().lights.lights.len(), 8);
+    assert_eq!(h.state().lighting.lights.map.width, 4);
+    assert_eq!(h.state().lighting.lights.lights.len(), 8);
 }
 
 #[test]
@@ -203,8 +207,8 @@ fn the_divider_follows_a_quick_drag_that_starts_on_it() {
     h.get_by_label("A/B split (drag the divider)").click();
     h.step();
     h.step();
-    let rect = h.state().image_rect.expect("the image was drawn");
-    let orbit = h.state().orbit;
+    let rect = h.state().view.image_rect.expect("the image was drawn");
+    let orbit = h.state().view.orbit;
     let on_divider = pos2(rect.center().x, rect.center().y);
     let target = pos2(rect.left() + 0.8 * rect.width(), rect.center().y);
     // Press on the divider, and in the same (slow) frame move well past
@@ -232,7 +236,7 @@ fn the_divider_follows_a_quick_drag_that_starts_on_it() {
     h.step();
     let divider = h.state().divider().unwrap();
     assert!((divider - 0.8).abs() < 0.05, "the divider is at {divider}");
-    assert_eq!(h.state().orbit, orbit, "the camera moved instead");
+    assert_eq!(h.state().view.orbit, orbit, "the camera moved instead");
 }
 
 #[test]
@@ -253,12 +257,17 @@ fn bad_files_named_at_start_are_all_shown() {
         .wgpu_setup(wgpu_setup(None, true))
         .build_eframe(move |cc| ViewerApp::new(cc, &options).unwrap());
     h.step();
-    let error = h.state().error.clone().expect("the errors are shown");
+    let error = h
+        .state()
+        .panels
+        .error
+        .clone()
+        .expect("the errors are shown");
     assert!(
         error.contains("missing.glb") && error.contains("bad.jpg"),
         "{error}"
     );
-    assert_eq!(h.state().scene.name, "built-in scene");
+    assert_eq!(h.state().inputs.scene.name, "built-in scene");
     // The whole message is on screen, wrapped, not cut off at the edge.
     h.get_by_label_contains("bad.jpg");
 }
@@ -270,13 +279,13 @@ fn toggling_back_resumes_the_accumulation() {
     let environment = h.state().samples();
     h.get_by_label("Median cut").click();
     h.step();
-    assert_eq!(h.state().mode, Mode::MedianCut);
+    assert_eq!(h.state().lighting.mode, Mode::MedianCut);
     run_until_samples(&mut h, 2);
     let median_cut = h.state().samples();
     // Back: the environment frame is where it was, not at 0.
     h.get_by_label("Environment").click();
     h.step();
-    assert_eq!(h.state().mode, Mode::Environment);
+    assert_eq!(h.state().lighting.mode, Mode::Environment);
     assert!(
         h.state().samples() >= environment,
         "environment restarted: {} samples, had {environment}",
@@ -285,22 +294,22 @@ fn toggling_back_resumes_the_accumulation() {
     // And again for median cut, with Space.
     h.key_press(eframe::egui::Key::Space);
     h.step();
-    assert_eq!(h.state().mode, Mode::MedianCut);
+    assert_eq!(h.state().lighting.mode, Mode::MedianCut);
     assert!(h.state().samples() >= median_cut, "median cut restarted");
     // A change of view restarts both.
-    h.state_mut().orbit.yaw += 0.3;
+    h.state_mut().view.orbit.yaw += 0.3;
     h.step();
     assert!(h.state().samples() <= 1);
 }
 
 #[test]
 fn the_viewer_renders_with_ray_queries_and_says_so() {
-    // Needs a driver with ray queries, as CI installs (Mesa 24+);
-    // MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1 skips it where none are.
-    if std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1") {
-        eprintln!("SKIPPED: the viewer with ray queries");
+    // Needs a driver with ray queries, as CI installs (Mesa 24+).
+    let ctx = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap_or_else(|e| panic!("{e}"));
+    if !mediancut_gpu::device::ray_queries_for_tests(&ctx, "the viewer with ray queries") {
         return;
     }
+    drop(ctx);
     let options = ViewerOptions {
         prefer_cpu: true,
         size: Some((64, 48)),
@@ -344,11 +353,11 @@ fn the_specular_split_and_mis_restart_their_lighting() {
     // Median cut: the split of the specular lobe is the renderer's state,
     // so toggling it must start the frame again.
     h.state_mut().toggle_mode();
-    h.state_mut().stop_at = Some(4);
+    h.state_mut().pace.stop_at = Some(4);
     run_until_samples(&mut h, 4);
     h.get_by_label("specular from map").click();
     h.step();
-    assert!(h.state().specular_from_map);
+    assert!(h.state().lighting.specular_from_map);
     assert!(
         h.state().samples() < 4,
         "the median cut frame went on with {} samples",
@@ -360,7 +369,7 @@ fn the_specular_split_and_mis_restart_their_lighting() {
     run_until_samples(&mut h, 4);
     h.get_by_label("MIS").click();
     h.step();
-    assert!(h.state().mis);
+    assert!(h.state().lighting.mis);
     assert!(
         h.state().samples() < 4,
         "the environment frame went on with {} samples",

@@ -1,7 +1,12 @@
 //! Adapter and device selection: a real GPU when there is one, else
-//! lavapipe (Mesa's CPU Vulkan driver); `--adapter NAME` to choose.
+//! lavapipe (Mesa's CPU Vulkan driver); `--adapter NAME` to choose. The
+//! limits and features the renderer asks of a device, and what a device it
+//! is handed can do.
 
 use std::sync::{Arc, Mutex};
+
+use crate::abi::bindings;
+use crate::error::RenderError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ContextError {
@@ -168,15 +173,16 @@ fn instance_and_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let available = adapter.limits();
     let defaults = wgpu::Limits::default();
+    let (storage_buffers, storage_textures) = bindings::storage_counts(bindings::LIGHTING);
     wgpu::Limits {
         max_storage_buffer_binding_size: available.max_storage_buffer_binding_size,
         max_buffer_size: available.max_buffer_size,
         // The map is a texture: 16K maps where the adapter allows them.
         max_texture_dimension_2d: available.max_texture_dimension_2d,
-        max_storage_buffers_per_shader_stage: crate::kernels::STORAGE_BINDINGS
+        max_storage_buffers_per_shader_stage: storage_buffers
             .min(available.max_storage_buffers_per_shader_stage)
             .max(defaults.max_storage_buffers_per_shader_stage),
-        max_storage_textures_per_shader_stage: crate::kernels::STORAGE_TEXTURE_BINDINGS
+        max_storage_textures_per_shader_stage: storage_textures
             .min(available.max_storage_textures_per_shader_stage)
             .max(defaults.max_storage_textures_per_shader_stage),
         ..defaults
@@ -244,4 +250,47 @@ pub fn request_device(
         adapter: adapter.get_info().name,
         message: e.to_string(),
     })
+}
+
+/// Whether `device` was created with ray queries (see
+/// [`crate::device::device_descriptor`], which asks for them wherever the
+/// adapter has them).
+pub fn has_ray_queries(device: &wgpu::Device) -> bool {
+    device
+        .features()
+        .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY)
+}
+
+/// Whether `device` can run a tracer (`ray_queries`: the ray-query one): they need a device created
+/// with them (the adapter's name is not known here; `TracerChoice::resolve`
+/// gives the error with it).
+pub fn check_device(device: &wgpu::Device, ray_queries: bool) -> Result<(), RenderError> {
+    match ray_queries && !has_ray_queries(device) {
+        true => Err(RenderError::NoRayQueries {
+            adapter: "this device".into(),
+            driver: "created without ray queries".into(),
+        }),
+        false => Ok(()),
+    }
+}
+
+/// For test suites: whether to test the ray-query tracer on `ctx`'s device.
+/// Where it has no ray queries (Debian 12's own Mesa 22.3, say), prints one
+/// line saying that `what` is skipped and why, and returns false; unless
+/// `MEDIANCUT_REQUIRE_RAY_QUERIES=1` (as CI sets), which fails instead.
+pub fn ray_queries_for_tests(ctx: &GpuContext, what: &str) -> bool {
+    if has_ray_queries(&ctx.device) {
+        return true;
+    }
+    let required = std::env::var("MEDIANCUT_REQUIRE_RAY_QUERIES").is_ok_and(|v| v == "1");
+    assert!(
+        !required,
+        "MEDIANCUT_REQUIRE_RAY_QUERIES=1, but the adapter '{}' has no ray queries (VK_KHR_ray_query): install lavapipe from Mesa 24 or later",
+        ctx.adapter_name()
+    );
+    eprintln!(
+        "SKIPPED: {what}: the adapter '{}' has no ray queries (VK_KHR_ray_query); set MEDIANCUT_REQUIRE_RAY_QUERIES=1 to fail instead",
+        ctx.adapter_name()
+    );
+    false
 }

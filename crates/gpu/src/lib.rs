@@ -1,34 +1,36 @@
-//! The GPU side of `mediancut`: adapter selection, the data layouts shared
-//! with the WGSL kernels, and the compute renderer.
+//! The GPU side of `mediancut`: the compute renderer on wgpu.
 //!
 //! Everything here takes `&wgpu::Device` and `&wgpu::Queue` from its caller
-//! (the CLI makes its own with [`context::GpuContext`]; the app shares its
+//! (the CLI makes its own with [`device::GpuContext`]; the app shares its
 //! eframe device; tests inject theirs).
 //!
-//! - [`context`]: instance, adapter ranking and device; the no-adapter error.
-//! - [`layout`]: Pod structs mirrored in WGSL (checked against naga).
-//! - [`pack`]: scene, map and lights packed into those layouts (CPU only).
-//! - [`plan`]: which rows, samples and lights each dispatch covers (pure).
-//! - [`kernels`], [`display`]: the long-lived compute pipelines.
-//! - [`renderer`]: buffers, dispatch, progressive accumulation.
-//! - [`readback`]: blocking and non-blocking reads of GPU buffers.
-//! - [`shaders`], [`trace`]: WGSL sources, and a ray-by-ray trace kernel for tests.
-//! - [`tracer`]: our BVH or the driver's ray queries, and the acceleration structure.
+//! The modules are layers, each using only those listed before it:
+//! - [`abi`]: what Rust and WGSL share, written once: the `Pod` records, their
+//!   texel layout, the binding table, the shared constants.
+//! - [`error`]: [`RenderError`], and the one error-scope helper.
+//! - [`device`]: instance, adapter ranking, the device's limits and features.
+//! - [`pack`]: scene, map, lights and strata packed into records (CPU only).
+//! - [`accel`]: the ray-query tracer's acceleration structure.
+//! - [`resources`]: the packed records as GPU textures and buffers, and their bind group.
+//! - [`pipelines`]: WGSL modules, the tracer choice, the lighting pipelines.
+//! - [`frame`]: dispatch planning, display, read-back.
+//! - [`renderer`]: the [`Renderer`] facade that drives them.
+//! - [`trace`]: a ray-by-ray trace kernel, for tests of the traversal.
 
-pub mod context;
-pub mod display;
-pub mod kernels;
-pub mod layout;
+pub mod abi;
+pub mod accel;
+pub mod device;
+pub mod error;
+pub mod frame;
 pub mod pack;
-pub mod plan;
-pub mod readback;
+pub mod pipelines;
 pub mod renderer;
-pub mod shaders;
+pub mod resources;
 pub mod trace;
-pub mod tracer;
 
-pub use context::{ContextError, GpuContext};
-pub use renderer::{Mode, RenderError, RenderSettings, Renderer};
-pub use tracer::{Tracer, TracerChoice};
+pub use device::{ContextError, GpuContext};
+pub use error::RenderError;
+pub use pipelines::{Mode, Tracer, TracerChoice};
+pub use renderer::{RenderSettings, Renderer};
 /// The one wgpu of the workspace, re-exported for callers.
 pub use wgpu;

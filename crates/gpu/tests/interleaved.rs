@@ -14,7 +14,7 @@ use mediancut_core::image::Image;
 use mediancut_core::lights::LightSet;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::frame::plan::interleave_for;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 struct Frame<'a> {
@@ -41,6 +41,9 @@ fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (
         seed: 5,
         light_interleave,
         mis: false,
+        specular_from_map: false,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

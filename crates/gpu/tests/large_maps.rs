@@ -14,7 +14,7 @@ use mediancut_core::envmap::{EnvSampler, EnvTransform};
 use mediancut_core::image::Image;
 use mediancut_core::scene::{Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::frame::plan::interleave_for;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 /// One renderer with `map` uploaded once (with `regions` strata), rendering
@@ -49,6 +49,9 @@ impl<'a> Bench<'a> {
             seed: 5,
             light_interleave: interleave_for(spp, r.light_count()),
             mis: false,
+            specular_from_map: false,
+            lights_in_environment: false,
+            dispatch_rays: RenderSettings::DISPATCH_RAYS,
         })
         .unwrap();
         r.render(spp, &mut |_, _| {}).unwrap();

@@ -10,7 +10,7 @@ use mediancut_gpu::{RenderError, Renderer, Tracer};
 /// A device on the CPU adapter with the renderer's limits, changed by `change`.
 fn device_with(label: &str, change: impl FnOnce(&mut wgpu::Limits)) -> (wgpu::Device, wgpu::Queue) {
     let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
-    let mut limits = mediancut_gpu::context::required_limits(&context.adapter);
+    let mut limits = mediancut_gpu::device::required_limits(&context.adapter);
     change(&mut limits);
     pollster::block_on(context.adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some(label),

@@ -71,6 +71,9 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             seed: 3,
             light_interleave: 1,
             mis: false,
+            specular_from_map: false,
+            lights_in_environment: false,
+            dispatch_rays: RenderSettings::DISPATCH_RAYS,
         };
         let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))
@@ -82,8 +85,11 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
         let blocking = r.read().unwrap().image;
 
         // Small steps: several bands per sample.
-        r.set_dispatch_rays(2000);
-        r.begin(settings).unwrap();
+        r.begin(RenderSettings {
+            dispatch_rays: 2000,
+            ..settings
+        })
+        .unwrap();
         let mut steps = 0;
         while r.samples_done() < 3 {
             r.step(1000).unwrap();

@@ -3,8 +3,8 @@
 //! struct's size and field offsets checked against naga's reflection.
 
 use mediancut_gpu::Tracer;
-use mediancut_gpu::layout::mirrored_structs;
-use mediancut_gpu::shaders::{ALL_FILES, ALL_KERNELS, BVH, RAY_QUERY};
+use mediancut_gpu::abi::mirrored_structs;
+use mediancut_gpu::pipelines::shaders::{ALL_KERNELS, BVH, RAY_QUERY, all_files};
 
 fn parse_and_validate(name: &str, source: &str) -> Result<naga::Module, String> {
     validate_with(name, source, naga::valid::Capabilities::default())
@@ -43,9 +43,38 @@ fn every_kernel_parses_and_validates() {
             }
         }
     }
-    // common.wgsl stands alone too: it declares only the triangles and needs nothing.
-    if let Err(e) = parse_and_validate("common.wgsl", mediancut_gpu::shaders::COMMON.source) {
-        errors.push(e);
+    // Each kernel's generated prelude (constants and bindings) stands alone too.
+    for kernel in ALL_KERNELS {
+        for tracer in [Tracer::Bvh, Tracer::RayQuery] {
+            let mut source = kernel.prelude(tracer);
+            for (name, _) in mediancut_gpu::abi::SHARED {
+                source.push_str(&format!("fn use_{name}() -> u32 {{ return {name}; }}\n"));
+            }
+            if tracer == Tracer::RayQuery {
+                source = format!("enable wgpu_ray_query;\n{source}");
+            }
+            // The prelude names the kernels' structs; declare stand-ins.
+            for ty in [
+                "Params",
+                "Light",
+                "Accumulator",
+                "TraceParams",
+                "TraceRay",
+                "Hit",
+                "DisplayParams",
+                "AccumulatorView",
+            ] {
+                source.push_str(&format!("struct {ty} {{ x: u32 }}\n"));
+            }
+            let with = naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY;
+            if let Err(e) = validate_with(
+                &format!("{} prelude ({tracer})", kernel.name),
+                &source,
+                with,
+            ) {
+                errors.push(e);
+            }
+        }
     }
     assert!(errors.is_empty(), "{}", errors.join("\n\n"));
 }
@@ -59,13 +88,13 @@ fn every_file_in_shaders_is_part_of_a_kernel() {
         .filter(|n| n.ends_with(".wgsl"))
         .collect();
     on_disk.sort();
-    let mut known: Vec<String> = ALL_FILES.iter().map(|f| f.name.to_string()).collect();
+    let mut known: Vec<String> = all_files().iter().map(|f| f.name.to_string()).collect();
     known.sort();
     assert_eq!(
         on_disk, known,
-        "shaders/ and mediancut_gpu::shaders::ALL_FILES disagree"
+        "shaders/ and mediancut_gpu::pipelines::shaders::all_files disagree"
     );
-    for file in ALL_FILES {
+    for file in all_files() {
         // ray_query.wgsl stands in for bvh.wgsl (Kernel::source_for).
         let stands_for = match file.name == RAY_QUERY.name {
             true => BVH.name,
@@ -122,9 +151,8 @@ fn gpu_structs_match_the_wgsl_layouts() {
 }
 
 #[test]
-fn texture_row_constants_match_the_wgsl() {
-    use mediancut_gpu::layout::{MATERIAL_ROW, NODE_ROW_TEXELS, SHADING_ROW, TRIANGLE_ROW};
-    let kernel = &mediancut_gpu::shaders::ENVIRONMENT_KERNEL;
+fn shared_constants_match_the_wgsl() {
+    let kernel = &mediancut_gpu::pipelines::shaders::ENVIRONMENT_KERNEL;
     let module = parse_and_validate(kernel.name, &kernel.source()).unwrap();
     let value = |name: &str| {
         let (_, c) = module
@@ -137,8 +165,58 @@ fn texture_row_constants_match_the_wgsl() {
             ref e => panic!("{name} is {e:?}"),
         }
     };
+    use mediancut_gpu::abi::{MATERIAL_ROW, NODE_ROW_TEXELS, SHADING_ROW, TRIANGLE_ROW};
     assert_eq!(value("NODE_ROW_TEXELS"), NODE_ROW_TEXELS);
     assert_eq!(value("TRIANGLE_ROW"), TRIANGLE_ROW);
     assert_eq!(value("SHADING_ROW"), SHADING_ROW);
     assert_eq!(value("MATERIAL_ROW"), MATERIAL_ROW);
+    for (name, v) in mediancut_gpu::abi::SHARED {
+        assert_eq!(value(name), *v, "{name}");
+    }
+}
+
+/// Every kernel's WGSL binds exactly its binding table: each global
+/// resource at the table's index, with the table's name, and nothing else.
+#[test]
+fn every_kernel_binds_its_binding_table() {
+    let mut errors = Vec::new();
+    for kernel in ALL_KERNELS {
+        for tracer in [Tracer::Bvh, Tracer::RayQuery] {
+            if tracer == Tracer::RayQuery && !kernel.traces() {
+                continue;
+            }
+            let source = kernel.source_for(tracer);
+            let with = naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY;
+            let module = match validate_with(kernel.name, &source, with) {
+                Ok(m) => m,
+                Err(e) => {
+                    errors.push(e);
+                    continue;
+                }
+            };
+            let mut in_wgsl: Vec<(u32, String)> = module
+                .global_variables
+                .iter()
+                .filter_map(|(_, g)| {
+                    let b = g.binding.as_ref()?;
+                    assert_eq!(b.group, 0);
+                    Some((b.binding, g.name.clone().unwrap_or_default()))
+                })
+                .collect();
+            in_wgsl.sort();
+            let mut table: Vec<(u32, String)> = kernel
+                .bindings_for(tracer)
+                .iter()
+                .map(|b| (b.index, b.name.to_string()))
+                .collect();
+            table.sort();
+            if in_wgsl != table {
+                errors.push(format!(
+                    "{} ({tracer}): WGSL {in_wgsl:?}, table {table:?}",
+                    kernel.name
+                ));
+            }
+        }
+    }
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
 }

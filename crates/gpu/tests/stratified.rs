@@ -14,7 +14,7 @@ use mediancut_core::envmap::{EnvSampler, EnvTransform};
 use mediancut_core::image::Image;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::frame::plan::interleave_for;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 struct Frame<'a> {
@@ -71,7 +71,6 @@ fn render_run(
     r.upload_environment(frame.map, &sampler).unwrap();
     r.upload_strata(&lights(frame.map, regions), frame.map, &sampler)
         .unwrap();
-    r.set_specular_from_map(specular_from_map);
     r.begin(RenderSettings {
         mode,
         camera: frame.camera,
@@ -81,6 +80,9 @@ fn render_run(
         seed,
         light_interleave: interleave_for(spp, r.light_count()),
         mis,
+        specular_from_map,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();
@@ -238,7 +240,6 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
     r.upload_environment(&split.residual, &EnvSampler::new(&split.residual))
         .unwrap();
     r.upload_lights(&split.lights).unwrap();
-    r.set_lights_in_environment(true);
     r.begin(RenderSettings {
         mode: Mode::Environment,
         camera,
@@ -248,6 +249,9 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
         seed: 4,
         light_interleave: interleave_for(64, r.light_count()),
         mis: false,
+        specular_from_map: false,
+        lights_in_environment: true,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(64, &mut |_, _| {}).unwrap();

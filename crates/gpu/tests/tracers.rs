@@ -12,7 +12,7 @@ use mediancut_core::envmap::{EnvSampler, EnvTransform};
 use mediancut_core::image::Image;
 use mediancut_core::scene::{CameraRequest, default_scene};
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::plan::interleave_for;
+use mediancut_gpu::frame::plan::interleave_for;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer, TracerChoice};
 
 fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
@@ -37,6 +37,9 @@ fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
         seed: 3,
         light_interleave: interleave_for(spp, r.light_count()),
         mis,
+        specular_from_map: false,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();
@@ -104,7 +107,7 @@ fn ray_queries_on_a_device_without_them_are_a_clear_error() {
     let ctx = context();
     // A device made without ray queries, whatever the adapter has.
     let (device, queue) = pollster::block_on(ctx.adapter.request_device(
-        &mediancut_gpu::context::device_descriptor(&ctx.adapter, "no ray queries", false),
+        &mediancut_gpu::device::device_descriptor(&ctx.adapter, "no ray queries", false),
     ))
     .unwrap();
     let info = ctx.adapter.get_info();

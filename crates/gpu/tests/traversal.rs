@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3};
 use mediancut_core::bvh::Bvh;
 use mediancut_core::scene::{Triangle, default_scene, shapes};
 use mediancut_gpu::Tracer;
-use mediancut_gpu::layout::GpuRay;
+use mediancut_gpu::abi::GpuRay;
 use mediancut_gpu::trace::trace_rays;
 
 /// A tiny deterministic generator.

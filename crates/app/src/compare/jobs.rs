@@ -223,6 +223,9 @@ pub fn settings_for(
             .lights_per_sample
             .map_or(1, |l| l.interleave(s.spp, lights)),
         mis: s.mis,
+        specular_from_map: false,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     }
 }
 

@@ -7,7 +7,7 @@
 //! Every finished render is kept with its settings (`runs/ID.json` beside
 //! `runs/ID.exr`), so an interrupted study resumes where it stopped.
 //!
-//! [`jobs`] lays out and records the configurations, [`metrics`] measures
+//! `args` holds the command line, [`jobs`] lays out and records the configurations, [`metrics`] measures
 //! them, [`report`] writes the page.
 //!
 //! Errors are against the reference, on linear radiance: RMSE over all
@@ -15,111 +15,27 @@
 //! 0.01)`; and the mean absolute difference of the tone-mapped 8-bit images
 //! (divided by 255).
 
+mod args;
 mod jobs;
 mod metrics;
 mod report;
 
+pub use args::{CompareArgs, McSpp};
 pub use metrics::{Errors, REL_MSE_EPSILON, errors, heat_map, noise_floor};
 
 use jobs::{ImageSettings, JobKind, RunRecord, plan_jobs, read_json, read_sized_exr, settings_for};
 use report::{plot_svg, report_html};
 
-use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::Args;
-use mediancut_core::bvh::Bvh;
-use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
-use mediancut_core::lights::{CutOptions, Placement, regions_figure};
-use mediancut_core::partition::Method;
-use mediancut_gpu::{GpuContext, Mode};
+use mediancut_core::lights::{CutOptions, regions_figure};
+use mediancut_gpu::{Mode, RenderSettings};
 use serde_json::json;
 
 use crate::error::{Result, io, usage};
-use crate::inputs::{
-    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource, cut, load_map,
-    load_scene_as, ms, parse_size, write_json,
-};
-
-#[derive(Debug, Args)]
-pub struct CompareArgs {
-    /// The scene (.gltf or .glb); the built-in scene when omitted.
-    pub scene: Option<PathBuf>,
-    /// The environment map; the built-in sky when omitted.
-    #[arg(long)]
-    pub env: Option<PathBuf>,
-    /// Light counts for the median cut renders.
-    #[arg(long, value_delimiter = ',', default_value = "4,16,64,256")]
-    pub lights: Vec<usize>,
-    /// Partition methods: median-cut, variance.
-    #[arg(long, value_delimiter = ',', default_value = "median-cut,variance")]
-    pub methods: Vec<Method>,
-    /// Light placements: centroid, center, lum2.
-    #[arg(long, value_delimiter = ',', default_value = "centroid")]
-    pub place: Vec<Placement>,
-    /// Samples per pixel of the environment renders.
-    #[arg(long, value_delimiter = ',', default_value = "1,4,16,64")]
-    pub spp: Vec<u32>,
-    /// Samples per pixel of the median cut renders (antialiasing only), or
-    /// "matched": each run takes as many samples as it has lights (up to
-    /// --reference-spp), so that with --lights-per-sample interleaved every
-    /// light is evaluated once per pixel at a sub-pixel position of its
-    /// own and outlines are anti-aliased like the reference's, for the
-    /// same shadow rays.
-    #[arg(long, default_value = "4", value_parser = parse_mc_spp)]
-    pub mc_spp: McSpp,
-    /// How median cut renders spread their lights over a pixel's samples:
-    /// all (every light at every sample, the default here: the study's
-    /// errors at a given spp), interleaved (each light once per pixel, far
-    /// fewer shadow rays), or "all,interleaved" to compare them at equal time.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
-    pub lights_per_sample: Vec<LightsPerSample>,
-    /// Region counts of the stratified renders (at each --spp); none by default.
-    #[arg(long, value_delimiter = ',')]
-    pub strata: Vec<usize>,
-    /// Environment renders add BRDF sampling, combined by MIS.
-    #[arg(long)]
-    pub mis: bool,
-    /// Median cut runs' specular lobe: from the lights, from the map
-    /// (`render --specular`), or both (lights,environment).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "lights")]
-    pub specular: Vec<SpecularSource>,
-    /// Samples per pixel of the environment-lit reference.
-    #[arg(long, default_value_t = 1024)]
-    pub reference_spp: u32,
-    /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "320x240", value_parser = parse_size)]
-    pub size: (u32, u32),
-    #[command(flatten)]
-    pub view: CameraArgs,
-    #[command(flatten)]
-    pub look: LookArgs,
-    #[command(flatten)]
-    pub env_args: EnvArgs,
-    /// The report folder (created; finished renders in it are reused).
-    #[arg(short = 'o', long, default_value = "report")]
-    pub output: PathBuf,
-    #[command(flatten)]
-    pub gpu: GpuArgs,
-}
-
-/// `--mc-spp`: a sample count, or one sample per light.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum McSpp {
-    Fixed(u32),
-    Matched,
-}
-
-fn parse_mc_spp(s: &str) -> std::result::Result<McSpp, String> {
-    match s {
-        "matched" => Ok(McSpp::Matched),
-        _ => s
-            .parse()
-            .map(McSpp::Fixed)
-            .map_err(|_| format!("'{s}': a number of samples, or 'matched'")),
-    }
-}
+use crate::inputs::{LightsPerSample, cut, ms, write_json};
+use crate::prepared::{Inputs, Prepared};
 
 /// Run `mediancut compare`.
 pub fn compare(args: &CompareArgs) -> Result<()> {
@@ -162,10 +78,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&runs_dir)
         .map_err(io(&args.output, "cannot create the report folder"))?;
 
-    let scene = load_scene_as(args.scene.as_deref(), args.look.clay)?;
-    let bvh = Bvh::build(&scene.triangles);
-    let map = load_map(args.env.as_deref())?;
-    let camera = args.view.choose(&scene, args.size)?;
+    let inputs = Inputs::load(args.scene.as_deref(), args.look.clay, args.env.as_deref())?;
+    let mut prepared = Prepared::new(inputs, &args.view, args.size, &args.gpu)?;
+    let (map, sampler) = (&prepared.inputs.map, &prepared.inputs.sampler);
+    let (camera, tracer) = (prepared.camera, prepared.tracer);
+    let renderer = &mut prepared.renderer;
+    let env_table_ms = prepared.input_times.env_table;
     let (width, height) = args.size;
     let base_settings = ImageSettings {
         scene: args
@@ -191,15 +109,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         version: env!("CARGO_PKG_VERSION").into(),
     };
 
-    let context = GpuContext::new(args.gpu.adapter.as_deref())?;
-    let adapter = context.adapter_name();
-    let tracer = args.gpu.tracer.resolve(&context.device, &context.adapter)?;
-    let mut renderer = crate::render::new_renderer(&context, tracer)?;
-    renderer.upload_scene(&scene, &bvh)?;
-    let t = Instant::now();
-    let sampler = EnvSampler::new(&map);
-    let env_table_ms = ms(t);
-    renderer.upload_environment(&map, &sampler)?;
+    let adapter = prepared.context.adapter_name();
 
     let jobs = plan_jobs(args);
 
@@ -298,19 +208,21 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 let t = Instant::now();
                 let (lights_used, preprocess_ms) = match job.kind {
                     JobKind::MedianCut { cut: options, .. } => {
-                        renderer.upload_lights(&cut(&map, &transform, &options)?)?;
+                        renderer.upload_lights(&cut(map, &transform, &options)?)?;
                         (renderer.light_count(), ms(t))
                     }
                     JobKind::Stratified { cut: options } => {
-                        let set = cut(&map, &transform, &options)?;
-                        renderer.upload_strata(&set, &map, &sampler)?;
+                        let set = cut(map, &transform, &options)?;
+                        renderer.upload_strata(&set, map, sampler)?;
                         (renderer.light_count(), ms(t))
                     }
                     JobKind::Environment { .. } => (0, env_table_ms),
                 };
-                renderer.set_specular_from_map(job.specular_from_map());
                 let t = Instant::now();
-                renderer.begin(settings_for(&settings, job.mode(), transform, lights_used))?;
+                renderer.begin(RenderSettings {
+                    specular_from_map: job.specular_from_map(),
+                    ..settings_for(&settings, job.mode(), transform, lights_used)
+                })?;
                 renderer.render(job.spp, &mut |_, _| bar.tick())?;
                 let out = renderer.read()?;
                 let render_ms = ms(t);
@@ -344,7 +256,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     for &method in &args.methods {
         for &n in &args.lights {
             let set = cut(
-                &map,
+                map,
                 &transform,
                 &CutOptions {
                     lights: n,
@@ -353,7 +265,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 },
             )?;
             let name = format!("figures/{}-{n}.png", method.name());
-            regions_figure(&map, &set, None).write_png(&args.output.join(&name), 0.0)?;
+            regions_figure(map, &set, None).write_png(&args.output.join(&name), 0.0)?;
             figures.push((method, n, name));
         }
     }

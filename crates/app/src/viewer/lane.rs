@@ -38,11 +38,9 @@ impl Lane {
         queue: &wgpu::Queue,
         egui_renderer: &EguiRenderer,
         size: (u32, u32),
-        dispatch_rays: u64,
         tracer: Tracer,
     ) -> Result<Self, RenderError> {
-        let mut renderer = Renderer::new(device, queue, tracer)?;
-        renderer.set_dispatch_rays(dispatch_rays);
+        let renderer = Renderer::new(device, queue, tracer)?;
         let (texture, view) = make_texture(device, size);
         let texture_id =
             egui_renderer

@@ -21,83 +21,86 @@ impl ViewerApp {
                 (Mode::MedianCut, "Median cut"),
                 (Mode::Stratified, "Stratified"),
             ] {
-                if ui.selectable_label(self.mode == mode, label).clicked() {
+                if ui
+                    .selectable_label(self.lighting.mode == mode, label)
+                    .clicked()
+                {
                     self.set_mode(mode);
                 }
             }
         });
         ui.label("Space toggles");
-        let mut split = self.split.is_some();
+        let mut split = self.lanes.split.is_some();
         if ui
             .checkbox(&mut split, "A/B split (drag the divider)")
             .changed()
         {
             self.set_split(split);
         }
-        let mut difference = self.split.as_ref().is_some_and(|s| s.difference);
+        let mut difference = self.lanes.split.as_ref().is_some_and(|s| s.difference);
         let toggled = ui
             .add_enabled(
-                self.split.is_some(),
+                self.lanes.split.is_some(),
                 egui::Checkbox::new(&mut difference, "difference (median cut vs environment)"),
             )
             .changed();
-        if toggled && let Some(split) = &mut self.split {
+        if toggled && let Some(split) = &mut self.lanes.split {
             split.difference = difference;
         }
         ui.separator();
 
         ui.label("Median cut lights");
-        let mut exponent = (self.light_count as f32).log2().round() as u32;
+        let mut exponent = (self.lighting.light_count as f32).log2().round() as u32;
         let slider = ui.add(egui::Slider::new(&mut exponent, 0..=12).text("lights 2^k"));
         if slider.changed() {
-            self.light_count = 1 << exponent;
+            self.lighting.light_count = 1 << exponent;
             self.recut();
         }
         ui.horizontal(|ui| {
-            let mut n = self.light_count;
+            let mut n = self.lighting.light_count;
             let drag = ui.add(egui::DragValue::new(&mut n).range(1..=4096).prefix("n = "));
-            if drag.changed() && n != self.light_count {
-                self.light_count = n;
+            if drag.changed() && n != self.lighting.light_count {
+                self.lighting.light_count = n;
                 self.recut();
             }
-            if ui.button("/2").clicked() && self.light_count > 1 {
-                self.light_count /= 2;
+            if ui.button("/2").clicked() && self.lighting.light_count > 1 {
+                self.lighting.light_count /= 2;
                 self.recut();
             }
-            if ui.button("x2").clicked() && self.light_count < 4096 {
-                self.light_count *= 2;
+            if ui.button("x2").clicked() && self.lighting.light_count < 4096 {
+                self.lighting.light_count *= 2;
                 self.recut();
             }
         });
-        let before = self.placement;
+        let before = self.lighting.placement;
         egui::ComboBox::from_label("placement")
-            .selected_text(self.placement.name())
+            .selected_text(self.lighting.placement.name())
             .show_ui(ui, |ui| {
                 for p in [Placement::Centroid, Placement::Center, Placement::Lum2] {
-                    ui.selectable_value(&mut self.placement, p, p.name());
+                    ui.selectable_value(&mut self.lighting.placement, p, p.name());
                 }
             });
-        let method_before = self.method;
+        let method_before = self.lighting.method;
         egui::ComboBox::from_label("method")
-            .selected_text(self.method.name())
+            .selected_text(self.lighting.method.name())
             .show_ui(ui, |ui| {
                 for m in [Method::MedianCut, Method::Variance] {
-                    ui.selectable_value(&mut self.method, m, m.name());
+                    ui.selectable_value(&mut self.lighting.method, m, m.name());
                 }
             });
-        if self.placement != before || self.method != method_before {
+        if self.lighting.placement != before || self.lighting.method != method_before {
             self.recut();
         }
         ui.horizontal(|ui| {
             let specular = ui
-                .checkbox(&mut self.specular_from_map, "specular from map")
+                .checkbox(&mut self.lighting.specular_from_map, "specular from map")
                 .on_hover_text("median cut: glossy surfaces reflect the map (one GGX sample a camera sample) instead of n highlights; the lights keep the diffuse lobe");
             // MIS is part of the environment frame's settings: a change
             // restarts that frame by itself. The split is the renderer's state.
-            ui.checkbox(&mut self.mis, "MIS")
+            ui.checkbox(&mut self.lighting.mis, "MIS")
                 .on_hover_text("environment lighting: a BRDF sample beside each map sample, combined by the power heuristic");
             if specular.changed() {
-                self.restart = true;
+                self.pace.restart = true;
             }
         });
         ui.separator();
@@ -105,35 +108,36 @@ impl ViewerApp {
         ui.heading("Image");
         ui.horizontal(|ui| {
             let slider =
-                ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure"));
+                ui.add(egui::Slider::new(&mut self.look.exposure, -10.0..=10.0).text("exposure"));
             if slider.changed() {
-                self.auto_exposure = false;
-                self.exposure_pending = false;
+                self.look.auto_exposure = false;
+                self.look.exposure_pending = false;
             }
             if ui
-                .selectable_label(self.auto_exposure, "auto")
+                .selectable_label(self.look.auto_exposure, "auto")
                 .on_hover_text("the objects' median luminance at mid-grey, from the first sample")
                 .clicked()
             {
-                self.auto_exposure = !self.auto_exposure;
-                self.exposure_pending = self.auto_exposure;
+                self.look.auto_exposure = !self.look.auto_exposure;
+                self.look.exposure_pending = self.look.auto_exposure;
             }
         });
         ui.horizontal(|ui| {
-            let mut stop = self.stop_at.is_some();
+            let mut stop = self.pace.stop_at.is_some();
             ui.checkbox(&mut stop, "stop at");
-            let mut n = self.stop_at.unwrap_or(256);
+            let mut n = self.pace.stop_at.unwrap_or(256);
             ui.add_enabled(
                 stop,
                 egui::DragValue::new(&mut n).range(1..=65536).suffix(" spp"),
             );
-            self.stop_at = stop.then_some(n);
+            self.pace.stop_at = stop.then_some(n);
         });
         let rotate = ui.add(
-            egui::Slider::new(&mut self.env_rotate, -180.0..=180.0).text("env rotation (deg)"),
+            egui::Slider::new(&mut self.lighting.env_rotate, -180.0..=180.0)
+                .text("env rotation (deg)"),
         );
         let scale = ui.add(
-            egui::Slider::new(&mut self.env_scale, 0.0..=10.0)
+            egui::Slider::new(&mut self.lighting.env_scale, 0.0..=10.0)
                 .logarithmic(true)
                 .text("env scale"),
         );
@@ -141,16 +145,16 @@ impl ViewerApp {
             self.recut();
         }
         ui.horizontal(|ui| {
-            let c = ui.checkbox(&mut self.clay, "clay");
+            let c = ui.checkbox(&mut self.lighting.clay, "clay");
             let a = ui.add_enabled(
-                self.clay,
-                egui::Slider::new(&mut self.clay_albedo, 0.0..=1.0).text("albedo"),
+                self.lighting.clay,
+                egui::Slider::new(&mut self.lighting.clay_albedo, 0.0..=1.0).text("albedo"),
             );
             if c.changed() || a.changed() {
-                self.scene_dirty = true;
+                self.pace.scene_dirty = true;
             }
         });
-        let mut size = self.size;
+        let mut size = self.view.size;
         egui::ComboBox::from_label("resolution")
             .selected_text(format!("{}x{}", size.0, size.1))
             .show_ui(ui, |ui| {
@@ -160,8 +164,8 @@ impl ViewerApp {
             });
         self.resize(size);
         if ui.button("Reset camera").clicked() {
-            self.orbit = self.home;
-            self.restart = true;
+            self.view.orbit = self.view.home;
+            self.pace.restart = true;
         }
         ui.separator();
 
@@ -186,28 +190,28 @@ impl ViewerApp {
         ui.separator();
 
         ui.heading("Statistics");
-        ui.label(format!("adapter: {}", self.adapter));
-        ui.label(format!("tracer: {}", self.main.renderer.tracer()));
+        ui.label(format!("adapter: {}", self.gpu.adapter));
+        ui.label(format!("tracer: {}", self.lanes.main.renderer.tracer()));
         ui.label(format!(
             "scene: {} ({} triangles)",
-            self.scene.name,
-            self.scene.triangles.len()
+            self.inputs.scene.name,
+            self.inputs.scene.triangles.len()
         ));
         ui.label(format!(
             "map: {} ({}x{})",
-            self.map.name,
-            self.map.width(),
-            self.map.height()
+            self.inputs.map.name,
+            self.inputs.map.width(),
+            self.inputs.map.height()
         ));
         ui.label(format!("samples: {}", self.samples()));
-        ui.label(format!("lights: {}", self.lights.lights.len()));
-        ui.checkbox(&mut self.show_timings, "timings");
-        if self.show_timings {
-            ui.label(format!("median cut: {:.1} ms", self.median_cut_ms));
-            ui.label(format!("frame: {:.0} ms", self.frame_ms));
+        ui.label(format!("lights: {}", self.lighting.lights.lights.len()));
+        ui.checkbox(&mut self.pace.show_timings, "timings");
+        if self.pace.show_timings {
+            ui.label(format!("median cut: {:.1} ms", self.lighting.median_cut_ms));
+            ui.label(format!("frame: {:.0} ms", self.pace.frame_ms));
             ui.label(format!(
                 "rays/s: {:.2} M{}",
-                self.rays_per_second / 1e6,
+                self.pace.rays_per_second / 1e6,
                 if self.busy() {
                     ""
                 } else {
@@ -226,11 +230,11 @@ impl ViewerApp {
             }
         };
         dialog.open();
-        self.dialog = Some((kind, dialog));
+        self.panels.dialog = Some((kind, dialog));
     }
 
     pub(super) fn show_dialog(&mut self, ctx: &egui::Context) {
-        let Some((_, dialog)) = &mut self.dialog else {
+        let Some((_, dialog)) = &mut self.panels.dialog else {
             return;
         };
         let selected = dialog
@@ -240,21 +244,21 @@ impl ViewerApp {
             .flatten();
         let visible = dialog.visible();
         if let Some(path) = selected {
-            let (kind, _) = self.dialog.take().expect("dialog is open");
+            let (kind, _) = self.panels.dialog.take().expect("dialog is open");
             match kind {
                 Dialog::OpenScene | Dialog::OpenMap => self.open(&path),
                 Dialog::SaveImage => self.save_image(&path),
                 Dialog::SaveLights => self.save_lights(&path),
             }
         } else if !visible {
-            self.dialog = None;
+            self.panels.dialog = None;
         }
     }
 
     pub(super) fn map_panel(&mut self, ui: &mut egui::Ui) {
-        let figure = self.figure.get_or_insert_with(|| {
+        let figure = self.panels.figure.get_or_insert_with(|| {
             // A figure at most 1024 wide is plenty for a panel.
-            let image = regions_figure(&self.map, &self.lights, None).shrunk(1024);
+            let image = regions_figure(&self.inputs.map, &self.lighting.lights, None).shrunk(1024);
             let bytes = image.to_srgb8(0.0);
             let color = egui::ColorImage::from_rgba_unmultiplied(
                 [image.width() as usize, image.height() as usize],
@@ -268,8 +272,9 @@ impl ViewerApp {
             figure.id(),
             egui::vec2(width, width / 2.0),
         )));
-        let total = luminance_f64(self.lights.map.integral);
+        let total = luminance_f64(self.lighting.lights.map.integral);
         let brightest = self
+            .lighting
             .lights
             .lights
             .iter()
@@ -278,7 +283,7 @@ impl ViewerApp {
         if total > 0.0 {
             ui.label(format!(
                 "{} regions; brightest light {:.1} % of the energy",
-                self.lights.lights.len(),
+                self.lighting.lights.lights.len(),
                 100.0 * brightest / total
             ));
         }

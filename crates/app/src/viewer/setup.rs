@@ -1,5 +1,5 @@
 //! How the viewer starts: its options, the wgpu setup it asks eframe for
-//! (the adapter chosen by `mediancut_gpu::context`), and the window.
+//! (the adapter chosen by `mediancut_gpu::device`), and the window.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -29,15 +29,15 @@ pub struct ViewerOptions {
 /// limits and ray queries where the adapter has them.
 pub fn wgpu_setup(adapter: Option<String>, prefer_cpu: bool) -> egui_wgpu::WgpuSetup {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
-    setup.instance_descriptor.backends = mediancut_gpu::context::backends();
-    let wanted = mediancut_gpu::context::wanted_adapter(adapter.as_deref());
+    setup.instance_descriptor.backends = mediancut_gpu::device::backends();
+    let wanted = mediancut_gpu::device::wanted_adapter(adapter.as_deref());
     setup.native_adapter_selector = Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| {
-        mediancut_gpu::context::choose_adapter(adapters, wanted.as_deref(), prefer_cpu)
+        mediancut_gpu::device::choose_adapter(adapters, wanted.as_deref(), prefer_cpu)
             .map_err(|e| e.to_string())
     }));
     setup.device_descriptor = Arc::new(|adapter| {
         let mut descriptor =
-            mediancut_gpu::context::device_descriptor(adapter, "mediancut viewer", true);
+            mediancut_gpu::device::device_descriptor(adapter, "mediancut viewer", true);
         // The adapter's own limit (the map is a texture), at least what
         // the viewer's images need.
         let side = &mut descriptor.required_limits.max_texture_dimension_2d;

@@ -2,8 +2,9 @@
 //! into an RGBA8 storage texture on the GPU, or the heat map of its
 //! difference from a second frame. Used by the viewer; nothing is read back.
 
-use crate::layout::GpuDisplayParams;
-use crate::shaders::{DIFFERENCE_KERNEL, DISPLAY_KERNEL};
+use crate::abi::bindings::{DISPLAY_PARAMS, OUTPUT, SUMS, SUMS_B};
+use crate::abi::{GpuDisplayParams, WORKGROUP_SIZE};
+use crate::pipelines::shaders::{DIFFERENCE_KERNEL, DISPLAY_KERNEL};
 
 /// Which display kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,21 +88,21 @@ impl DisplayKernels {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         let mut entries = vec![
             wgpu::BindGroupEntry {
-                binding: 0,
+                binding: DISPLAY_PARAMS.index,
                 resource: self.params.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
-                binding: 1,
+                binding: SUMS.index,
                 resource: frame.accumulator.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
-                binding: 2,
+                binding: OUTPUT.index,
                 resource: wgpu::BindingResource::TextureView(target),
             },
         ];
         if let Some(o) = &other {
             entries.push(wgpu::BindGroupEntry {
-                binding: 3,
+                binding: SUMS_B.index,
                 resource: o.accumulator.as_entire_binding(),
             });
         }
@@ -115,7 +116,7 @@ impl DisplayKernels {
             let mut pass = encoder.begin_compute_pass(&Default::default());
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(width.div_ceil(64), height, 1);
+            pass.dispatch_workgroups(width.div_ceil(WORKGROUP_SIZE), height, 1);
         }
         queue.submit([encoder.finish()]);
     }

@@ -3,6 +3,8 @@
 //! to keep under GPU watchdogs and to report progress, and no invocation
 //! sums more lights than lavapipe (Mesa 22.3) finishes reliably.
 
+use crate::pipelines::Mode;
+
 /// Rays per dispatch we aim for: about a quarter of a second on lavapipe,
 /// a millisecond on a desktop GPU.
 pub const RAYS_PER_DISPATCH: u64 = 1 << 20;
@@ -14,7 +16,7 @@ pub const SAMPLES_PER_DISPATCH: u32 = 64;
 
 /// The row permutation of a dispatch of `rows` rows: invocation row r shades
 /// row (r x stride) mod rows of the dispatch's band (pixel_index in
-/// shading.wgsl). lavapipe hands each of its threads one contiguous range of
+/// frame.wgsl). lavapipe hands each of its threads one contiguous range of
 /// a dispatch's workgroups; with rows in order one thread got the sky and
 /// the other the ground, and a core stood idle a quarter of the time on the
 /// built-in scene. The stride nearest rows / phi that is coprime with rows
@@ -34,33 +36,6 @@ pub fn row_stride(rows: u32) -> u32 {
         .flat_map(|d| [ideal.saturating_sub(d), ideal + d])
         .find(|&s| s >= 1 && gcd(s, rows) == 1)
         .unwrap_or(1)
-}
-
-/// Which lighting a frame uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// The median cut lights, one shadow ray per light.
-    MedianCut,
-    /// The full map, importance-sampled (the ground truth).
-    Environment,
-    /// The median cut regions as strata of the map: one importance sample
-    /// inside each region, unbiased like `Environment`, with far less noise.
-    Stratified,
-}
-
-impl Mode {
-    /// Whether the frame goes through the lights (median cut and stratified).
-    pub fn uses_lights(self) -> bool {
-        matches!(self, Mode::MedianCut | Mode::Stratified)
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::MedianCut => "median-cut",
-            Mode::Environment => "environment",
-            Mode::Stratified => "stratified",
-        }
-    }
 }
 
 /// One dispatch of a frame: rows `row .. row + rows`, samples

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
 
-use crate::layout::ACCUMULATOR_HEADER_BYTES;
+use crate::abi::ACCUMULATOR_HEADER_BYTES;
 
 /// Copy `size` bytes of `source` (which needs `COPY_SRC`) into host memory
 /// and wait for them. wgpu runs `map_async`'s callback during `poll`, so the

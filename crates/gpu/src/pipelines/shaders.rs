@@ -1,7 +1,14 @@
-//! WGSL sources. WGSL has no includes, so each kernel's module is its
-//! include files followed by the kernel file, concatenated in order.
+//! WGSL sources, one file a concept (the environment map, the BVH, the
+//! materials, ...). WGSL has no imports, so a kernel's module is a
+//! generated prelude (the constants and bindings of [`crate::abi`]) and its
+//! files, concatenated in the order of the kernel's table below. Why no
+//! module composer (naga_oil) is used: docs/design.md, Shaders.
 
-use crate::tracer::Tracer;
+use crate::abi::bindings::{self, Binding};
+use crate::abi::constants::{
+    LIGHTING_ENVIRONMENT, LIGHTING_MEDIAN_CUT, LIGHTING_STRATIFIED, wgsl_constants,
+};
+use crate::pipelines::tracer::Tracer;
 
 /// A shader file of `shaders/`, embedded at build time.
 pub struct ShaderFile {
@@ -13,16 +20,24 @@ macro_rules! shader_file {
     ($name:literal) => {
         ShaderFile {
             name: $name,
-            source: include_str!(concat!("../../../shaders/", $name)),
+            source: include_str!(concat!("../../../../shaders/", $name)),
         }
     };
 }
 
-pub const COMMON: ShaderFile = shader_file!("common.wgsl");
+pub const MATH: ShaderFile = shader_file!("math.wgsl");
+pub const SAMPLING: ShaderFile = shader_file!("sampling.wgsl");
+pub const GEOMETRY: ShaderFile = shader_file!("geometry.wgsl");
 pub const BVH: ShaderFile = shader_file!("bvh.wgsl");
 /// Stands in for [`BVH`] in every kernel built for [`Tracer::RayQuery`].
 pub const RAY_QUERY: ShaderFile = shader_file!("ray_query.wgsl");
-pub const SHADING: ShaderFile = shader_file!("shading.wgsl");
+pub const FRAME: ShaderFile = shader_file!("frame.wgsl");
+pub const MATERIALS: ShaderFile = shader_file!("materials.wgsl");
+pub const TEXTURES: ShaderFile = shader_file!("textures.wgsl");
+pub const SURFACE: ShaderFile = shader_file!("surface.wgsl");
+pub const BRDF: ShaderFile = shader_file!("brdf.wgsl");
+pub const ENVMAP: ShaderFile = shader_file!("envmap.wgsl");
+pub const LIGHTS: ShaderFile = shader_file!("lights.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
 pub const STRATIFIED: ShaderFile = shader_file!("stratified.wgsl");
@@ -30,25 +45,22 @@ pub const LIGHTING: ShaderFile = shader_file!("lighting.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 
-/// Every file in `shaders/` (a test checks that none is missing).
-pub const ALL_FILES: [&ShaderFile; 10] = [
-    &LIGHTING,
-    &COMMON,
-    &BVH,
-    &RAY_QUERY,
-    &SHADING,
-    &MEDIAN_CUT,
-    &ENVIRONMENT,
-    &STRATIFIED,
-    &TRACE,
-    &DISPLAY,
-];
+/// Every file in `shaders/` (a test checks that none is missing): the
+/// lighting kernel's, and those of no other kernel.
+pub fn all_files() -> Vec<&'static ShaderFile> {
+    let mut files = LIGHTING_FILES.to_vec();
+    files.extend([&RAY_QUERY, &TRACE, &DISPLAY]);
+    files
+}
 
-/// A compute kernel: its name, entry point, the files of its module and the
-/// values of its pipeline-overridable constants.
+/// A compute kernel: its name, entry point, its bindings, the files of its
+/// module and the values of its pipeline-overridable constants.
 pub struct Kernel {
     pub name: &'static str,
     pub entry_point: &'static str,
+    /// Its bindings for the BVH tracer ([`bindings::with_tracer`] adds the
+    /// acceleration structure for ray queries).
+    pub bindings: &'static [Binding],
     pub files: &'static [&'static ShaderFile],
     pub constants: &'static [(&'static str, f64)],
 }
@@ -59,11 +71,25 @@ impl Kernel {
         self.source_for(Tracer::Bvh)
     }
 
-    /// The module's WGSL for `tracer`: the files in order, ray_query.wgsl
-    /// in place of bvh.wgsl for ray queries, and every `enable` directive
-    /// moved to the top (WGSL wants them before any declaration).
+    /// The bindings of the kernel built for `tracer`.
+    pub fn bindings_for(&self, tracer: Tracer) -> Vec<Binding> {
+        bindings::with_tracer(self.bindings, tracer == Tracer::RayQuery)
+    }
+
+    /// The generated prelude of the kernel built for `tracer`: the shared
+    /// constants, then the WGSL declarations of its bindings.
+    pub fn prelude(&self, tracer: Tracer) -> String {
+        wgsl_constants() + &bindings::wgsl_declarations(&self.bindings_for(tracer))
+    }
+
+    /// The module's WGSL for `tracer`: the prelude and the files in order,
+    /// ray_query.wgsl in place of bvh.wgsl for ray queries, and every
+    /// `enable` directive moved to the top (WGSL wants them before any
+    /// declaration).
     pub fn source_for(&self, tracer: Tracer) -> String {
         let (mut head, mut body) = (String::new(), String::new());
+        body.push_str("// ---- prelude (generated) ----\n");
+        body.push_str(&self.prelude(tracer));
         for f in self.files {
             let f = match (tracer, f.name == BVH.name) {
                 (Tracer::RayQuery, true) => &RAY_QUERY,
@@ -114,46 +140,56 @@ impl Kernel {
     }
 }
 
-/// The files of the lighting kernel: one module, whose `LIGHTING`
-/// override picks the lighting (lighting.wgsl).
+/// The files of the lighting kernel, in order: one module, whose
+/// `LIGHTING` override picks the lighting (lighting.wgsl).
 const LIGHTING_FILES: &[&ShaderFile] = &[
-    &COMMON,
+    &MATH,
+    &SAMPLING,
+    &GEOMETRY,
     &BVH,
-    &SHADING,
+    &FRAME,
+    &MATERIALS,
+    &TEXTURES,
+    &SURFACE,
+    &BRDF,
+    &ENVMAP,
+    &LIGHTS,
     &MEDIAN_CUT,
     &ENVIRONMENT,
     &STRATIFIED,
     &LIGHTING,
 ];
 
-pub const MEDIAN_CUT_KERNEL: Kernel = Kernel {
-    name: "median_cut",
-    entry_point: "lighting",
-    files: LIGHTING_FILES,
-    constants: &[("LIGHTING", 0.0)],
-};
-pub const ENVIRONMENT_KERNEL: Kernel = Kernel {
-    name: "environment",
-    entry_point: "lighting",
-    files: LIGHTING_FILES,
-    constants: &[("LIGHTING", 1.0)],
-};
-pub const STRATIFIED_KERNEL: Kernel = Kernel {
-    name: "stratified",
-    entry_point: "lighting",
-    files: LIGHTING_FILES,
-    constants: &[("LIGHTING", 2.0)],
-};
+/// The lighting kernel with its `LIGHTING` override set to `lighting`.
+const fn lighting_kernel(name: &'static str, lighting: u32) -> Kernel {
+    Kernel {
+        name,
+        entry_point: "lighting",
+        bindings: bindings::LIGHTING,
+        files: LIGHTING_FILES,
+        constants: match lighting {
+            LIGHTING_MEDIAN_CUT => &[("LIGHTING", LIGHTING_MEDIAN_CUT as f64)],
+            LIGHTING_ENVIRONMENT => &[("LIGHTING", LIGHTING_ENVIRONMENT as f64)],
+            _ => &[("LIGHTING", LIGHTING_STRATIFIED as f64)],
+        },
+    }
+}
+
+pub const MEDIAN_CUT_KERNEL: Kernel = lighting_kernel("median_cut", LIGHTING_MEDIAN_CUT);
+pub const ENVIRONMENT_KERNEL: Kernel = lighting_kernel("environment", LIGHTING_ENVIRONMENT);
+pub const STRATIFIED_KERNEL: Kernel = lighting_kernel("stratified", LIGHTING_STRATIFIED);
 pub const TRACE_KERNEL: Kernel = Kernel {
     name: "trace",
     entry_point: "trace",
-    files: &[&COMMON, &BVH, &TRACE],
+    bindings: bindings::TRACE,
+    files: &[&MATH, &GEOMETRY, &BVH, &TRACE],
     constants: &[],
 };
 
 pub const DISPLAY_KERNEL: Kernel = Kernel {
     name: "display",
     entry_point: "display",
+    bindings: bindings::DISPLAY,
     files: &[&DISPLAY],
     constants: &[],
 };
@@ -162,6 +198,7 @@ pub const DISPLAY_KERNEL: Kernel = Kernel {
 pub const DIFFERENCE_KERNEL: Kernel = Kernel {
     name: "difference",
     entry_point: "difference",
+    bindings: bindings::DISPLAY,
     files: &[&DISPLAY],
     constants: &[],
 };

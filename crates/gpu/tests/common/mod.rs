@@ -20,21 +20,13 @@ pub fn context() -> GpuContext {
 }
 
 /// The tracers to test: both, where the device has ray queries (lavapipe
-/// from Mesa 24 on, as CI installs). Without them the ray-query half fails,
-/// unless `MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1` says the driver is known
-/// to lack them (Mesa 22.3), which skips it out loud.
+/// from Mesa 24 on, as CI installs); else the BVH alone, saying so
+/// (`mediancut_gpu::device::ray_queries_for_tests`).
 pub fn tracers(ctx: &GpuContext) -> Vec<Tracer> {
-    if mediancut_gpu::tracer::has_ray_queries(&ctx.device) {
-        return vec![Tracer::Bvh, Tracer::RayQuery];
+    match mediancut_gpu::device::ray_queries_for_tests(ctx, "the ray-query tracer") {
+        true => vec![Tracer::Bvh, Tracer::RayQuery],
+        false => vec![Tracer::Bvh],
     }
-    let allowed = std::env::var("MEDIANCUT_TEST_WITHOUT_RAY_QUERIES").is_ok_and(|v| v == "1");
-    assert!(
-        allowed,
-        "the adapter '{}' has no ray queries, so the ray-query tracer goes untested; install lavapipe from Mesa 24 or later, or set MEDIANCUT_TEST_WITHOUT_RAY_QUERIES=1",
-        ctx.adapter_name()
-    );
-    eprintln!("SKIPPED: the ray-query tracer (no ray queries on this adapter)");
-    vec![Tracer::Bvh]
 }
 
 pub struct Job<'a> {
@@ -86,6 +78,9 @@ pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput 
         seed: 1,
         light_interleave: 1,
         mis: false,
+        specular_from_map: false,
+        lights_in_environment: false,
+        dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
     r.render(job.spp, &mut |_, _| {}).unwrap();

@@ -1,0 +1,309 @@
+//! Which frames the lanes render and how far: the lighting of each side,
+//! the toggle and the A/B split, the frame's settings and sample limits,
+//! and the work of each egui frame, paced to the adapter's speed.
+
+use std::time::Instant;
+
+use mediancut_gpu::frame::plan::interleave_for;
+use mediancut_gpu::{Mode, RenderSettings};
+
+use super::lane::{Lane, Upload};
+use super::state::Split;
+use super::{
+    INITIAL_FRAME_RAYS, MAX_SAMPLES_ENVIRONMENT, MAX_SAMPLES_MEDIAN_CUT, TARGET_FRAME_SECONDS,
+    ViewerApp,
+};
+
+impl ViewerApp {
+    /// Samples per pixel accumulated so far (0 once a change has asked for a restart).
+    pub fn samples(&self) -> u32 {
+        if self.pace.restart || self.pace.scene_dirty {
+            0
+        } else {
+            self.lanes
+                .main
+                .samples_of(&self.settings(self.lighting.mode))
+        }
+    }
+
+    /// Samples of the right-hand lighting of the A/B split, when it is on.
+    pub fn split_samples(&self) -> Option<u32> {
+        self.lanes.split.as_ref().map(|_| match &self.lanes.other {
+            Some(lane) if !(self.pace.restart || self.pace.scene_dirty) => {
+                lane.samples_of(&self.settings(self.other_mode()))
+            }
+            _ => 0,
+        })
+    }
+
+    /// Whether the split shows the median cut side as its difference from the environment side.
+    pub fn difference_enabled(&self) -> bool {
+        self.lanes.split.as_ref().is_some_and(|s| s.difference)
+    }
+
+    /// Where the A/B divider is, as a fraction of the image width.
+    pub fn divider(&self) -> Option<f32> {
+        self.lanes.split.as_ref().map(|s| s.divider)
+    }
+
+    /// Whether the A/B split view is on.
+    pub fn split_enabled(&self) -> bool {
+        self.lanes.split.is_some()
+    }
+
+    /// Turn the A/B split view on or off: left of the divider the current
+    /// lighting, right of it the other one, rendered side by side.
+    pub fn set_split(&mut self, on: bool) {
+        if on == self.lanes.split.is_some() {
+            return;
+        }
+        if !on {
+            // The other lane stays: toggling to it resumes its accumulation.
+            self.lanes.split = None;
+            return;
+        }
+        if self.ensure_other() {
+            self.lanes.split = Some(Split {
+                divider: 0.5,
+                difference: false,
+            });
+        }
+    }
+
+    /// Make the other lighting's lane if there is none yet (it needs every
+    /// upload, the scene included); false, with the error shown, if it
+    /// cannot be made.
+    pub(super) fn ensure_other(&mut self) -> bool {
+        if self.lanes.other.is_some() {
+            return true;
+        }
+        let lane = Lane::new(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &self.gpu.egui_renderer,
+            self.view.size,
+            self.lanes.main.renderer.tracer(),
+        )
+        .and_then(|mut lane| {
+            // Everything the front lane has, without disturbing its frame.
+            let scene = self.shown_scene();
+            lane.upload(&Upload {
+                scene: Some((&scene, &self.inputs.bvh)),
+                map: Some((&self.inputs.map, &self.inputs.sampler)),
+                lights: Some((
+                    &self.lighting.lights,
+                    &self.inputs.map,
+                    &self.inputs.sampler,
+                )),
+            })?;
+            Ok(lane)
+        });
+        match lane {
+            Ok(lane) => {
+                self.lanes.other = Some(lane);
+                true
+            }
+            Err(e) => {
+                self.panels.error = Some(e.to_string());
+                false
+            }
+        }
+    }
+
+    /// Toggle between the two lightings: the other lane comes to the
+    /// front, with what it had accumulated.
+    pub fn toggle_mode(&mut self) {
+        if self.ensure_other() {
+            let other = self.lanes.other.as_mut().expect("just ensured");
+            std::mem::swap(&mut self.lanes.main, other);
+            self.lighting.mode = self.other_mode();
+        }
+    }
+
+    /// The other side of the toggle (and of the A/B split).
+    pub fn other_mode(&self) -> Mode {
+        match self.lighting.mode {
+            Mode::MedianCut => self.lighting.unbiased,
+            Mode::Environment | Mode::Stratified => Mode::MedianCut,
+        }
+    }
+
+    /// Show a lighting; an unbiased one becomes the toggle's partner of median cut.
+    pub fn set_mode(&mut self, mode: Mode) {
+        if mode == self.lighting.mode {
+            return;
+        }
+        match (self.lighting.mode, mode) {
+            // Median cut and an unbiased lighting: the toggle.
+            (Mode::MedianCut, unbiased) => {
+                self.lighting.unbiased = unbiased;
+                self.toggle_mode();
+            }
+            (_, Mode::MedianCut) => self.toggle_mode(),
+            // Environment and stratified: the front lane starts the new one.
+            (_, unbiased) => {
+                self.lighting.unbiased = unbiased;
+                self.lighting.mode = unbiased;
+            }
+        }
+    }
+
+    /// The frame of one lighting.
+    pub(super) fn settings(&self, mode: Mode) -> RenderSettings {
+        RenderSettings {
+            mode,
+            camera: self.view.orbit.camera(),
+            width: self.view.size.0,
+            height: self.view.size.1,
+            env_transform: self.transform(),
+            seed: 0,
+            // Median cut's lights are spread over the samples it stops at,
+            // so the first frames show the image and the last one completes it.
+            light_interleave: match mode {
+                Mode::MedianCut | Mode::Stratified => interleave_for(
+                    self.max_samples(mode),
+                    self.lanes.main.renderer.light_count(),
+                ),
+                Mode::Environment => 1,
+            },
+            mis: mode == Mode::Environment && self.lighting.mis,
+            specular_from_map: self.lighting.specular_from_map,
+            lights_in_environment: false,
+            // Small dispatches keep the viewer responsive on slow adapters.
+            dispatch_rays: INITIAL_FRAME_RAYS / 4,
+        }
+    }
+
+    /// Samples at which accumulation stops: the lighting's own limit, or
+    /// the user's "stop at" when lower.
+    pub(super) fn limit(&self, lighting_limit: u32) -> u32 {
+        match self.pace.stop_at {
+            Some(n) if n > 0 => n.min(lighting_limit),
+            _ => lighting_limit,
+        }
+    }
+
+    /// Samples at which a lighting stops, the user's limit included.
+    pub(super) fn max_samples(&self, mode: Mode) -> u32 {
+        self.limit(match mode {
+            Mode::Environment | Mode::Stratified => MAX_SAMPLES_ENVIRONMENT,
+            Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
+        })
+    }
+
+    /// One frame of GPU work: restart if needed, add samples, tone-map into the texture.
+    pub(super) fn advance(&mut self) {
+        if self.pace.scene_dirty {
+            self.upload_scene();
+        }
+        if let Err(e) = self.advance_lanes() {
+            self.panels.error = Some(e.to_string());
+        }
+    }
+
+    pub(super) fn advance_lanes(&mut self) -> Result<(), mediancut_gpu::RenderError> {
+        // Left (or alone) the current lighting, right of the divider the other.
+        let modes = [self.lighting.mode, self.other_mode()];
+        let settings = modes.map(|m| self.settings(m));
+        let limits = modes.map(|m| self.max_samples(m));
+        // With the split on, the two lightings share the frame's work;
+        // without it the other lane keeps its frame but does not grow.
+        let split = self.lanes.split.is_some();
+        let budget = self.pace.frame_rays / if split { 2 } else { 1 };
+        if std::mem::take(&mut self.pace.restart) {
+            self.lanes.iter_mut().for_each(Lane::invalidate);
+        }
+        self.lanes.main.ensure(settings[0])?;
+        self.lanes.main.step(limits[0], budget)?;
+        if split && let Some(other) = &mut self.lanes.other {
+            other.ensure(settings[1])?;
+            other.step(limits[1], budget)?;
+        }
+        if self.look.exposure_pending && self.lanes.main.renderer.samples_done() >= 1 {
+            self.look.exposure_pending = false;
+            self.look.exposure = self.read_frame()?.image.auto_exposure();
+        }
+        let exposure = self.look.exposure;
+        let main = &self.lanes.main;
+        match (&self.lanes.split, &self.lanes.other) {
+            (Some(split), Some(other)) if split.difference => {
+                // The difference view: the median cut side shows its relative
+                // error against the (converging) unbiased side.
+                let (mc, env) = match self.lighting.mode {
+                    Mode::MedianCut => (main, other),
+                    Mode::Environment | Mode::Stratified => (other, main),
+                };
+                mc.renderer.display_difference(&env.renderer, &mc.view)?;
+                env.renderer.display(&env.view, exposure)
+            }
+            (Some(_), Some(other)) => {
+                main.renderer.display(&main.view, exposure)?;
+                other.renderer.display(&other.view, exposure)
+            }
+            _ => main.renderer.display(&main.view, exposure),
+        }
+    }
+
+    /// Whether either lane still has samples to add.
+    pub(crate) fn busy(&self) -> bool {
+        self.lanes.main.renderer.samples_done() < self.max_samples(self.lighting.mode)
+            || (self.lanes.split.is_some()
+                && self.lanes.other.as_ref().is_some_and(|o| {
+                    o.renderer.samples_done() < self.max_samples(self.other_mode())
+                }))
+    }
+
+    pub(super) fn resize(&mut self, size: (u32, u32)) {
+        if size == self.view.size {
+            return;
+        }
+        self.view.size = size;
+        let (device, egui_renderer) = (self.gpu.device.clone(), self.gpu.egui_renderer.clone());
+        for lane in self.lanes.iter_mut() {
+            lane.resize(&device, &egui_renderer, size);
+        }
+        self.pace.restart = true;
+    }
+
+    pub(super) fn update_timing(&mut self) {
+        let now = Instant::now();
+        if let Some(last) = self.pace.last_frame {
+            let ms = now.duration_since(last).as_secs_f64() * 1e3;
+            self.pace.frame_ms = if self.pace.frame_ms == 0.0 {
+                ms
+            } else {
+                0.9 * self.pace.frame_ms + 0.1 * ms
+            };
+        }
+        self.pace.last_frame = Some(now);
+        // Grow the work per frame while frames are quick, shrink it when
+        // they are slow: as many rays as the target frame time allows.
+        let grow = if self.pace.frame_ms < 1e3 * TARGET_FRAME_SECONDS {
+            1.1
+        } else {
+            0.9
+        };
+        self.pace.frame_rays =
+            ((self.pace.frame_rays as f64 * grow) as u64).clamp(1 << 15, 1 << 26);
+        // Rays per second from the GPU's own count, read back without
+        // waiting, over the time the renderer had work: an interval in
+        // which no ray was added (all samples done) moves the time base on
+        // and keeps the last rate, so idling does not dilute it.
+        if let Some(count) = self.lanes.main.renderer.poll_ray_count() {
+            match self.pace.rays_seen {
+                Some((_, previous)) if count == previous && !self.busy() => {
+                    self.pace.rays_seen = Some((now, count));
+                }
+                Some((t, previous)) if count >= previous => {
+                    let dt = now.duration_since(t).as_secs_f64();
+                    if dt > 0.5 {
+                        self.pace.rays_per_second = (count - previous) as f64 / dt;
+                        self.pace.rays_seen = Some((now, count));
+                    }
+                }
+                // A restart cleared the count.
+                _ => self.pace.rays_seen = Some((now, count)),
+            }
+        }
+    }
+}

@@ -1,0 +1,344 @@
+//! The environment map's sampling tables as the kernels read them
+//! (envmap.wgsl), built here and nowhere else: alias tables over the rows
+//! and within each row of the luminance x sin(theta) distribution of
+//! `mediancut_core::envmap::EnvSampler`, and the cells' weights
+//! ([`PackedEnvironment`]); the same distribution restricted to each
+//! median cut region, for stratified mode ([`PackedStrata`]). The texels
+//! go to a texture of their own.
+
+use mediancut_core::distribution::AliasTable;
+use mediancut_core::envmap::{EnvMap, EnvSampler};
+use mediancut_core::lights::{DirectionalLight, LightSet};
+use mediancut_core::partition::Region;
+
+use super::lights::{carries_energy, pack_lights};
+use crate::abi::{GpuEnvLayout, GpuLight};
+
+/// The map's sampling tables as one f32 array (`env` in envmap.wgsl),
+/// each where `layout` says; the texels go to a texture of their own.
+pub struct PackedEnvironment {
+    /// The sampling tables (the texels go to a texture: [`env_texels_rgba`]).
+    pub data: Vec<f32>,
+    pub layout: GpuEnvLayout,
+    pub width: u32,
+    pub height: u32,
+    /// The side of the sampling cells, in texels.
+    pub cell: u32,
+    /// Integral of the sampling weights (luminance x sin theta) over [0,1]^2.
+    pub integral: f32,
+}
+
+impl PackedEnvironment {
+    pub fn new(map: &EnvMap, sampler: &EnvSampler) -> Self {
+        let dist = sampler.distribution();
+        let k = sampler.cell() as usize;
+        let (w, h) = (map.width() as usize / k, map.height() as usize / k);
+        let mut data = Vec::with_capacity(2 * h + 3 * h * w);
+        let offset = |data: &Vec<f32>| data.len() as u32;
+        let marginal_alias = offset(&data);
+        push_alias(&mut data, dist.marginal().func());
+        let conditional_alias = offset(&data);
+        for c in dist.conditionals() {
+            push_alias(&mut data, c.func());
+        }
+        let conditional_func = offset(&data);
+        for c in dist.conditionals() {
+            data.extend_from_slice(c.func());
+        }
+        PackedEnvironment {
+            data,
+            layout: GpuEnvLayout {
+                marginal_alias,
+                conditional_alias,
+                conditional_func,
+                _pad0: 0,
+            },
+            width: map.width(),
+            height: map.height(),
+            cell: sampler.cell(),
+            integral: dist.integral(),
+        }
+    }
+}
+
+/// Rows `rows` of the map's texels as RGBA f32, the texture's format.
+pub fn env_texels_rgba(map: &EnvMap, rows: std::ops::Range<u32>) -> Vec<[f32; 4]> {
+    let w = map.width() as usize;
+    map.texels()[rows.start as usize * w..rows.end as usize * w]
+        .iter()
+        .map(|t| [t[0], t[1], t[2], 0.0])
+        .collect()
+}
+
+/// The alias table of `weights` (uniform when they are all zero), two f32
+/// an entry: the threshold, then the alias as a value (exact: a row or
+/// column index, at most 16384), not as bits, which would be a subnormal
+/// float that some drivers flush to zero.
+fn push_alias(data: &mut Vec<f32>, weights: &[f32]) {
+    let table = AliasTable::new(weights);
+    for (&t, &a) in table.thresholds().iter().zip(table.aliases()) {
+        data.extend_from_slice(&[t, a as f32]);
+    }
+}
+
+/// The lights with their regions as strata of the map's sampling
+/// distribution (stratified mode), and each region's alias tables.
+pub struct PackedStrata {
+    pub lights: Vec<GpuLight>,
+    /// Per region, from its light's `tables`: the alias table over its rows
+    /// (`rows` entries of two f32), then for each row the alias table over
+    /// the region's columns (`columns` entries each). Alias tables keep each
+    /// piece's own odds, where a CDF's running sums in f32 would lose a dim
+    /// row beside a sun.
+    pub tables: Vec<f32>,
+}
+
+impl PackedStrata {
+    /// The regions of `set` over the distribution `sampler` draws from:
+    /// a region's row is drawn in proportion to the sampling weight of its
+    /// own columns in that row (not the whole row's), then the column from
+    /// the row's global conditional restricted to the region's columns.
+    ///
+    /// Median cut's regions carry equal energy except where a region is a
+    /// single texel brighter than its share (a small sun): such a region is
+    /// listed `m = round(n x its share of the weight)` times, each copy with
+    /// a 1/m part of its irradiance and mass, so that it gets its share of
+    /// the samples. Sums over the list (median cut's irradiance, stratified
+    /// mode's estimate) are unchanged.
+    ///
+    /// With sampling cells of more than one texel, each region's bounds are
+    /// rounded to the nearest cell boundary, the same rounding for the
+    /// neighbours that share an edge, so the rounded regions still tile the
+    /// map and the estimate stays unbiased; a region that rounds to nothing
+    /// keeps its light (median cut still sums it) with zero mass, and
+    /// stratified mode skips it.
+    pub fn new(set: &LightSet, map: &EnvMap, sampler: &EnvSampler) -> Self {
+        let dist = sampler.distribution();
+        let k = sampler.cell();
+        let to_cell = |texel: u32| (texel + k / 2) / k;
+        let total: f64 = dist
+            .conditionals()
+            .iter()
+            .flat_map(|c| c.func())
+            .map(|&f| f as f64)
+            .sum();
+        let mut lights = Vec::new();
+        let mut tables = Vec::new();
+        let regions: Vec<&DirectionalLight> =
+            set.lights.iter().filter(|l| carries_energy(l)).collect();
+        let n = regions.len() as f64;
+        for (mut light, l) in pack_lights(set).into_iter().zip(regions) {
+            let t = l.region;
+            debug_assert!(t.x1 <= map.width() && t.y1 <= map.height());
+            let r = Region {
+                x0: to_cell(t.x0),
+                y0: to_cell(t.y0),
+                x1: to_cell(t.x1),
+                y1: to_cell(t.y1),
+            };
+            light.region = [r.x0, r.y0, r.x1, r.y1];
+            if r.x1 <= r.x0 || r.y1 <= r.y0 {
+                light.mass = 0.0;
+                lights.push(light);
+                continue;
+            }
+            // The region's sampling weights, row by row.
+            let rows: Vec<&[f32]> = (r.y0..r.y1)
+                .map(|y| &dist.conditionals()[y as usize].func()[r.x0 as usize..r.x1 as usize])
+                .collect();
+            let row_weights: Vec<f64> = rows
+                .iter()
+                .map(|row| row.iter().map(|&f| f as f64).sum())
+                .collect();
+            let mass: f64 = row_weights.iter().sum();
+            light.tables = tables.len() as u32;
+            light.mass = if total > 0.0 {
+                (mass / total) as f32
+            } else {
+                0.0
+            };
+            // The rows' weights as shares of the region's (summed in f64,
+            // which f32 sums of a huge map could overflow); the columns'
+            // are the distribution's own f32 values.
+            let row_shares: Vec<f32> = row_weights
+                .iter()
+                .map(|&w| if mass > 0.0 { (w / mass) as f32 } else { 0.0 })
+                .collect();
+            push_alias(&mut tables, &row_shares);
+            for columns in rows {
+                push_alias(&mut tables, columns);
+            }
+            let copies = (n * light.mass as f64).round().max(1.0) as u32;
+            let part = 1.0 / copies as f32;
+            light.mass *= part;
+            light.irradiance = light.irradiance.map(|c| c * part);
+            lights.extend(std::iter::repeat_n(light, copies as usize));
+        }
+        PackedStrata { lights, tables }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mediancut_core::lights::{CutOptions, cut_lights};
+
+    #[test]
+    fn environment_tables_sit_where_the_layout_says() {
+        let texels = (0..6 * 3).map(|i| [i as f32, 0.5, 2.0]).collect();
+        let map = EnvMap::from_texels("ramp", 6, 3, texels);
+        let sampler = EnvSampler::new(&map);
+        let packed = PackedEnvironment::new(&map, &sampler);
+        let dist = sampler.distribution();
+        let l = packed.layout;
+        let at = |start: u32, len: usize| &packed.data[start as usize..start as usize + len];
+        let alias = |start: u32, len: usize| {
+            let words = at(start, 2 * len);
+            let thresholds: Vec<f32> = words.iter().step_by(2).copied().collect();
+            let aliases: Vec<u32> = words.iter().skip(1).step_by(2).map(|&a| a as u32).collect();
+            (thresholds, aliases)
+        };
+        let expect = |weights: &[f32]| {
+            let t = AliasTable::new(weights);
+            (t.thresholds().to_vec(), t.aliases().to_vec())
+        };
+        assert_eq!(l.marginal_alias, 0);
+        assert_eq!(alias(l.marginal_alias, 3), expect(dist.marginal().func()));
+        for (row, c) in dist.conditionals().iter().enumerate() {
+            assert_eq!(
+                alias(l.conditional_alias + row as u32 * 12, 6),
+                expect(c.func())
+            );
+            assert_eq!(at(l.conditional_func + row as u32 * 6, 6), c.func());
+        }
+        assert_eq!(packed.data.len(), l.conditional_func as usize + 6 * 3);
+        assert_eq!(packed.cell, 1);
+        assert_eq!(env_texels_rgba(&map, 1..2)[1], [7.0, 0.5, 2.0, 0.0]);
+    }
+
+    #[test]
+    fn strata_keep_the_sums_and_share_samples_by_weight() {
+        // A map whose one bright texel carries most of the weight, on a
+        // ramp across the columns (so that each row's column table has
+        // odds of its own to get right).
+        let mut map = EnvMap::uniform(32, 16, [0.1; 3]);
+        for y in 0..16 {
+            for x in 0..32 {
+                *map.texel_mut(x, y) = [0.1 + 0.02 * x as f32; 3];
+            }
+        }
+        *map.texel_mut(20, 8) = [500.0; 3];
+        let sampler = EnvSampler::new(&map);
+        let set = cut_lights(
+            &map,
+            &Default::default(),
+            &CutOptions {
+                lights: 16,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let strata = PackedStrata::new(&set, &map, &sampler);
+        let mass: f32 = strata.lights.iter().map(|l| l.mass).sum();
+        assert!((mass - 1.0).abs() < 1e-5, "masses sum to {mass}");
+        let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
+        let expected = set.total_irradiance()[0];
+        assert!((irradiance / expected - 1.0).abs() < 1e-5);
+        // The bright texel's region is listed about 16 x its share times.
+        let bright = |l: &&GpuLight| l.region == [20, 8, 21, 9];
+        let copies = strata.lights.iter().filter(bright).count();
+        let share = strata
+            .lights
+            .iter()
+            .filter(bright)
+            .map(|l| l.mass)
+            .sum::<f32>();
+        assert!(
+            copies > 1 && (copies as f32 - 16.0 * share).abs() <= 1.0,
+            "{copies} copies, share {share}"
+        );
+        // Each region's alias tables draw its texels with the odds of
+        // their weights: the row from the row table, the column from that
+        // row's table (the probabilities an alias table gives each piece).
+        let dist = sampler.distribution();
+        for l in strata.lights.iter().filter(|l| l.mass > 0.0) {
+            let [x0, y0, x1, y1] = l.region.map(|c| c as usize);
+            let (rows, columns) = (y1 - y0, x1 - x0);
+            let odds = |at: usize, n: usize| {
+                let mut p = vec![0.0f64; n];
+                for i in 0..n {
+                    let (t, a) = (strata.tables[at + 2 * i], strata.tables[at + 2 * i + 1]);
+                    p[i] += t as f64 / n as f64;
+                    p[a as usize] += (1.0 - t as f64) / n as f64;
+                }
+                p
+            };
+            let weight = |y: usize, x: usize| dist.conditionals()[y].func()[x] as f64;
+            let region: f64 = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (y, x)))
+                .map(|(y, x)| weight(y, x))
+                .sum();
+            let row_odds = odds(l.tables as usize, rows);
+            for (i, y) in (y0..y1).enumerate() {
+                let column_odds = odds(l.tables as usize + 2 * (rows + i * columns), columns);
+                for (j, x) in (x0..x1).enumerate() {
+                    let drawn = row_odds[i] * column_odds[j];
+                    let expected = weight(y, x) / region;
+                    assert!(
+                        (drawn - expected).abs() <= 1e-6 + 1e-5 * expected,
+                        "texel ({x}, {y}) of {:?}: drawn with {drawn}, weight share {expected}",
+                        l.region
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn strata_on_coarse_cells_still_tile_the_map() {
+        // A map sampled on 4x4-texel cells: regions rounded to cells.
+        let mut map = EnvMap::uniform(64, 32, [0.2; 3]);
+        *map.texel_mut(41, 13) = [900.0; 3];
+        let sampler = EnvSampler::with_cell(&map, 4);
+        let set = cut_lights(
+            &map,
+            &Default::default(),
+            &CutOptions {
+                lights: 64,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let strata = PackedStrata::new(&set, &map, &sampler);
+        // Every light kept (median cut sums them all), irradiance intact.
+        let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
+        assert!((irradiance / set.total_irradiance()[0] - 1.0).abs() < 1e-5);
+        let mass: f32 = strata.lights.iter().map(|l| l.mass).sum();
+        assert!((mass - 1.0).abs() < 1e-5, "masses sum to {mass}");
+        // The regions with mass cover each of the 16x8 cells exactly once
+        // (copies of one region count once).
+        let mut cover = vec![0u32; 16 * 8];
+        let mut seen = std::collections::HashSet::new();
+        let mut empty = 0;
+        for l in &strata.lights {
+            let [x0, y0, x1, y1] = l.region;
+            assert!(x1 <= 16 && y1 <= 8, "{:?} outside the cells", l.region);
+            if l.mass == 0.0 {
+                empty += 1;
+                assert!(x1 <= x0 || y1 <= y0, "a region with cells but no mass");
+                continue;
+            }
+            if !seen.insert(l.region) {
+                continue;
+            }
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    cover[(y * 16 + x) as usize] += 1;
+                }
+            }
+        }
+        assert!(cover.iter().all(|&c| c == 1), "{cover:?}");
+        // 64 regions on 128 cells: some round to nothing.
+        assert!(empty > 0);
+    }
+}

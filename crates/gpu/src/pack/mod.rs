@@ -1,0 +1,13 @@
+//! Host-side packing: a scene, an environment map and a light set turned
+//! into the records the kernels read ([`crate::abi`]). Pure CPU work,
+//! testable without a device.
+
+pub mod environment;
+pub mod lights;
+pub mod nodes;
+pub mod scene;
+
+pub use environment::{PackedEnvironment, PackedStrata, env_texels_rgba};
+pub use lights::pack_lights;
+pub use nodes::pack_nodes;
+pub use scene::PreparedScene;
