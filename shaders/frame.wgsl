@@ -58,7 +58,9 @@ struct Params {
     // would make renders of different spp converge to different images,
     // and the median cut study compare texture filters, not lighting).
     texture_cone: f32,
-    _pad1: u32,
+    // Median cut and stratified: the draw slots of the energy allocation
+    // (lights.wgsl, draw_light); 0: the lights themselves, one a slot.
+    light_draws: u32,
     _pad2: u32,
 }
 

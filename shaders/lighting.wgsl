@@ -21,6 +21,8 @@ struct ShadePoint {
     sample: u32,
     rotation: u32,
     stride: u32,
+    // The energy allocation's slot offset (lights.wgsl, draw_jitter).
+    jitter: f32,
     first_chunk: bool,
 }
 
@@ -33,6 +35,10 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
     let first_chunk = params.light_offset == 0u;
     let stride = max(params.light_interleave, 1u);
     let rotation = interleave_rotation(pixel, stride);
+    var jitter = 0.0;
+    if (params.light_draws > 0u) {
+        jitter = draw_jitter(pixel);
+    }
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
@@ -44,7 +50,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
             }
             continue;
         }
-        let at = ShadePoint(surface_at(camera.hit, camera.direction), camera.rng, sample, rotation, stride, first_chunk);
+        let at = ShadePoint(surface_at(camera.hit, camera.direction), camera.rng, sample, rotation, stride, jitter, first_chunk);
         var radiance = vec3f(0.0);
         switch LIGHTING {
             case LIGHTING_ENVIRONMENT: {

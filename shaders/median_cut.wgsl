@@ -8,14 +8,17 @@
 // at one of the pixel's
 // sub-pixel positions, so the pixel's average is the full light sum (exact
 // on a flat, unshadowed surface) with n shadow rays per pixel instead of
-// n x I. I = 1 evaluates every light at every sample.
+// n x I. I = 1 evaluates every light at every sample. With the energy
+// allocation (params.light_draws > 0) the loop runs over draw slots, each a
+// light drawn in proportion to its energy and weighted (lights.wgsl).
 
 // The radiance this sample's lights of the dispatch's chunk reflect,
 // weighted by the stride, with one shadow ray toward each light faced.
 fn lights_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
-        let light = lights[k];
+        let drawn = light_of_slot(k, at.jitter);
+        let light = lights[drawn.index];
         let cos_theta = dot(at.surface.normal, light.direction);
         if (cos_theta <= 0.0) {
             continue;
@@ -26,7 +29,7 @@ fn lights_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
             if (params.specular_map != 0u) {
                 f = brdf_diffuse(at.surface, light.direction);
             }
-            radiance += f * light.irradiance * cos_theta;
+            radiance += drawn.weight * f * light.irradiance * cos_theta;
         }
     }
     return f32(at.stride) * radiance;

@@ -10,13 +10,17 @@
 // stratifying over the regions removes most of importance sampling's
 // noise. The regions are interleaved over the pixel's samples as in
 // median_cut.wgsl (each weighted by the stride), and chunked the same way
-// (lighting.wgsl calls it).
+// (lighting.wgsl calls it); with the energy allocation the loop runs over
+// draw slots, each a region drawn by its mass (then the estimate is the
+// map's own importance sample, stratified by the regions).
 
 fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     let surface = at.surface;
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
-        let light = lights[k];
+        // With the energy allocation, a region drawn by its mass (lights.wgsl).
+        let drawn = light_of_slot(k, at.jitter);
+        let light = lights[drawn.index];
         if (light.mass <= 0.0) {
             continue;
         }
@@ -31,7 +35,7 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
         }
         *shadow_rays += 1u;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
-            radiance += brdf(surface, d.direction) * d.radiance * (cos_theta / d.pdf);
+            radiance += drawn.weight * brdf(surface, d.direction) * d.radiance * (cos_theta / d.pdf);
         }
     }
     return f32(at.stride) * radiance;

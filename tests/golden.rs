@@ -92,6 +92,7 @@ fn golden_with(
         env_transform: transform,
         seed: 0,
         light_interleave: 1,
+        light_draws: 0,
         mis: false,
         specular_from_map: false,
         lights_in_environment: false,

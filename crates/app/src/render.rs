@@ -194,6 +194,10 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         } else {
             1
         },
+        light_draws: match mode.uses_lights() {
+            true => args.lights_per_sample.light_draws(renderer.light_count()),
+            false => 0,
+        },
         mis: args.mis && mode == Mode::Environment,
         specular_from_map: args.specular == SpecularSource::Environment,
         lights_in_environment: rig.is_some(),
@@ -267,6 +271,8 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 "primary": output.primary_rays,
                 "primary_traced": output.primary_rays_traced,
                 "shadow": output.shadow_rays,
+                // What the lighting gave each pixel, all its samples together.
+                "shadow_per_pixel": output.shadow_rays as f64 / (width as f64 * height as f64),
                 "per_second": rays_per_second,
             },
         });
@@ -296,11 +302,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         }
     );
     println!(
-        "  render {:.0} ms: {:.2} M rays/s ({} primary, {} shadow); total {:.0} ms",
+        "  render {:.0} ms: {:.2} M rays/s ({} primary, {} shadow, {:.1} shadow a pixel); total {:.0} ms",
         render_ms,
         rays_per_second / 1e6,
         output.primary_rays,
         output.shadow_rays,
+        output.shadow_rays as f64 / (width as f64 * height as f64),
         total_ms
     );
     let mut wrote = vec![args.output.display().to_string()];

@@ -8,8 +8,8 @@ use mediancut_core::envmap::EnvMap;
 use wgpu::util::DeviceExt;
 
 use crate::abi::bindings::{
-    ACCEL, ACCUMULATOR, ENV_TABLES, ENV_TEXELS, LIGHTS, MATERIALS, NODES, PARAMS, SHADING, STRATA,
-    TEXTURES, TRIANGLES,
+    ACCEL, ACCUMULATOR, ENV_TABLES, ENV_TEXELS, LIGHT_CDF, LIGHTS, MATERIALS, NODES, PARAMS,
+    SHADING, STRATA, TEXTURES, TRIANGLES,
 };
 use crate::abi::{GpuParams, material_texels, node_texels, shading_texels, triangle_texels};
 use crate::accel::SceneAccel;
@@ -38,6 +38,7 @@ pub(crate) struct SceneBuffers {
     pub lights: wgpu::Buffer,
     pub accumulator: wgpu::Buffer,
     pub strata: wgpu::Buffer,
+    pub light_cdf: wgpu::Buffer,
     /// The ray-query tracer's acceleration structure.
     pub accel: Option<SceneAccel>,
 }
@@ -70,6 +71,7 @@ impl SceneBuffers {
             lights: placeholder("lights", none),
             accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
             strata: placeholder("strata", none),
+            light_cdf: placeholder("light cdf", none),
             accel: match tracer {
                 Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[], false)?),
                 Tracer::Bvh => None,
@@ -115,6 +117,7 @@ impl SceneBuffers {
             buffer(LIGHTS.index, &self.lights),
             buffer(ACCUMULATOR.index, &self.accumulator),
             buffer(STRATA.index, &self.strata),
+            buffer(LIGHT_CDF.index, &self.light_cdf),
             texture(ENV_TEXELS.index, &self.env_texels),
         ];
         if let Some(accel) = &self.accel {

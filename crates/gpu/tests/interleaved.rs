@@ -1,7 +1,9 @@
 //! Interleaved light evaluation in median cut mode: each light once per
 //! pixel at one of its samples. It must give the exhaustive sum exactly on
 //! an unshadowed plane, and converge to it in shadowed scenes as the
-//! samples per pixel grow past the light count.
+//! samples per pixel grow past the light count. The energy allocation
+//! (shadow rays drawn in proportion to the lights' energy) must have the
+//! exhaustive sum's mean, and beat interleaving at equal rays under a sun.
 
 mod common;
 
@@ -26,6 +28,17 @@ struct Frame<'a> {
 }
 
 fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (Image, u64) {
+    render_with(ctx, frame, spp, light_interleave, 0, 5)
+}
+
+fn render_with(
+    ctx: &GpuContext,
+    frame: &Frame,
+    spp: u32,
+    light_interleave: u32,
+    light_draws: u32,
+    seed: u32,
+) -> (Image, u64) {
     let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
@@ -38,8 +51,9 @@ fn render(ctx: &GpuContext, frame: &Frame, spp: u32, light_interleave: u32) -> (
         width: frame.size.0,
         height: frame.size.1,
         env_transform: EnvTransform::default(),
-        seed: 5,
+        seed,
         light_interleave,
+        light_draws,
         mis: false,
         specular_from_map: false,
         lights_in_environment: false,
@@ -134,5 +148,94 @@ fn interleaved_converges_to_exhaustive_in_a_shadowed_scene() {
     assert!(
         errors[2].1 < 0.5 * errors[0].1,
         "converges too slowly: {errors:?}"
+    );
+}
+
+/// Mean radiance over the covered pixels.
+fn covered_mean(image: &Image) -> f64 {
+    let covered: Vec<&[f32; 4]> = image.pixels().iter().filter(|p| p[3] > 0.999).collect();
+    covered
+        .iter()
+        .map(|p| (p[0] + p[1] + p[2]) as f64)
+        .sum::<f64>()
+        / (3 * covered.len()) as f64
+}
+
+#[test]
+fn energy_allocation_has_the_mean_of_every_light_in_a_shadowed_scene() {
+    let ctx = context();
+    let scene = default_scene();
+    // The built-in sky's small sun: a few lights hold most of the energy.
+    let map = default_sky(256);
+    let lights = common::lights(&map, 64);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        lights: &lights,
+        camera: scene.cameras[0],
+        size: (48, 36),
+    };
+    let n = lights.lights.len() as u32;
+    let (all, _) = render_with(&ctx, &frame, 64, 1, 0, 5);
+    // Four seeds of the energy allocation: their means scatter about the
+    // exhaustive one by their own noise, which they measure.
+    let means: Vec<f64> = (1..=4)
+        .map(|seed| {
+            let (energy, _) = render_with(&ctx, &frame, 16, interleave_for(16, n), n, seed);
+            covered_mean(&energy)
+        })
+        .collect();
+    let mean = means.iter().sum::<f64>() / 4.0;
+    let spread = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / 3.0).sqrt();
+    let expected = covered_mean(&all);
+    println!("energy means {means:?}, exhaustive {expected}");
+    assert!(
+        (mean - expected).abs() < 4.0 * spread / 2.0 + 1e-3 * expected,
+        "energy allocation mean {mean} (spread {spread}) vs every light {expected}"
+    );
+}
+
+#[test]
+fn energy_allocation_beats_interleaving_at_equal_rays_under_a_sun() {
+    let ctx = context();
+    let scene = default_scene();
+    let map = default_sky(256);
+    let lights = common::lights(&map, 256);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        lights: &lights,
+        camera: scene.cameras[0],
+        size: (64, 48),
+    };
+    let n = lights.lights.len() as u32;
+    let spp = 16;
+    // Both converge to every light at every sample.
+    let (target, _) = render_with(&ctx, &frame, 256, 1, 0, 9);
+    let (mut interleaved, mut energy) = ((0.0, 0), (0.0, 0));
+    for seed in 1..=3 {
+        let (image, rays) = render_with(&ctx, &frame, spp, interleave_for(spp, n), 0, seed);
+        interleaved.0 += rms_difference(&image, &target).0.powi(2);
+        interleaved.1 += rays;
+        let (image, rays) = render_with(&ctx, &frame, spp, interleave_for(spp, n), n, seed);
+        energy.0 += rms_difference(&image, &target).0.powi(2);
+        energy.1 += rays;
+    }
+    // Mean squared error times rays: what a render of a given error costs
+    // (the energy allocation aims a few more of its rays at lights facing
+    // the surface, which interleaving skips; this charges them).
+    let cost = |(mse, rays): (f64, u64)| mse / 3.0 * rays as f64;
+    println!(
+        "MSE x shadow rays: interleaved {:.4e} ({} rays), energy {:.4e} ({} rays)",
+        cost(interleaved),
+        interleaved.1,
+        cost(energy),
+        energy.1
+    );
+    assert!(
+        cost(energy) < 0.9 * cost(interleaved),
+        "energy {:.4e} vs interleaved {:.4e}",
+        cost(energy),
+        cost(interleaved)
     );
 }

@@ -48,6 +48,7 @@ impl<'a> Bench<'a> {
             env_transform: EnvTransform::default(),
             seed: 5,
             light_interleave: interleave_for(spp, r.light_count()),
+            light_draws: 0,
             mis: false,
             specular_from_map: false,
             lights_in_environment: false,

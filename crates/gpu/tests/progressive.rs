@@ -70,6 +70,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             env_transform: EnvTransform::default(),
             seed: 3,
             light_interleave: 1,
+            light_draws: 0,
             mis: false,
             specular_from_map: false,
             lights_in_environment: false,

@@ -36,6 +36,7 @@ fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
         env_transform: EnvTransform::default(),
         seed: 3,
         light_interleave: interleave_for(spp, r.light_count()),
+        light_draws: 0,
         mis,
         specular_from_map: false,
         lights_in_environment: false,

@@ -138,6 +138,7 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
                         let suffix = match per_sample {
                             LightsPerSample::Interleaved => "",
                             LightsPerSample::All => "-all",
+                            LightsPerSample::Energy => "-energy",
                         };
                         let specular_suffix = match specular {
                             SpecularSource::Lights => "",
@@ -222,6 +223,7 @@ pub fn settings_for(
         light_interleave: s
             .lights_per_sample
             .map_or(1, |l| l.interleave(s.spp, lights)),
+        light_draws: s.lights_per_sample.map_or(0, |l| l.light_draws(lights)),
         mis: s.mis,
         specular_from_map: false,
         lights_in_environment: false,

@@ -114,6 +114,11 @@ pub enum LightsPerSample {
     /// interleaved sampling): n shadow rays a pixel, the same sum.
     #[default]
     Interleaved,
+    /// As many shadow rays as interleaved, shared by the lights in
+    /// proportion to their energy (stratified over the pixel's samples):
+    /// a sun's lights get a ray at most samples, dim lights fewer than one
+    /// a pixel; the same expected sum.
+    Energy,
 }
 
 impl LightsPerSample {
@@ -121,6 +126,7 @@ impl LightsPerSample {
         match self {
             LightsPerSample::All => "all",
             LightsPerSample::Interleaved => "interleaved",
+            LightsPerSample::Energy => "energy",
         }
     }
 
@@ -128,7 +134,19 @@ impl LightsPerSample {
     pub fn interleave(self, spp: u32, lights: u32) -> u32 {
         match self {
             LightsPerSample::All => 1,
-            LightsPerSample::Interleaved => mediancut_gpu::frame::plan::interleave_for(spp, lights),
+            LightsPerSample::Interleaved | LightsPerSample::Energy => {
+                mediancut_gpu::frame::plan::interleave_for(spp, lights)
+            }
+        }
+    }
+
+    /// The renderer's draw slots (`RenderSettings::light_draws`): one a
+    /// light for the energy allocation, so that it traces as many shadow
+    /// rays as interleaving; 0 otherwise.
+    pub fn light_draws(self, lights: u32) -> u32 {
+        match self {
+            LightsPerSample::Energy => lights,
+            LightsPerSample::All | LightsPerSample::Interleaved => 0,
         }
     }
 }

@@ -166,6 +166,7 @@ impl ViewerApp {
                 ),
                 Mode::Environment => 1,
             },
+            light_draws: 0,
             mis: mode == Mode::Environment && self.lighting.mis,
             specular_from_map: self.lighting.specular_from_map,
             lights_in_environment: false,

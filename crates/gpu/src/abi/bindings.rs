@@ -105,6 +105,17 @@ pub const STRATA: Binding = binding(
         read_only: true,
     },
 );
+/// The lights' cumulative shares of the energy (`mass`), one more entry
+/// than lights, the last 1 (`pack::light_cdf`): the energy allocation
+/// draws from it.
+pub const LIGHT_CDF: Binding = binding(
+    12,
+    "light_cdf",
+    Kind::Storage {
+        ty: "array<f32>",
+        read_only: true,
+    },
+);
 /// The driver's acceleration structure (ray-query tracer only).
 pub const ACCEL: Binding = binding(10, "scene_accel", Kind::AccelerationStructure);
 /// The map's texels, RGBA f32.
@@ -124,6 +135,7 @@ pub const LIGHTING: &[Binding] = &[
     ACCUMULATOR,
     STRATA,
     ENV_TEXELS,
+    LIGHT_CDF,
 ];
 
 // -- The trace kernel (trace.wgsl): rays in, hits out. --

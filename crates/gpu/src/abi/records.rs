@@ -110,7 +110,10 @@ pub struct GpuLight {
     /// Stratified mode: where the region's alias tables start in `strata`.
     pub tables: u32,
     pub irradiance: [f32; 3],
-    /// Stratified mode: the region's share of the map's sampling weight.
+    /// The light's share of the energy, the odds with which the energy
+    /// allocation draws it: for median cut its irradiance's luminance over
+    /// all lights'; for stratified mode the region's share of the map's
+    /// sampling weight.
     pub mass: f32,
     /// The region, `[x0, y0, x1, y1]`: in sampling cells from
     /// `PackedStrata` (what stratified mode reads), in map texels from
@@ -163,7 +166,9 @@ pub struct GpuParams {
     /// A camera ray's cone width per unit distance, for texture filtering:
     /// a pixel's angle.
     pub texture_cone: f32,
-    pub _pad1: u32,
+    /// Median cut and stratified: the draw slots of the energy allocation
+    /// (lights.wgsl, `draw_light`), 0 for one light a slot.
+    pub light_draws: u32,
     pub _pad2: u32,
 }
 
@@ -285,7 +290,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
                 light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
-                row_stride, texture_cone, _pad1, _pad2),
+                row_stride, texture_cone, light_draws, _pad2),
         ),
         (
             "EnvLayout",

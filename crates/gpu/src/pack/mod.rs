@@ -8,6 +8,6 @@ pub mod nodes;
 pub mod scene;
 
 pub use environment::{PackedEnvironment, PackedStrata, env_texels_rgba};
-pub use lights::pack_lights;
+pub use lights::{light_cdf, pack_lights};
 pub use nodes::pack_nodes;
 pub use scene::PreparedScene;

@@ -21,6 +21,14 @@ impl Renderer {
             || (settings.mode == Mode::Environment && settings.lights_in_environment)
     }
 
+    /// The energy allocation's draw slots (median cut and stratified only; 0: off).
+    fn light_draws(&self, settings: &RenderSettings) -> u32 {
+        match settings.mode.uses_lights() {
+            true => settings.light_draws,
+            false => 0,
+        }
+    }
+
     /// The dispatches that add `samples` samples per pixel to the frame.
     pub(super) fn plan(&self, settings: &RenderSettings, samples: u32) -> Vec<Dispatch> {
         plan(
@@ -36,7 +44,11 @@ impl Renderer {
             mode: settings.mode,
             width: settings.width,
             height: settings.height,
-            light_count: self.uploaded.light_count,
+            // With the energy allocation the loops run over draw slots.
+            light_count: match self.light_draws(settings) {
+                0 => self.uploaded.light_count,
+                draws => draws,
+            },
             uses_lights: self.uses_lights(settings),
             mis: settings.mis && settings.mode == Mode::Environment,
             specular_map: settings.specular_from_map && settings.mode == Mode::MedianCut,
@@ -100,7 +112,7 @@ impl Renderer {
             // A pixel's angle, whatever the samples per pixel, so that
             // every render of a frame converges to the same image.
             texture_cone: 2.0 * tan_half / h as f32,
-            _pad1: 0,
+            light_draws: self.light_draws(settings),
             _pad2: 0,
         })
     }

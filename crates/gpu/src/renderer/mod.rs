@@ -41,6 +41,14 @@ pub struct RenderSettings {
     /// evaluated once in that cycle and weighted by it; a whole cycle sums
     /// every light. 1 evaluates every light at every sample.
     pub light_interleave: u32,
+    /// Median cut and stratified: shadow rays in proportion to energy.
+    /// This many draw slots, spread over `light_interleave` samples as the
+    /// lights are, each drawing a light with odds its share of the energy
+    /// (stratified over the slots) and weighted by the inverse, so that the
+    /// sun's lights get a ray at most samples and a dim light one a pixel
+    /// or fewer, with the expectation of every light at every sample. 0
+    /// for one light a slot (interleaved, or all).
+    pub light_draws: u32,
     /// Environment mode: add a BRDF sample (and shadow ray) to
     /// each map sample, combined by multiple importance sampling.
     pub mis: bool,

@@ -14,7 +14,7 @@ use crate::abi::{
 };
 use crate::accel::SceneAccel;
 use crate::error::{RenderError, validated};
-use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, pack_lights};
+use crate::pack::{PackedEnvironment, PackedStrata, PreparedScene, light_cdf, pack_lights};
 use crate::pipelines::Tracer;
 use crate::resources::{env_texels_texture, storage_buffer, texel_texture};
 
@@ -145,8 +145,14 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         let light_list = storage_buffer(&self.device, "light list", bytemuck::cast_slice(lights))?;
         let strata = storage_buffer(&self.device, "strata", bytemuck::cast_slice(tables))?;
+        let cdf = storage_buffer(
+            &self.device,
+            "light cdf",
+            bytemuck::cast_slice(&light_cdf(lights)),
+        )?;
         self.buffers.lights = light_list;
         self.buffers.strata = strata;
+        self.buffers.light_cdf = cdf;
         self.uploaded.light_count = lights.len() as u32;
         self.uploaded.has_strata = has_strata;
         self.buffers_changed();

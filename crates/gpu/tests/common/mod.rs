@@ -77,6 +77,7 @@ pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput 
         env_transform: job.transform,
         seed: 1,
         light_interleave: 1,
+        light_draws: 0,
         mis: false,
         specular_from_map: false,
         lights_in_environment: false,
