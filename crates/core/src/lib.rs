@@ -11,6 +11,7 @@ pub mod bvh;
 pub mod color;
 pub mod distribution;
 pub mod envmap;
+pub mod files;
 mod guard;
 pub mod image;
 pub mod lights;

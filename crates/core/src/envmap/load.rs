@@ -56,7 +56,7 @@ impl EnvMap {
     /// Load an OpenEXR or Radiance .hdr map, recognised by its first bytes.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvMapError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|error| EnvMapError::Io {
+        let bytes = crate::files::read_regular_file(path).map_err(|error| EnvMapError::Io {
             path: path.to_owned(),
             error,
         })?;

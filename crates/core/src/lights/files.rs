@@ -78,7 +78,7 @@ impl LightSet {
     /// Read a lights.json (as `mediancut lights` writes it), checking each
     /// light: a unit direction and finite, non-negative irradiance.
     pub fn read_json(path: &Path) -> Result<Self, LightsError> {
-        let text = std::fs::read_to_string(path).map_err(|error| LightsError::Read {
+        let text = crate::files::read_regular_text(path).map_err(|error| LightsError::Read {
             path: path.to_owned(),
             error,
         })?;

@@ -54,7 +54,7 @@ impl Scene {
             message: e.to_string(),
         };
         // Refuse what we cannot read before the importer fails obscurely.
-        let bytes = std::fs::read(path).map_err(|e| SceneError::Gltf {
+        let bytes = crate::files::read_regular_file(path).map_err(|e| SceneError::Gltf {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
@@ -67,8 +67,9 @@ impl Scene {
                 });
             }
         }
+        // Every file it refers to a regular file, before anything reads one.
         for referenced in referenced_uris(&header, path) {
-            if let Err(error) = std::fs::metadata(&referenced) {
+            if let Err(error) = crate::files::regular_file_len(&referenced) {
                 return Err(SceneError::MissingFile {
                     path: path.to_owned(),
                     referenced,
@@ -250,7 +251,7 @@ impl Scene {
 /// against its folder; the file itself is not included. Empty when the file
 /// cannot be parsed.
 pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
-    let Ok(bytes) = std::fs::read(path) else {
+    let Ok(bytes) = crate::files::read_regular_file(path) else {
         return Vec::new();
     };
     match gltf::Gltf::from_slice_without_validation(&bytes) {

@@ -18,8 +18,7 @@ impl Validator<'_> {
                 None => None,
                 Some(uri) if uri.starts_with("data:") => data_uri_length(uri),
                 Some(uri) => resolve_uri(sources.dir, uri)
-                    .and_then(|p| std::fs::metadata(p).ok())
-                    .map(|m| m.len()),
+                    .and_then(|p| crate::files::regular_file_len(&p).ok()),
             };
             match available {
                 Some(n) if n < declared => self.problem(

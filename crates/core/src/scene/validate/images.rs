@@ -14,7 +14,8 @@ impl Validator<'_> {
         for (i, im) in r.images.iter().enumerate() {
             let bytes: Option<Vec<u8>> = match (&im.uri, im.buffer_view) {
                 (Some(uri), _) if uri.starts_with("data:") => data_uri_bytes(uri),
-                (Some(uri), _) => resolve_uri(sources.dir, uri).and_then(|p| std::fs::read(p).ok()),
+                (Some(uri), _) => resolve_uri(sources.dir, uri)
+                    .and_then(|p| crate::files::read_regular_file(&p).ok()),
                 (None, Some(v)) => r.buffer_views.get(v.value()).and_then(|view| {
                     let buffer = r.buffers.get(view.buffer.value())?;
                     let start = view.byte_offset.map_or(0, |o| o.0) as usize;
@@ -25,7 +26,8 @@ impl Validator<'_> {
                             if uri.starts_with("data:") {
                                 data_uri_bytes(uri)
                             } else {
-                                std::fs::read(resolve_uri(sources.dir, uri)?).ok()
+                                crate::files::read_regular_file(&resolve_uri(sources.dir, uri)?)
+                                    .ok()
                             }
                         }),
                     };

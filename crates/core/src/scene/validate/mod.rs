@@ -15,11 +15,13 @@ use std::path::{Path, PathBuf};
 
 use gltf::json;
 
+mod budgets;
 mod extents;
 mod images;
 mod indices;
 mod nodes;
 
+pub use budgets::{MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
 pub use images::resolve_uri;
 
 /// The largest image side we decode (its header is read first).
@@ -57,6 +59,10 @@ pub fn validate(root: &json::Root, sources: &BufferSources) -> Result<(), Proble
         v.extents(sources);
         v.node_forest();
         v.cameras();
+    }
+    // The budgets walk the node graph, so only once it is a forest.
+    if v.problems.is_empty() {
+        v.budgets();
     }
     // Images are read through views and buffers only once those are sound.
     if v.problems.is_empty() {

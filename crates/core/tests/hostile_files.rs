@@ -1,0 +1,147 @@
+//! Hostile inputs, generated here: files that name devices, and small files
+//! that declare huge work. Each must be refused with an error that names
+//! the file and the problem, before anything is read from the device or
+//! allocated from the declared size (a refusal, never an abort or a hang).
+
+use std::path::{Path, PathBuf};
+
+use mediancut_core::EnvMap;
+use mediancut_core::lights::LightSet;
+use mediancut_core::scene::Scene;
+use serde_json::{Value, json};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mediancut-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// One triangle, its positions in an external buffer `tri.bin`.
+fn triangle_gltf(dir: &Path) -> Value {
+    let positions: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let bytes: Vec<u8> = positions.iter().flat_map(|p| p.to_le_bytes()).collect();
+    std::fs::write(dir.join("tri.bin"), &bytes).unwrap();
+    json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "accessors": [{
+            "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+            "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]
+        }],
+        "bufferViews": [{ "buffer": 0, "byteLength": 36 }],
+        "buffers": [{ "uri": "tri.bin", "byteLength": 36 }]
+    })
+}
+
+fn write(dir: &Path, json: &Value) -> PathBuf {
+    let path = dir.join("scene.gltf");
+    std::fs::write(&path, serde_json::to_vec_pretty(json).unwrap()).unwrap();
+    path
+}
+
+fn refused(path: &Path, what: &str, expect: &str) {
+    match Scene::load_gltf(path) {
+        Ok(s) => panic!("{what}: loaded {} triangles", s.triangles.len()),
+        Err(e) => {
+            let message = e.to_string();
+            assert!(
+                message.contains(&path.display().to_string()) && message.contains(expect),
+                "{what}: {message}"
+            );
+            assert!(!message.contains("importer failed"), "{what}: {message}");
+        }
+    }
+}
+
+#[test]
+fn the_generated_triangle_loads() {
+    let dir = scratch("valid");
+    let path = write(&dir, &triangle_gltf(&dir));
+    assert_eq!(Scene::load_gltf(&path).unwrap().triangles.len(), 1);
+}
+
+#[cfg(unix)]
+#[test]
+fn uris_that_name_devices_are_refused_unread() {
+    let dir = scratch("devices");
+    // A buffer behind a link to /dev/zero.
+    std::os::unix::fs::symlink("/dev/zero", dir.join("zero.bin")).unwrap();
+    let mut gltf = triangle_gltf(&dir);
+    gltf["buffers"][0]["uri"] = json!("zero.bin");
+    refused(
+        &write(&dir, &gltf),
+        "buffer /dev/zero",
+        "not a regular file",
+    );
+    // An image behind a link to /dev/urandom (read until memory ran out).
+    std::os::unix::fs::symlink("/dev/urandom", dir.join("noise.png")).unwrap();
+    let mut gltf = triangle_gltf(&dir);
+    gltf["images"] = json!([{ "uri": "noise.png" }]);
+    gltf["textures"] = json!([{ "source": 0 }]);
+    gltf["materials"] = json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
+    gltf["meshes"][0]["primitives"][0]["material"] = json!(0);
+    refused(
+        &write(&dir, &gltf),
+        "image /dev/urandom",
+        "not a regular file",
+    );
+    // A folder where a buffer should be.
+    std::fs::create_dir(dir.join("folder.bin")).unwrap();
+    let mut gltf = triangle_gltf(&dir);
+    gltf["buffers"][0]["uri"] = json!("folder.bin");
+    refused(&write(&dir, &gltf), "buffer folder", "folder");
+    // The scene, the map and the light rig themselves.
+    for device in ["/dev/zero", "/dev/urandom"] {
+        let e = Scene::load_gltf(Path::new(device)).unwrap_err().to_string();
+        assert!(
+            e.contains(device) && e.contains("not a regular file"),
+            "{e}"
+        );
+        let e = EnvMap::load(device).unwrap_err().to_string();
+        assert!(
+            e.contains(device) && e.contains("not a regular file"),
+            "{e}"
+        );
+        let e = LightSet::read_json(Path::new(device))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(device) && e.contains("not a regular file"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn an_accessor_of_zeros_above_the_budget_is_refused() {
+    // A sparse accessor with no bufferView and a count near 2^31: 25.8 GB
+    // of zeros asked for by a few hundred bytes.
+    let dir = scratch("sparse");
+    let mut gltf = triangle_gltf(&dir);
+    gltf["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "componentType": 5126, "count": 2147483000u64, "type": "VEC3" }));
+    gltf["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(1);
+    refused(&write(&dir, &gltf), "2^31 zeros", "budget");
+}
+
+#[test]
+fn a_scene_that_places_too_many_triangles_is_refused() {
+    // 6 M triangles of indices (zeros: 72 MB, within the accessor budget)
+    // placed by three nodes: 18 M triangles, above the scene's budget.
+    let dir = scratch("triangles");
+    let mut gltf = triangle_gltf(&dir);
+    gltf["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "componentType": 5125, "count": 18u64 << 20, "type": "SCALAR" }));
+    gltf["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    gltf["nodes"] = json!([{ "mesh": 0 }, { "mesh": 0 }, { "mesh": 0 }]);
+    gltf["scenes"] = json!([{ "nodes": [0, 1, 2] }]);
+    refused(&write(&dir, &gltf), "18 M triangles", "budget");
+}
