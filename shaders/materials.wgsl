@@ -1,8 +1,8 @@
 // The scene's shading records and materials, and the look a traversal
 // takes at each hit (accept_hit: alpha modes, single-sided faces).
 //
-// Each triangle's Shading (eight RGBA32Uint texels, SHADING_ROW a row) and
-// each Material (five texels, MATERIAL_ROW a row) are read-only storage
+// Each triangle's Shading (SHADING_TEXELS RGBA32Uint texels, SHADING_ROW a
+// row) and each Material (MATERIAL_TEXELS texels, MATERIAL_ROW a row) are read-only storage
 // textures, as the triangles are (geometry.wgsl; the layout is
 // mediancut_gpu::abi::shading_texels and material_texels).
 
@@ -12,7 +12,8 @@ struct Shading {
     // 1 when the triangle has no vertex normals (flat shading).
     flat_shaded: u32,
     n1: vec3f,
-    _pad0: u32,
+    // 1 when the triangle has vertex colours (c0 .. c2).
+    colored: u32,
     n2: vec3f,
     _pad1: u32,
     uv0: vec2f,
@@ -23,6 +24,11 @@ struct Shading {
     t0: vec4f,
     t1: vec4f,
     t2: vec4f,
+    // Vertex colours (glTF's COLOR_0, linear RGBA), multiplying the base
+    // colour and alpha; read only where colored (else white).
+    c0: vec4f,
+    c1: vec4f,
+    c2: vec4f,
 }
 
 struct Material {
@@ -57,22 +63,38 @@ fn record_texel(t: texture_storage_2d<rgba32uint, read>, i: u32, per_row: u32, s
 }
 
 fn shading_at(i: u32) -> Shading {
+    // The vertex colours (texels 8-10) are loaded only where there are any.
     var t: array<vec4u, 8>;
     for (var k = 0u; k < 8u; k++) {
-        t[k] = record_texel(shading, i, SHADING_ROW, 8u, k);
+        t[k] = record_texel(shading, i, SHADING_ROW, SHADING_TEXELS, k);
+    }
+    var c = array<vec4f, 3>(vec4f(1.0), vec4f(1.0), vec4f(1.0));
+    if (t[1].w != 0u) {
+        for (var k = 0u; k < 3u; k++) {
+            c[k] = bitcast<vec4f>(record_texel(shading, i, SHADING_ROW, SHADING_TEXELS, 8u + k));
+        }
     }
     return Shading(
         bitcast<vec3f>(t[0].xyz), t[0].w, bitcast<vec3f>(t[1].xyz), t[1].w,
         bitcast<vec3f>(t[2].xyz), t[2].w, bitcast<vec2f>(t[3].xy), bitcast<vec2f>(t[3].zw),
         bitcast<vec2f>(t[4].xy), bitcast<vec2f>(t[4].zw),
         bitcast<vec4f>(t[5]), bitcast<vec4f>(t[6]), bitcast<vec4f>(t[7]),
+        c[0], c[1], c[2],
     );
+}
+
+// The interpolated vertex colour at barycentrics b (white without any).
+fn vertex_color(sh: Shading, b: vec3f) -> vec4f {
+    if (sh.colored == 0u) {
+        return vec4f(1.0);
+    }
+    return b.x * sh.c0 + b.y * sh.c1 + b.z * sh.c2;
 }
 
 fn material_at(i: u32) -> Material {
     var t: array<vec4u, 5>;
-    for (var k = 0u; k < 5u; k++) {
-        t[k] = record_texel(materials, i, MATERIAL_ROW, 5u, k);
+    for (var k = 0u; k < MATERIAL_TEXELS; k++) {
+        t[k] = record_texel(materials, i, MATERIAL_ROW, MATERIAL_TEXELS, k);
     }
     return Material(
         bitcast<vec4f>(t[0]), t[1].x, t[1].y, bitcast<f32>(t[1].z), bitcast<f32>(t[1].w),
@@ -120,6 +142,7 @@ fn accept_hit(triangle: u32, b1: f32, b2: f32, direction: vec3f, camera: bool) -
     if (m.texture != NO_HIT) {
         alpha *= sample_texture(m.texture, (1.0 - b1 - b2) * sh.uv0 + b1 * sh.uv1 + b2 * sh.uv2).a;
     }
+    alpha *= vertex_color(sh, vec3f(1.0 - b1 - b2, b1, b2)).a;
     if (m.alpha_mode == ALPHA_MASK) {
         return alpha >= m.alpha_cutoff;
     }

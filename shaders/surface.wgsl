@@ -58,6 +58,9 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     if (m.texture != NO_HIT) {
         albedo *= sample_texture_footprint(m.texture, uv, footprint).rgb;
     }
+    if (sh.colored != 0u) {
+        albedo *= vertex_color(sh, vec3f(b0, hit.b1, hit.b2)).rgb;
+    }
     var metallic = m.metallic;
     var roughness = m.roughness;
     if (m.metallic_roughness_texture != NO_HIT) {

@@ -238,6 +238,7 @@ fn quad_over_floor(quad: Material, textures: Vec<mediancut_core::scene::Texture>
         uvs: c.map(|(x, z)| uv(x, z)),
         material: 1,
         tangents: None,
+        colors: None,
     };
     let mut triangles = shapes::ground(20.0, 0.0, 0);
     triangles.push(corner([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)]));
@@ -523,4 +524,87 @@ fn ray_cones_filter_distant_textures_to_their_mean_and_keep_near_ones_sharp() {
         sd > 0.6 * point_sampled,
         "near pixels blurred: sd {sd} against {point_sampled}"
     );
+}
+
+#[test]
+fn vertex_colours_multiply_the_base_colour_as_the_cpu_twin_does() {
+    use glam::{Vec2, Vec4};
+    use mediancut_core::bvh::Bvh;
+    use mediancut_core::scene::{Camera, Triangle};
+    // A 2x2 plane facing up with COLOR_0 a linear function of position (so
+    // that a pixel's jittered samples average to its centre's value, across
+    // the diagonal too), under one light straight overhead (E = 2).
+    let color = |x: f32, z: f32| Vec4::new(0.5 + 0.25 * x, 0.5 + 0.25 * z, 0.3, 1.0);
+    let corner = |c: [(f32, f32); 3]| Triangle {
+        positions: c.map(|(x, z)| Vec3::new(x, 0.0, z)),
+        normals: None,
+        uvs: [Vec2::ZERO; 3],
+        material: 0,
+        tangents: None,
+        colors: Some(c.map(|(x, z)| color(x, z))),
+    };
+    let scene = Scene {
+        name: "coloured plane".into(),
+        triangles: vec![
+            corner([(-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]),
+            corner([(-1.0, -1.0), (1.0, 1.0), (1.0, -1.0)]),
+        ],
+        materials: vec![Material {
+            base_color: [0.9, 0.8, 1.0, 1.0],
+            double_sided: true,
+            ..Material::default()
+        }],
+        ..Default::default()
+    };
+    let bvh = Bvh::build(&scene.triangles);
+    let camera = Camera {
+        up: [0.0, 0.0, -1.0],
+        ..look_at(Vec3::new(0.0, 4.0, 0.0), Vec3::ZERO, 20.0)
+    };
+    let (w, h) = (24u32, 24u32);
+    let map = EnvMap::uniform(8, 4, [0.0; 3]);
+    let set = one_light(Vec3::Y, 2.0);
+    let ctx = context();
+    for tracer in common::tracers(&ctx) {
+        let out = common::render_with(
+            &ctx,
+            &Job {
+                scene: &scene,
+                map: &map,
+                lights: Some(&set),
+                mode: Mode::MedianCut,
+                camera,
+                size: (w, h),
+                spp: 64,
+                transform: EnvTransform::default(),
+            },
+            tracer,
+        );
+        // 64 jittered samples average the colour's slope over the pixel:
+        // about 0.1 % of noise about the centre's value.
+        let mut compared = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let d = camera.ray_direction((w, h), (x as f32 + 0.5, y as f32 + 0.5));
+                let Some(hit) = bvh.intersect(Vec3::from(camera.eye), d, 0.0, f32::INFINITY) else {
+                    continue;
+                };
+                let got = out.image.pixel(x, y);
+                if got[3] < 1.0 {
+                    continue; // the plane's edge crosses the pixel
+                }
+                let original = bvh.order[hit.bvh_triangle as usize] as usize;
+                let expected =
+                    scene.albedo(original, hit.b1, hit.b2) * (2.0 / std::f32::consts::PI);
+                for c in 0..3 {
+                    assert!(
+                        (got[c] - expected[c]).abs() < 0.01 * expected[c],
+                        "{tracer}: pixel ({x}, {y}) GPU {got:?} vs CPU {expected}"
+                    );
+                }
+                compared += 1;
+            }
+        }
+        assert!(compared > 200, "compared {compared} pixels");
+    }
 }

@@ -33,6 +33,7 @@ fn tri(p: [Vec3; 3]) -> Triangle {
         uvs: [Vec2::ZERO; 3],
         material: 0,
         tangents: None,
+        colors: None,
     }
 }
 

@@ -104,7 +104,36 @@ impl Scene {
                 "KHR_materials_pbrSpecularGlossiness" => scene.warnings.push(
                     "KHR_materials_pbrSpecularGlossiness is ignored: materials use their metallic-roughness base colour (white if absent)".into(),
                 ),
-                _ => {}
+                "KHR_lights_punctual" => scene.warnings.push(
+                    "KHR_lights_punctual is ignored: the file's lights do not light the scene (the map does)".into(),
+                ),
+                "KHR_materials_unlit" => scene.warnings.push(
+                    "KHR_materials_unlit is ignored: unlit materials are shaded by the lighting".into(),
+                ),
+                // Read: KHR_texture_transform above, emissive strength with the materials.
+                "KHR_texture_transform" | "KHR_materials_emissive_strength" => {}
+                other => scene.warnings.push(format!(
+                    "the glTF extension {other} is used by the file but ignored by mediancut"
+                )),
+            }
+        }
+        // What the importer leaves out: rendered in the rest pose.
+        for (count, what) in [
+            (document.animations().count(), "animations"),
+            (document.skins().count(), "skins"),
+            (
+                document
+                    .meshes()
+                    .flat_map(|m| m.primitives())
+                    .filter(|p| p.morph_targets().next().is_some())
+                    .count(),
+                "primitives with morph targets",
+            ),
+        ] {
+            if count > 0 {
+                scene.warnings.push(format!(
+                    "{count} {what} ignored: the scene is rendered in its rest pose"
+                ));
             }
         }
 
@@ -343,6 +372,11 @@ fn add_primitive(
         })
         .collect()
     });
+    // COLOR_0 in any of glTF's forms (VEC3/VEC4, float or normalized
+    // u8/u16), as linear RGBA (alpha 1 for VEC3).
+    let colors: Option<Vec<Vec4>> = reader
+        .read_colors(0)
+        .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
     let normal_mapped = prim.material().normal_texture().is_some();
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
@@ -411,6 +445,9 @@ fn add_primitive(
                     .map(|t| c.map(|i| t.get(i as usize).copied().unwrap_or(Vec4::ZERO))),
                 false => None,
             },
+            colors: colors
+                .as_ref()
+                .map(|v| c.map(|i| v.get(i as usize).copied().unwrap_or(Vec4::ONE))),
         };
         scene.triangles.push(tri);
     }

@@ -340,6 +340,9 @@ pub struct Triangle {
     /// T) w`), from the file's TANGENT or generated (MikkTSpace) where the
     /// material has a normal texture; `None` otherwise.
     pub tangents: Option<[Vec4; 3]>,
+    /// Vertex colours (glTF's `COLOR_0`, linear RGBA), which multiply the
+    /// material's base colour and alpha; `None` for none (white).
+    pub colors: Option<[Vec4; 3]>,
 }
 
 impl Triangle {
@@ -389,21 +392,33 @@ impl Scene {
         self.textures.clear();
         for t in &mut self.triangles {
             t.material = 0;
+            t.colors = None;
         }
     }
 
     /// The albedo of a triangle at barycentrics (b1, b2) from the
     /// full-resolution base colour texture (the GPU filters camera hits by
-    /// their footprint: Texture::sample_footprint).
+    /// their footprint: Texture::sample_footprint) and the vertex colours.
     pub fn albedo(&self, triangle: usize, b1: f32, b2: f32) -> Vec3 {
+        self.base_color(triangle, b1, b2).truncate()
+    }
+
+    /// The base colour and alpha of a triangle at barycentrics (b1, b2):
+    /// the material's factor times its texture (full resolution) times the
+    /// interpolated vertex colour, as glTF defines it.
+    pub fn base_color(&self, triangle: usize, b1: f32, b2: f32) -> Vec4 {
         let t = &self.triangles[triangle];
         let m = &self.materials[t.material as usize];
-        let mut albedo = Vec4::from(m.base_color);
+        let b0 = 1.0 - b1 - b2;
+        let mut color = Vec4::from(m.base_color);
         if let Some(tex) = m.texture {
-            let uv = t.uvs[0] * (1.0 - b1 - b2) + t.uvs[1] * b1 + t.uvs[2] * b2;
-            albedo *= self.textures[tex].sample(uv);
+            let uv = t.uvs[0] * b0 + t.uvs[1] * b1 + t.uvs[2] * b2;
+            color *= self.textures[tex].sample(uv);
         }
-        albedo.truncate()
+        if let Some(c) = t.colors {
+            color *= c[0] * b0 + c[1] * b1 + c[2] * b2;
+        }
+        color
     }
 }
 

@@ -42,6 +42,7 @@ pub fn sphere(
                     uvs: [Vec2::ZERO; 3],
                     material,
                     tangents: None,
+                    colors: None,
                 })
             };
             if j != 0 {
@@ -108,6 +109,7 @@ fn quad_triangle(p: [Vec3; 3], material: u32) -> Triangle {
         uvs: [Vec2::ZERO; 3],
         material,
         tangents: None,
+        colors: None,
     }
 }
 

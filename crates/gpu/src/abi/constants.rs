@@ -23,10 +23,14 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 pub const NODE_ROW_TEXELS: u32 = 4096;
 /// Triangles a row of the triangle texture, three texels each.
 pub const TRIANGLE_ROW: u32 = 1024;
-/// Shading records a row of the shading texture, eight texels each.
+/// Shading records a row of the shading texture.
 pub const SHADING_ROW: u32 = 512;
-/// Materials a row of the material texture, five texels each.
+/// Texels a shading record takes (`GpuShading`, 176 bytes).
+pub const SHADING_TEXELS: u32 = 11;
+/// Materials a row of the material texture.
 pub const MATERIAL_ROW: u32 = 512;
+/// Texels a material takes (`GpuMaterial`, 80 bytes).
+pub const MATERIAL_TEXELS: u32 = 5;
 
 /// Words of a glTF texture's header in the texture set: texel offset,
 /// width, height, wraps, its KHR_texture_transform (six f32, row-major
@@ -66,7 +70,9 @@ pub const SHARED: &[(&str, u32)] = &[
     ("NODE_ROW_TEXELS", NODE_ROW_TEXELS),
     ("TRIANGLE_ROW", TRIANGLE_ROW),
     ("SHADING_ROW", SHADING_ROW),
+    ("SHADING_TEXELS", SHADING_TEXELS),
     ("MATERIAL_ROW", MATERIAL_ROW),
+    ("MATERIAL_TEXELS", MATERIAL_TEXELS),
     ("TEXTURE_HEADER_WORDS", TEXTURE_HEADER_WORDS),
     ("LINEAR_TEXTURE_BIT", LINEAR_TEXTURE_BIT),
     ("SURFACE_TESTS_ALPHA", SURFACE_TESTS_ALPHA),

@@ -5,6 +5,8 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use super::constants::{MATERIAL_TEXELS, SHADING_TEXELS};
+
 /// `Node` in bvh.wgsl: an inner node holds its two children's boxes,
 /// 8 bits per bound and axis (a wide-BVH style compression, as in Ylitie
 /// et al. 2017), so that a visit loads 8 words instead of 14; a leaf holds
@@ -62,7 +64,8 @@ pub struct GpuShading {
     pub n0: [f32; 3],
     pub flat_shaded: u32,
     pub n1: [f32; 3],
-    pub _pad0: u32,
+    /// 1 when the triangle has vertex colours (`c0`..`c2`).
+    pub colored: u32,
     pub n2: [f32; 3],
     pub _pad1: u32,
     pub uv0: [f32; 2],
@@ -73,6 +76,10 @@ pub struct GpuShading {
     pub t0: [f32; 4],
     pub t1: [f32; 4],
     pub t2: [f32; 4],
+    /// Vertex colours (COLOR_0, linear RGBA), read only where `colored`.
+    pub c0: [f32; 4],
+    pub c1: [f32; 4],
+    pub c2: [f32; 4],
 }
 
 /// `Material` in materials.wgsl.
@@ -237,7 +244,8 @@ pub const ACCUMULATOR_HEADER_BYTES: u64 = 16;
 const _: () = {
     assert!(size_of::<GpuNode>() == 32);
     assert!(size_of::<GpuTriangle>() == 48);
-    assert!(size_of::<GpuShading>() == 128);
+    assert!(size_of::<GpuShading>() == 16 * SHADING_TEXELS as usize);
+    assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 80);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 208);
@@ -271,7 +279,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Shading",
             size_of::<GpuShading>(),
-            fields!(GpuShading; n0, flat_shaded, n1, _pad0, n2, _pad1, uv0, uv1, uv2, _pad2, t0, t1, t2),
+            fields!(GpuShading; n0, flat_shaded, n1, colored, n2, _pad1, uv0, uv1, uv2, _pad2, t0, t1, t2, c0, c1, c2),
         ),
         (
             "Material",

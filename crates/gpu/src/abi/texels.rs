@@ -4,7 +4,9 @@
 //! address them (`node_at` in bvh.wgsl, `triangle_at` in scene.wgsl,
 //! `shading_at` and `material_at` in surface.wgsl).
 
-use super::constants::{MATERIAL_ROW, NODE_ROW_TEXELS, SHADING_ROW, TRIANGLE_ROW};
+use super::constants::{
+    MATERIAL_ROW, MATERIAL_TEXELS, NODE_ROW_TEXELS, SHADING_ROW, SHADING_TEXELS, TRIANGLE_ROW,
+};
 use super::records::{GpuMaterial, GpuNode, GpuShading, GpuTriangle};
 
 /// The nodes as the node texture's texels, row after row of
@@ -24,13 +26,16 @@ pub fn triangle_texels(triangles: &[GpuTriangle]) -> (Vec<[u32; 4]>, u32, u32) {
 /// The shading records as the shading texture's texels, [`SHADING_ROW`] to
 /// a row, the last row padded with zeros; and its width and height.
 pub fn shading_texels(shading: &[GpuShading]) -> (Vec<[u32; 4]>, u32, u32) {
-    texel_rows(bytemuck::cast_slice(shading), 8 * SHADING_ROW)
+    texel_rows(bytemuck::cast_slice(shading), SHADING_TEXELS * SHADING_ROW)
 }
 
 /// The materials as the material texture's texels, [`MATERIAL_ROW`] to a
 /// row, the last row padded with zeros; and its width and height.
 pub fn material_texels(materials: &[GpuMaterial]) -> (Vec<[u32; 4]>, u32, u32) {
-    texel_rows(bytemuck::cast_slice(materials), 5 * MATERIAL_ROW)
+    texel_rows(
+        bytemuck::cast_slice(materials),
+        MATERIAL_TEXELS * MATERIAL_ROW,
+    )
 }
 
 fn texel_rows(texels: &[[u32; 4]], width: u32) -> (Vec<[u32; 4]>, u32, u32) {
@@ -132,7 +137,7 @@ mod tests {
                     n0: [f, 0.5, -1.0],
                     flat_shaded: i % 2,
                     n1: [0.0, f, 2.0],
-                    _pad0: 0,
+                    colored: i % 3,
                     n2: [1.0, 1.0, f],
                     _pad1: 0,
                     uv0: [f, 0.25],
@@ -142,13 +147,16 @@ mod tests {
                     t0: [1.0, 0.0, 0.0, f],
                     t1: [0.0, 1.0, f, -1.0],
                     t2: [f, 0.0, 1.0, 1.0],
+                    c0: [f, 0.25, 0.5, 1.0],
+                    c1: [0.0, f, 1.0, 0.5],
+                    c2: [1.0, 0.0, f, 0.0],
                 }
             })
             .collect();
         let (texels, width, height) = shading_texels(&shading);
-        assert_eq!((width, height), (8 * SHADING_ROW, 2));
+        assert_eq!((width, height), (SHADING_TEXELS * SHADING_ROW, 2));
         for (i, s) in shading.iter().enumerate() {
-            let words = record(&texels, width, SHADING_ROW, 8, i as u32);
+            let words = record(&texels, width, SHADING_ROW, SHADING_TEXELS, i as u32);
             assert_eq!(
                 words,
                 bytemuck::cast_slice::<_, u32>(std::slice::from_ref(s)),
@@ -174,9 +182,9 @@ mod tests {
             })
             .collect();
         let (texels, width, height) = material_texels(&materials);
-        assert_eq!((width, height), (5 * MATERIAL_ROW, 2));
+        assert_eq!((width, height), (MATERIAL_TEXELS * MATERIAL_ROW, 2));
         for (i, m) in materials.iter().enumerate() {
-            let words = record(&texels, width, MATERIAL_ROW, 5, i as u32);
+            let words = record(&texels, width, MATERIAL_ROW, MATERIAL_TEXELS, i as u32);
             assert_eq!(
                 words,
                 bytemuck::cast_slice::<_, u32>(std::slice::from_ref(m)),

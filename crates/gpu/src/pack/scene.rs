@@ -39,11 +39,12 @@ impl PreparedScene {
             triangles.push(GpuTriangle::new(&p, t.material));
             let n = t.normals.unwrap_or([Vec3::ZERO; 3]);
             let tangent = t.tangents.unwrap_or_default();
+            let colors = t.colors.unwrap_or([glam::Vec4::ONE; 3]);
             shading.push(GpuShading {
                 n0: n[0].to_array(),
                 flat_shaded: t.normals.is_none() as u32,
                 n1: n[1].to_array(),
-                _pad0: 0,
+                colored: t.colors.is_some() as u32,
                 n2: n[2].to_array(),
                 _pad1: 0,
                 uv0: t.uvs[0].to_array(),
@@ -53,6 +54,9 @@ impl PreparedScene {
                 t0: tangent[0].to_array(),
                 t1: tangent[1].to_array(),
                 t2: tangent[2].to_array(),
+                c0: colors[0].to_array(),
+                c1: colors[1].to_array(),
+                c2: colors[2].to_array(),
             });
         }
         let materials = scene
