@@ -22,7 +22,7 @@ for scene in "${scenes[@]}"; do
     name=${name:-built-in}
     for config in "median-cut 64 4 --lights-per-sample=all" "median-cut 64 16" \
         "median-cut 256 2 --lights-per-sample=all" "median-cut 256 16" \
-        "stratified 64 64" "environment 64 64" "environment 64 64 --mis"; do
+        "stratified 64 64" "environment 64 64 --no-mis" "environment 64 64"; do
         set -- $config
         if ! "$bin" render $scene --tracer "$tracer" --mode "$1" -n "$2" --spp "$3" ${4:-} --size 320x240 -o "$out/r.png" --stats "$out/s.json" >"$out/log" 2>&1; then
             echo "$name $tracer: skipped ($(grep -m1 -i error "$out/log"))"

@@ -63,6 +63,8 @@ def main():
     for _ in range(REPEATS):
         run(["target/release/mediancut", "render", *scene_arg, "--env", a.env, "--clay",
              "--mode", a.mode, "--spp", str(a.spp), "--size", a.size, "--tracer", a.tracer,
+             # The same estimator as Mitsuba's below: the map sample alone.
+             *(["--no-mis"] if a.mode == "environment" else []),
              "-o", tmp / "ours.png", "--exr", tmp / "ours.exr", "--stats", tmp / "ours.json"])
         renders.append(json.loads((tmp / "ours.json").read_text()))
     stats = sorted(renders, key=lambda s: s["ms"]["render"])[REPEATS // 2]

@@ -42,7 +42,7 @@ def clay_scene(mi, camera, width, height, spp, env, ply):
     return mi.load_dict({
         "type": "scene",
         # Direct light only, one emitter (map) sample per camera sample, no
-        # BSDF sample: mediancut's environment mode.
+        # BSDF sample: mediancut's environment mode with --no-mis.
         "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
         "sensor": {
             "type": "perspective",

@@ -51,9 +51,15 @@ pub struct RenderArgs {
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
-    /// Environment mode: add a BRDF sample to each map sample, combined by
-    /// multiple importance sampling (two shadow rays a sample).
-    #[arg(long)]
+    /// Environment mode: take the map sample alone. By default each camera
+    /// sample adds a BRDF sample to its map sample, combined by multiple
+    /// importance sampling (as Mitsuba's `direct` does: right on mirrors as
+    /// on matte, two shadow rays a sample); map sampling alone finds almost
+    /// nothing of a polished material's lobe.
+    #[arg(long = "no-mis")]
+    pub no_mis: bool,
+    /// MIS, the default (kept for scripts that ask for it).
+    #[arg(long, hide = true, conflicts_with = "no_mis")]
     pub mis: bool,
     /// Median cut: where glossy materials' specular lobe gets its light:
     /// from the lights (n highlights), or from the map itself by one GGX
@@ -92,6 +98,14 @@ pub struct RenderArgs {
     pub stats: Option<PathBuf>,
     #[command(flatten)]
     pub gpu: GpuArgs,
+}
+
+impl RenderArgs {
+    /// Whether the frame combines map and BRDF samples: environment mode,
+    /// unless `--no-mis`.
+    pub fn uses_mis(&self, mode: Mode) -> bool {
+        mode == Mode::Environment && !self.no_mis
+    }
 }
 
 pub fn render(args: &RenderArgs) -> Result<()> {
@@ -198,7 +212,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             true => args.lights_per_sample.light_draws(renderer.light_count()),
             false => 0,
         },
-        mis: args.mis && mode == Mode::Environment,
+        mis: args.uses_mis(mode),
         specular_from_map: args.specular == SpecularSource::Environment,
         lights_in_environment: rig.is_some(),
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
@@ -233,13 +247,15 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "placement": args.cut.place.name(),
             "method": args.cut.method.name(),
             "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
-            "mis": mode == Mode::Environment && args.mis,
+            "mis": args.uses_mis(mode),
             "specular": (mode == Mode::MedianCut).then(|| args.specular.name()),
             "spp": args.spp,
             "width": width,
             "height": height,
             "triangles": scene.triangles.len(),
             "scene": scene.name,
+            // What the scene and the map were read without: one line each.
+            "warnings": scene.warnings.iter().cloned().chain(map.warnings.iter().map(ToString::to_string)).collect::<Vec<_>>(),
             "map": map.name,
             "env_rotate_deg": transform.rotate_deg,
             "env_scale": transform.scale,
@@ -297,7 +313,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 },
                 args.lights_per_sample.name()
             ),
-            Mode::Environment if args.mis => " (map and BRDF sampling, MIS)".into(),
+            Mode::Environment if args.uses_mis(mode) => " (map and BRDF sampling, MIS)".into(),
             Mode::Environment => String::new(),
         }
     );

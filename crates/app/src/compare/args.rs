@@ -46,8 +46,12 @@ pub struct CompareArgs {
     /// Region counts of the stratified renders (at each --spp); none by default.
     #[arg(long, value_delimiter = ',')]
     pub strata: Vec<usize>,
-    /// Environment renders add BRDF sampling, combined by MIS.
-    #[arg(long)]
+    /// Environment renders (and the reference) take the map sample alone;
+    /// by default they add a BRDF sample, combined by MIS, as `render` does.
+    #[arg(long = "no-mis")]
+    pub no_mis: bool,
+    /// MIS, the default (kept for scripts that ask for it).
+    #[arg(long, hide = true, conflicts_with = "no_mis")]
     pub mis: bool,
     /// Median cut runs' specular lobe: from the lights, from the map
     /// (`render --specular`), or both (lights,environment).

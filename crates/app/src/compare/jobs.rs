@@ -171,8 +171,11 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
     }
     for &spp in &args.spp {
         jobs.push(Job {
-            id: format!("env-{spp}spp{}-{w}x{h}", if args.mis { "-mis" } else { "" }),
-            kind: JobKind::Environment { mis: args.mis },
+            id: format!(
+                "env-{spp}spp{}-{w}x{h}",
+                if args.no_mis { "-map" } else { "" }
+            ),
+            kind: JobKind::Environment { mis: !args.no_mis },
             spp,
         });
     }

@@ -126,6 +126,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     let reference_settings = ImageSettings {
         mode: "environment".into(),
         spp: args.reference_spp,
+        // The ground truth combines map and BRDF samples, unless --no-mis.
+        mis: !args.no_mis,
         seed: args.gpu.seed ^ 0x9e37_79b9,
         ..base_settings.clone()
     };
