@@ -145,3 +145,61 @@ fn a_scene_that_places_too_many_triangles_is_refused() {
     gltf["scenes"] = json!([{ "nodes": [0, 1, 2] }]);
     refused(&write(&dir, &gltf), "18 M triangles", "budget");
 }
+
+/// The triangle with its positions also read as TEXCOORD_0 through a
+/// second accessor of `accessor`'s shape (on the same bytes).
+fn with_texcoords(dir: &Path, accessor: Value) -> PathBuf {
+    let mut gltf = triangle_gltf(dir);
+    gltf["accessors"].as_array_mut().unwrap().push(accessor);
+    gltf["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(1);
+    write(dir, &gltf)
+}
+
+#[test]
+fn accessors_of_the_wrong_type_for_their_use_are_refused() {
+    let dir = scratch("types");
+    // The case: a SCALAR accessor read as TEXCOORD_0.
+    let scalar = json!({ "bufferView": 0, "componentType": 5126, "count": 9, "type": "SCALAR" });
+    refused(
+        &with_texcoords(&dir, scalar),
+        "SCALAR TEXCOORD_0",
+        "TEXCOORD_0",
+    );
+    // Unnormalized bytes as texture coordinates.
+    let bytes = json!({ "bufferView": 0, "componentType": 5121, "count": 3, "type": "VEC2" });
+    refused(
+        &with_texcoords(&dir, bytes),
+        "UNSIGNED_BYTE TEXCOORD_0",
+        "normalized",
+    );
+    // A VEC2 read as POSITION.
+    let mut gltf = triangle_gltf(&dir);
+    gltf["accessors"][0]["type"] = json!("VEC2");
+    refused(&write(&dir, &gltf), "VEC2 POSITION", "POSITION");
+    // Float indices.
+    let mut gltf = triangle_gltf(&dir);
+    gltf["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "bufferView": 0, "componentType": 5126, "count": 3, "type": "SCALAR" }));
+    gltf["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    refused(&write(&dir, &gltf), "FLOAT indices", "indices");
+    // A stride shorter than the element (it reached the importer's assert).
+    let mut gltf = triangle_gltf(&dir);
+    gltf["bufferViews"][0]["byteStride"] = json!(8);
+    gltf["bufferViews"][0]["byteLength"] = json!(36);
+    gltf["accessors"][0]["count"] = json!(2);
+    refused(&write(&dir, &gltf), "stride 8 for VEC3", "whole elements");
+    // An offset that splits a float.
+    let mut gltf = triangle_gltf(&dir);
+    gltf["accessors"][0]["byteOffset"] = json!(2);
+    gltf["accessors"][0]["count"] = json!(2);
+    refused(
+        &write(&dir, &gltf),
+        "offset 2",
+        "multiple of its component size",
+    );
+    // And the allowed forms load: normalized u16 texture coordinates.
+    let ok = json!({ "bufferView": 0, "componentType": 5123, "normalized": true, "count": 3, "type": "VEC2" });
+    assert!(Scene::load_gltf(&with_texcoords(&dir, ok)).is_ok());
+}

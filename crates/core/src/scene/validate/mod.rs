@@ -7,8 +7,9 @@
 //! accessors, buffer views, buffers, materials, textures, images,
 //! samplers, cameras, skins, animations); accessor extents within their
 //! buffer views, buffer views within their buffers, buffers no longer than
-//! the bytes behind them; the node graph a forest (at most one parent, no
-//! cycle); camera parameters; embedded images that name their MIME type;
+//! the bytes behind them; accessors of the types their use allows, aligned,
+//! with strides of whole elements; the node graph a forest (at most one
+//! parent, no cycle); budgets over the whole document; camera parameters; embedded images that name their MIME type;
 //! image dimensions, read from each image's header, within a limit.
 
 use std::path::{Path, PathBuf};
@@ -20,6 +21,7 @@ mod extents;
 mod images;
 mod indices;
 mod nodes;
+mod types;
 
 pub use budgets::{MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
 pub use images::resolve_uri;
@@ -57,6 +59,7 @@ pub fn validate(root: &json::Root, sources: &BufferSources) -> Result<(), Proble
     v.indices();
     if v.problems.is_empty() {
         v.extents(sources);
+        v.accessor_types();
         v.node_forest();
         v.cameras();
     }
