@@ -2,7 +2,8 @@
 //! refers to, a map, a light rig): regular files only, never a device, a
 //! FIFO, a socket or a folder (an image URI naming `/dev/urandom` would
 //! otherwise be read until memory runs out), and never more bytes than
-//! the file had when it was checked, nor than [`MAX_FILE_BYTES`].
+//! the file had when it was checked, nor than [`MAX_FILE_BYTES`]. And
+//! writing outputs whole or not at all ([`write_atomically`]).
 
 use std::io::{self, Read};
 use std::path::Path;
@@ -51,6 +52,28 @@ pub fn read_regular_text(path: &Path) -> io::Result<String> {
         .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
 }
 
+/// Write `path` through a temporary file beside it, renamed over `path`
+/// only once `write` has succeeded: a failure (a full disk, a crash, an
+/// encoder's error) never leaves a half-written output, nor destroys the
+/// file that was there. `rename_error` turns the rename's failure into the
+/// caller's error.
+pub fn write_atomically<E>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+    rename_error: impl FnOnce(io::Error) -> E,
+) -> Result<(), E> {
+    let name = path
+        .file_name()
+        .map_or("output".into(), |n| n.to_string_lossy());
+    let temporary = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let result =
+        write(&temporary).and_then(|()| std::fs::rename(&temporary, path).map_err(rename_error));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    result
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,6 +103,32 @@ mod tests {
             std::os::unix::fs::symlink("/dev/urandom", &link).unwrap();
             assert!(read_regular_file(&link).is_err());
         }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_write_leaves_neither_a_partial_file_nor_a_changed_one() {
+        let dir = std::env::temp_dir().join(format!("mediancut-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("out.txt");
+        std::fs::write(&out, b"before").unwrap();
+        // A writer that fails half way: the old file stays, nothing else.
+        let failed: Result<(), io::Error> = write_atomically(
+            &out,
+            |tmp| {
+                std::fs::write(tmp, b"half")?;
+                Err(io::Error::other("disk full"))
+            },
+            |e| e,
+        );
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(&out).unwrap(), b"before");
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "a temporary file was left: {left:?}");
+        // A writer that succeeds replaces it whole.
+        write_atomically(&out, |tmp| std::fs::write(tmp, b"after"), |e| e).unwrap();
+        assert_eq!(std::fs::read(&out).unwrap(), b"after");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -125,14 +125,21 @@ impl Image {
     /// Linear OpenEXR, 32-bit float R, G, B, A.
     pub fn write_exr(&self, path: &Path) -> Result<(), ImageError> {
         let w = self.width as usize;
-        exr::prelude::write_rgba_file(path, w, self.height as usize, |x, y| {
-            let p = self.pixels[y * w + x];
-            (p[0], p[1], p[2], p[3])
-        })
-        .map_err(|e| ImageError::WriteExr {
+        let error = |message: String| ImageError::WriteExr {
             path: path.to_owned(),
-            message: e.to_string(),
-        })
+            message,
+        };
+        crate::files::write_atomically(
+            path,
+            |tmp| {
+                exr::prelude::write_rgba_file(tmp, w, self.height as usize, |x, y| {
+                    let p = self.pixels[y * w + x];
+                    (p[0], p[1], p[2], p[3])
+                })
+                .map_err(|e| error(e.to_string()))
+            },
+            |e| error(e.to_string()),
+        )
     }
 
     /// Read back an RGBA EXR (A defaults to 1 when absent).
@@ -185,10 +192,31 @@ impl Image {
         format: ToneMappedFormat,
     ) -> Result<(), ImageError> {
         let rgba = self.to_srgb8(exposure);
-        let written = match format {
+        let error = |message: String| ImageError::WritePng {
+            path: path.to_owned(),
+            message,
+        };
+        crate::files::write_atomically(
+            path,
+            |tmp| {
+                self.encode_tone_mapped(tmp, &rgba, format)
+                    .map_err(|e| error(e.to_string()))
+            },
+            |e| error(e.to_string()),
+        )
+    }
+
+    /// Encode sRGB8 `rgba` of this image's size into `path`.
+    fn encode_tone_mapped(
+        &self,
+        path: &Path,
+        rgba: &[u8],
+        format: ToneMappedFormat,
+    ) -> Result<(), ::image::ImageError> {
+        match format {
             ToneMappedFormat::Png => ::image::save_buffer_with_format(
                 path,
-                &rgba,
+                rgba,
                 self.width,
                 self.height,
                 ::image::ExtendedColorType::Rgba8,
@@ -215,11 +243,7 @@ impl Image {
                         )
                     })
             }
-        };
-        written.map_err(|e| ImageError::WritePng {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })
+        }
     }
 }
 

@@ -151,6 +151,22 @@ fn interleaved_converges_to_exhaustive_in_a_shadowed_scene() {
     );
 }
 
+/// The built-in scene from its own camera.
+fn built_in_frame<'a>(
+    scene: &'a Scene,
+    map: &'a EnvMap,
+    lights: &'a LightSet,
+    size: (u32, u32),
+) -> Frame<'a> {
+    Frame {
+        scene,
+        map,
+        lights,
+        camera: scene.cameras[0],
+        size,
+    }
+}
+
 /// Mean radiance over the covered pixels.
 fn covered_mean(image: &Image) -> f64 {
     let covered: Vec<&[f32; 4]> = image.pixels().iter().filter(|p| p[3] > 0.999).collect();
@@ -168,13 +184,7 @@ fn energy_allocation_has_the_mean_of_every_light_in_a_shadowed_scene() {
     // The built-in sky's small sun: a few lights hold most of the energy.
     let map = default_sky(256);
     let lights = common::lights(&map, 64);
-    let frame = Frame {
-        scene: &scene,
-        map: &map,
-        lights: &lights,
-        camera: scene.cameras[0],
-        size: (48, 36),
-    };
+    let frame = built_in_frame(&scene, &map, &lights, (48, 36));
     let n = lights.lights.len() as u32;
     let (all, _) = render_with(&ctx, &frame, 64, 1, 0, 5);
     // Four seeds of the energy allocation: their means scatter about the
@@ -201,13 +211,7 @@ fn energy_allocation_beats_interleaving_at_equal_rays_under_a_sun() {
     let scene = default_scene();
     let map = default_sky(256);
     let lights = common::lights(&map, 256);
-    let frame = Frame {
-        scene: &scene,
-        map: &map,
-        lights: &lights,
-        camera: scene.cameras[0],
-        size: (64, 48),
-    };
+    let frame = built_in_frame(&scene, &map, &lights, (64, 48));
     let n = lights.lights.len() as u32;
     let spp = 16;
     // Both converge to every light at every sample.

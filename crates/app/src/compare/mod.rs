@@ -34,7 +34,7 @@ use mediancut_gpu::{Mode, RenderSettings};
 use serde_json::json;
 
 use crate::error::{Result, io, usage};
-use crate::inputs::{LightsPerSample, cut, ms, write_json};
+use crate::inputs::{LightsPerSample, cut, ms, write_json, write_text};
 use crate::prepared::{Inputs, Prepared};
 
 /// Run `mediancut compare`.
@@ -323,10 +323,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     });
     write_json(&args.output.join("summary.json"), &summary)?;
     let plot = args.output.join("error-vs-time.svg");
-    std::fs::write(&plot, plot_svg(&records)).map_err(io(&plot, "cannot write"))?;
+    write_text(&plot, &plot_svg(&records))?;
     let page = args.output.join("index.html");
-    std::fs::write(&page, report_html(&summary, &records, &figures))
-        .map_err(io(&page, "cannot write"))?;
+    write_text(&page, &report_html(&summary, &records, &figures))?;
     println!(
         "{} configurations ({} reused), reference {} spp ({}); report in {}",
         records.len(),

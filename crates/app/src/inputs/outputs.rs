@@ -64,7 +64,16 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[PathBuf]) -> Result<()> {
 
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).expect("a JSON value always serialises") + "\n";
-    std::fs::write(path, text).map_err(io(path, "cannot write"))
+    write_text(path, &text)
+}
+
+/// Write `text` to `path` whole or not at all (a temporary file renamed).
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    mediancut_core::files::write_atomically(
+        path,
+        |tmp| std::fs::write(tmp, text).map_err(io(path, "cannot write")),
+        io(path, "cannot write"),
+    )
 }
 
 /// Whether `path` ends in `.ext` (any case).

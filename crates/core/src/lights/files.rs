@@ -59,11 +59,13 @@ fn toward_light(direction: [f64; 3]) -> Quat {
     Quat::from_rotation_arc(Vec3::Z, toward).normalize()
 }
 
+/// Write a rig file whole or not at all.
 fn write(path: &Path, text: String) -> Result<(), LightsError> {
-    std::fs::write(path, text).map_err(|error| LightsError::Write {
+    let error = |error| LightsError::Write {
         path: path.to_owned(),
         error,
-    })
+    };
+    crate::files::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(error), error)
 }
 
 impl LightSet {
