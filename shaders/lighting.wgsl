@@ -35,10 +35,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
     let first_chunk = params.light_offset == 0u;
     let stride = max(params.light_interleave, 1u);
     let rotation = interleave_rotation(pixel, stride);
-    var jitter = 0.0;
-    if (params.light_draws > 0u) {
-        jitter = draw_jitter(pixel);
-    }
+
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
     for (var s = 0u; s < params.samples; s++) {
@@ -49,6 +46,10 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 sum += vec4f(background_seen(camera.direction), 0.0);
             }
             continue;
+        }
+        var jitter = 0.0;
+        if (params.light_draws > 0u) {
+            jitter = draw_jitter(pixel, sample / stride);
         }
         let at = ShadePoint(surface_at(camera.hit, camera.direction), camera.rng, sample, rotation, stride, jitter, first_chunk);
         var radiance = vec3f(0.0);

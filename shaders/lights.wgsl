@@ -62,12 +62,16 @@ struct LightDraw {
     weight: f32,
 }
 
-// The slots' offset on [0, 1) of a pixel, shared like interleave_rotation
-// by each run of 8 pixels (so that neighbouring lanes draw the same lights).
-fn draw_jitter(pixel: u32) -> f32 {
+// The slots' offset on [0, 1) of a pixel's cycle of samples `cycle`
+// (sample / light_interleave), shared like interleave_rotation by each run
+// of 8 pixels (so that neighbouring lanes draw the same lights), and
+// drawn afresh each cycle, so that a pixel's estimate converges with its
+// samples whatever the cycle's length (every chunk of a sample agrees).
+fn draw_jitter(pixel: u32, cycle: u32) -> f32 {
     let x = pixel % params.width;
     let y = pixel / params.width;
-    let h = pcg_hash(((y << 11u) + (x >> 3u)) ^ pcg_hash(params.seed ^ 0x2545f491u));
+    let run = pcg_hash(((y << 11u) + (x >> 3u)) ^ pcg_hash(params.seed ^ 0x2545f491u));
+    let h = pcg_hash(run ^ pcg_hash(cycle));
     return f32(h >> 8u) * (1.0 / 16777216.0);
 }
 

@@ -66,8 +66,14 @@ pub fn write_atomically<E>(
         .file_name()
         .map_or("output".into(), |n| n.to_string_lossy());
     let temporary = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let result =
-        write(&temporary).and_then(|()| std::fs::rename(&temporary, path).map_err(rename_error));
+    // On disk before the rename, so that a crash leaves the old file or the
+    // new one, never a renamed empty one.
+    let result = write(&temporary).and_then(|()| {
+        std::fs::File::open(&temporary)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&temporary, path))
+            .map_err(rename_error)
+    });
     if result.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }

@@ -196,54 +196,50 @@ impl Image {
             path: path.to_owned(),
             message,
         };
+        // Encoded in memory, then written and checked: an encoder writing
+        // to the file itself drops its last bytes' errors (PNG's end chunk
+        // is written as its writer is dropped).
+        let bytes = self
+            .encode_tone_mapped(&rgba, format)
+            .map_err(|e| error(e.to_string()))?;
         crate::files::write_atomically(
             path,
-            |tmp| {
-                self.encode_tone_mapped(tmp, &rgba, format)
-                    .map_err(|e| error(e.to_string()))
-            },
+            |tmp| std::fs::write(tmp, &bytes).map_err(|e| error(e.to_string())),
             |e| error(e.to_string()),
         )
     }
 
-    /// Encode sRGB8 `rgba` of this image's size into `path`.
+    /// Encode sRGB8 `rgba` of this image's size as `format`.
     fn encode_tone_mapped(
         &self,
-        path: &Path,
         rgba: &[u8],
         format: ToneMappedFormat,
-    ) -> Result<(), ::image::ImageError> {
+    ) -> Result<Vec<u8>, ::image::ImageError> {
+        use ::image::ImageEncoder;
+        let mut bytes = Vec::new();
         match format {
-            ToneMappedFormat::Png => ::image::save_buffer_with_format(
-                path,
-                rgba,
-                self.width,
-                self.height,
-                ::image::ExtendedColorType::Rgba8,
-                ::image::ImageFormat::Png,
-            ),
+            ToneMappedFormat::Png => ::image::codecs::png::PngEncoder::new(&mut bytes)
+                .write_image(
+                    rgba,
+                    self.width,
+                    self.height,
+                    ::image::ExtendedColorType::Rgba8,
+                )?,
             ToneMappedFormat::Jpeg => {
                 // JPEG has no alpha; ours is always opaque.
                 let rgb: Vec<u8> = rgba
                     .chunks_exact(4)
                     .flat_map(|p| [p[0], p[1], p[2]])
                     .collect();
-                std::fs::File::create(path)
-                    .map_err(::image::ImageError::IoError)
-                    .and_then(|file| {
-                        ::image::codecs::jpeg::JpegEncoder::new_with_quality(
-                            std::io::BufWriter::new(file),
-                            95,
-                        )
-                        .encode(
-                            &rgb,
-                            self.width,
-                            self.height,
-                            ::image::ExtendedColorType::Rgb8,
-                        )
-                    })
+                ::image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 95).encode(
+                    &rgb,
+                    self.width,
+                    self.height,
+                    ::image::ExtendedColorType::Rgb8,
+                )?
             }
         }
+        Ok(bytes)
     }
 }
 

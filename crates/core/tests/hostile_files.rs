@@ -203,3 +203,27 @@ fn accessors_of_the_wrong_type_for_their_use_are_refused() {
     let ok = json!({ "bufferView": 0, "componentType": 5123, "normalized": true, "count": 3, "type": "VEC2" });
     assert!(Scene::load_gltf(&with_texcoords(&dir, ok)).is_ok());
 }
+
+#[test]
+fn buffers_of_no_bytes_are_refused() {
+    let dir = scratch("empty");
+    let mut gltf = triangle_gltf(&dir);
+    gltf["buffers"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "uri": "tri.bin", "byteLength": 0 }));
+    refused(&write(&dir, &gltf), "byteLength 0", "at least one byte");
+}
+
+#[cfg(unix)]
+#[test]
+fn uris_are_checked_as_the_importer_resolves_them() {
+    // Percent-encoded, the URI names the file `file:zero.bin` beside the
+    // scene (the importer decodes relative URIs); that file is a link to a
+    // device, and must be found and refused as such.
+    let dir = scratch("scheme");
+    std::os::unix::fs::symlink("/dev/zero", dir.join("file:zero.bin")).unwrap();
+    let mut gltf = triangle_gltf(&dir);
+    gltf["buffers"][0]["uri"] = json!("file%3Azero.bin");
+    refused(&write(&dir, &gltf), "file%3A", "not a regular file");
+}

@@ -24,7 +24,7 @@ pub enum RenderError {
         needed: u32,
     },
     #[error(
-        "this device allows textures of {available} texels a side; the renderer's BVH texture is {needed} wide (request the adapter's own limit, as mediancut_gpu::device::required_limits does)"
+        "this device allows textures of {available} texels a side; the renderer's widest record texture (shading attributes) is {needed} wide (request the adapter's own limit, as mediancut_gpu::device::required_limits does)"
     )]
     TextureSideTooSmall { available: u32, needed: u32 },
     #[error(

@@ -243,3 +243,30 @@ fn energy_allocation_beats_interleaving_at_equal_rays_under_a_sun() {
         cost(interleaved)
     );
 }
+
+#[test]
+fn energy_allocation_converges_to_exhaustive_as_samples_grow_past_the_lights() {
+    // Past one cycle each cycle draws its lights afresh, so that a pixel's
+    // own estimate converges (it must not repeat one draw per cycle).
+    let ctx = context();
+    let scene = default_scene();
+    let map = default_sky(256);
+    let lights = common::lights(&map, 8);
+    let frame = built_in_frame(&scene, &map, &lights, (48, 36));
+    let n = lights.lights.len() as u32;
+    let mut errors = Vec::new();
+    for spp in [8, 32, 128] {
+        let (all, _) = render_with(&ctx, &frame, spp, 1, 0, 5);
+        let (energy, _) = render_with(&ctx, &frame, spp, interleave_for(spp, n), n, 5);
+        let (rms, mean) = rms_difference(&energy, &all);
+        errors.push((spp, rms / mean));
+    }
+    println!("relative RMS difference, energy against all: {errors:?}");
+    for pair in errors.windows(2) {
+        assert!(pair[1].1 < pair[0].1, "does not converge: {errors:?}");
+    }
+    assert!(
+        errors[2].1 < 0.5 * errors[0].1,
+        "converges too slowly: {errors:?}"
+    );
+}

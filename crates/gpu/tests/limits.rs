@@ -68,7 +68,8 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
 
 #[test]
 fn a_device_with_too_narrow_textures_is_a_clear_error() {
-    // WebGPU's downlevel limit: 2048 texels a side, half the BVH texture's width.
+    // WebGPU's downlevel limit: 2048 texels a side, less than the widest
+    // record texture (the shading records' rows).
     let (device, queue) = device_with("narrow textures", |l| l.max_texture_dimension_2d = 2048);
     let err = refusal(&device, &queue);
     assert!(
@@ -76,7 +77,7 @@ fn a_device_with_too_narrow_textures_is_a_clear_error() {
             err,
             RenderError::TextureSideTooSmall {
                 available: 2048,
-                needed: 4096
+                needed: mediancut_gpu::abi::WIDEST_ROW_TEXELS
             }
         ),
         "{err}"

@@ -12,4 +12,6 @@ pub mod texels;
 
 pub use constants::*;
 pub use records::*;
-pub use texels::{material_texels, node_texels, shading_texels, triangle_texels};
+pub use texels::{
+    WIDEST_ROW_TEXELS, material_texels, node_texels, shading_texels, triangle_texels,
+};

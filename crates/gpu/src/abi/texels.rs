@@ -9,6 +9,17 @@ use super::constants::{
 };
 use super::records::{GpuMaterial, GpuNode, GpuShading, GpuTriangle};
 
+/// The widest row of any record texture: the side a device's textures
+/// must allow.
+pub const WIDEST_ROW_TEXELS: u32 = max(
+    max(NODE_ROW_TEXELS, 3 * TRIANGLE_ROW),
+    max(SHADING_TEXELS * SHADING_ROW, MATERIAL_TEXELS * MATERIAL_ROW),
+);
+
+const fn max(a: u32, b: u32) -> u32 {
+    if a > b { a } else { b }
+}
+
 /// The nodes as the node texture's texels, row after row of
 /// [`NODE_ROW_TEXELS`] (node `i` at texels `2i` and `2i + 1`), the last row
 /// padded with zeros; and the texture's width and height.

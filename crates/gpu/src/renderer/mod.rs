@@ -14,7 +14,7 @@ use mediancut_core::image::Image;
 use mediancut_core::scene::Camera;
 
 use crate::abi::{ACCUMULATOR_HEADER_BYTES, GpuEnvLayout, GpuParams, MAX_IMAGE_SIDE};
-use crate::abi::{NODE_ROW_TEXELS, bindings};
+use crate::abi::{WIDEST_ROW_TEXELS, bindings};
 use crate::device::check_device;
 use crate::error::{RenderError, validated};
 use crate::frame::display::DisplayKernels;
@@ -187,10 +187,10 @@ impl Renderer {
             }
         }
         let side = limits.max_texture_dimension_2d;
-        if side < NODE_ROW_TEXELS {
+        if side < WIDEST_ROW_TEXELS {
             return Err(RenderError::TextureSideTooSmall {
                 available: side,
-                needed: NODE_ROW_TEXELS,
+                needed: WIDEST_ROW_TEXELS,
             });
         }
         let (kernels, display, params, buffers) = validated(device, || {

@@ -11,14 +11,24 @@ impl Validator<'_> {
     /// within the bytes behind them: all in u64, before anything is read.
     pub(super) fn extents(&mut self, sources: &BufferSources) {
         let r = self.root;
+        // The importer reads each external buffer whole, however little of
+        // it the file declares: their files together are budgeted.
+        let mut external = 0u64;
         for (i, b) in r.buffers.iter().enumerate() {
             let declared = b.byte_length.0;
+            if declared == 0 {
+                self.problem(
+                    format!("buffers[{i}].byteLength"),
+                    "is 0; a buffer holds at least one byte",
+                );
+            }
             let available = match &b.uri {
                 None if i == 0 => sources.blob.map(|blob| blob.len() as u64),
                 None => None,
                 Some(uri) if uri.starts_with("data:") => data_uri_length(uri),
                 Some(uri) => resolve_uri(sources.dir, uri)
-                    .and_then(|p| crate::files::regular_file_len(&p).ok()),
+                    .and_then(|p| crate::files::regular_file_len(&p).ok())
+                    .inspect(|&n| external = external.saturating_add(n)),
             };
             match available {
                 Some(n) if n < declared => self.problem(
@@ -31,6 +41,15 @@ impl Validator<'_> {
                 ),
                 _ => {}
             }
+        }
+        if external > crate::files::MAX_FILE_BYTES {
+            self.problem(
+                "buffers",
+                format!(
+                    "its external buffers' files hold {external} bytes together, above the budget of {}",
+                    crate::files::MAX_FILE_BYTES
+                ),
+            );
         }
         for (i, v) in r.buffer_views.iter().enumerate() {
             let Some(buffer) = r.buffers.get(v.buffer.value()) else {

@@ -14,8 +14,13 @@ impl Validator<'_> {
         for (i, im) in r.images.iter().enumerate() {
             let bytes: Option<Vec<u8>> = match (&im.uri, im.buffer_view) {
                 (Some(uri), _) if uri.starts_with("data:") => data_uri_bytes(uri),
-                (Some(uri), _) => resolve_uri(sources.dir, uri)
-                    .and_then(|p| crate::files::read_regular_file(&p).ok()),
+                (Some(uri), _) => {
+                    // An external image: its header alone, from a regular file.
+                    if let Some(p) = resolve_uri(sources.dir, uri) {
+                        self.image_file(i, &p);
+                    }
+                    continue;
+                }
                 (None, Some(v)) => r.buffer_views.get(v.value()).and_then(|view| {
                     let buffer = r.buffers.get(view.buffer.value())?;
                     let start = view.byte_offset.map_or(0, |o| o.0) as usize;
@@ -36,19 +41,40 @@ impl Validator<'_> {
                 _ => None,
             };
             let Some(bytes) = bytes else { continue };
+            let at = format!("images[{i}]");
             let reader =
                 ::image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format();
             match reader.map(|r| r.into_dimensions()) {
-                Ok(Ok((w, h))) if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE => self.problem(
-                    format!("images[{i}]"),
-                    format!("{w}x{h} pixels, above the limit of {MAX_IMAGE_SIDE} on a side"),
-                ),
-                Ok(Ok(_)) => {}
-                Ok(Err(e)) => {
-                    self.problem(format!("images[{i}]"), format!("not a readable image: {e}"))
-                }
-                Err(e) => self.problem(format!("images[{i}]"), format!("cannot be read: {e}")),
+                Ok(Ok((w, h))) => self.image_size(&at, w, h),
+                Ok(Err(e)) => self.problem(at, format!("not a readable image: {e}")),
+                Err(e) => self.problem(at, format!("cannot be read: {e}")),
             }
+        }
+    }
+}
+
+impl Validator<'_> {
+    /// An external image's dimensions, read from its header alone.
+    fn image_file(&mut self, i: usize, path: &Path) {
+        let at = format!("images[{i}]");
+        if let Err(e) = crate::files::regular_file_len(path) {
+            self.problem(at, format!("{}: {e}", path.display()));
+            return;
+        }
+        let reader = ::image::ImageReader::open(path).and_then(|r| r.with_guessed_format());
+        match reader.map(|r| r.into_dimensions()) {
+            Ok(Ok((w, h))) => self.image_size(&at, w, h),
+            Ok(Err(e)) => self.problem(at, format!("not a readable image: {e}")),
+            Err(e) => self.problem(at, format!("cannot be read: {e}")),
+        }
+    }
+
+    fn image_size(&mut self, at: &str, w: u32, h: u32) {
+        if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+            self.problem(
+                at,
+                format!("{w}x{h} pixels, above the limit of {MAX_IMAGE_SIDE} on a side"),
+            );
         }
     }
 }
@@ -67,21 +93,23 @@ fn data_uri_bytes(uri: &str) -> Option<Vec<u8>> {
     base64::engine::general_purpose::STANDARD.decode(data).ok()
 }
 
-/// The file a (non-data) URI names, resolved as the glTF importer does:
-/// percent-decoded, relative to the glTF file's folder, `file:` URIs
-/// absolute.
+/// The file a (non-data) URI names, resolved exactly as the glTF importer
+/// (gltf 1.4's `Scheme::parse`) opens it, so that the checks look at the
+/// file that will be read: a URI with a `:` is `data:`, `file://` or
+/// `file:` (taken as written, not percent-decoded) or unsupported (no
+/// file: the importer refuses it); one without is percent-decoded and
+/// relative to the glTF file's folder.
 pub fn resolve_uri(dir: &Path, uri: &str) -> Option<PathBuf> {
-    if uri.starts_with("data:") {
-        return None;
+    if uri.contains(':') {
+        if uri.starts_with("data:") {
+            return None;
+        }
+        return uri
+            .strip_prefix("file://")
+            .or_else(|| uri.strip_prefix("file:"))
+            .map(PathBuf::from);
     }
-    let decoded = percent_decode(uri);
-    match decoded.strip_prefix("file://") {
-        Some(absolute) => Some(PathBuf::from(absolute)),
-        None => match decoded.strip_prefix("file:") {
-            Some(path) => Some(PathBuf::from(path)),
-            None => Some(dir.join(decoded)),
-        },
-    }
+    Some(dir.join(percent_decode(uri)))
 }
 
 /// `%XX` escapes decoded (as UTF-8; a malformed escape is kept as it is).

@@ -157,7 +157,11 @@ impl Validator<'_> {
             return;
         };
         let view_offset = view.byte_offset.map_or(0, |o| o.0);
-        if offset % size != 0 || (view_offset + offset) % size != 0 {
+        if offset % size != 0
+            || view_offset
+                .checked_add(offset)
+                .is_none_or(|o| o % size != 0)
+        {
             self.problem(
                 format!("accessors[{index}].byteOffset"),
                 format!(
