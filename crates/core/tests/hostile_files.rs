@@ -227,3 +227,54 @@ fn uris_are_checked_as_the_importer_resolves_them() {
     gltf["buffers"][0]["uri"] = json!("file%3Azero.bin");
     refused(&write(&dir, &gltf), "file%3A", "not a regular file");
 }
+
+/// A PNG of a header claiming `side` x `side` RGBA pixels, and no pixels.
+fn header_only_png(side: u32) -> Vec<u8> {
+    fn crc32(data: &[u8]) -> u32 {
+        let mut crc = 0xffff_ffffu32;
+        for &b in data {
+            crc ^= b as u32;
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(side.to_be_bytes());
+    ihdr.extend(side.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    png.extend(13u32.to_be_bytes());
+    png.extend(&ihdr);
+    png.extend(crc32(&ihdr).to_be_bytes());
+    // An empty IDAT and IEND: the header is complete, the pixels absent.
+    for chunk in [&b"IDAT"[..], &b"IEND"[..]] {
+        png.extend(0u32.to_be_bytes());
+        png.extend(chunk);
+        png.extend(crc32(chunk).to_be_bytes());
+    }
+    png
+}
+
+#[test]
+fn one_image_used_by_many_materials_is_budgeted_before_decoding() {
+    // A 16384x16384 image (within the side limit) named by 40 materials:
+    // 1.3 GiB a packed copy each, all from a 57-byte file.
+    let dir = scratch("textures");
+    std::fs::write(dir.join("huge.png"), header_only_png(16384)).unwrap();
+    let mut gltf = triangle_gltf(&dir);
+    gltf["images"] = json!([{ "uri": "huge.png" }]);
+    gltf["textures"] = json!([{ "source": 0 }]);
+    gltf["materials"] = json!(
+        (0..40)
+            .map(|_| json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }))
+            .collect::<Vec<_>>()
+    );
+    gltf["meshes"][0]["primitives"][0]["material"] = json!(0);
+    refused(&write(&dir, &gltf), "40 uses of a 16K image", "budget");
+}

@@ -5,10 +5,17 @@ use std::path::{Path, PathBuf};
 
 use super::{BufferSources, MAX_IMAGE_SIDE, Validator};
 
+/// The most bytes the textures may decode to: 4 GiB (three 8K textures
+/// take 1.8 GiB; the GPU's own limit, one storage binding for all the
+/// packed texels, is lower on most adapters).
+pub const MAX_TEXTURE_BYTES: u64 = 4 << 30;
+
 impl Validator<'_> {
     /// Each image's dimensions from its header, before anything decodes it.
     pub(super) fn images(&mut self, sources: &BufferSources) {
         let r = self.root;
+        // Each image's size, for the texture budget below.
+        let mut sizes: Vec<Option<(u32, u32)>> = vec![None; r.images.len()];
         // External and data-URI buffers, read once however many images they hold.
         let mut buffers: Vec<Option<Option<Vec<u8>>>> = vec![None; r.buffers.len()];
         for (i, im) in r.images.iter().enumerate() {
@@ -17,7 +24,7 @@ impl Validator<'_> {
                 (Some(uri), _) => {
                     // An external image: its header alone, from a regular file.
                     if let Some(p) = resolve_uri(sources.dir, uri) {
-                        self.image_file(i, &p);
+                        sizes[i] = self.image_file(i, &p);
                     }
                     continue;
                 }
@@ -45,27 +52,80 @@ impl Validator<'_> {
             let reader =
                 ::image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format();
             match reader.map(|r| r.into_dimensions()) {
-                Ok(Ok((w, h))) => self.image_size(&at, w, h),
+                Ok(Ok((w, h))) => {
+                    self.image_size(&at, w, h);
+                    sizes[i] = Some((w, h));
+                }
                 Ok(Err(e)) => self.problem(at, format!("not a readable image: {e}")),
                 Err(e) => self.problem(at, format!("cannot be read: {e}")),
             }
+        }
+        self.texture_budget(&sizes);
+    }
+
+    /// The bytes the importer decodes the images to (RGBA, 4 bytes a texel
+    /// for 8-bit images), plus the packed RGBA8 mip chain (4/3 of the
+    /// texels) that each material's use of a texture gets, within
+    /// [`MAX_TEXTURE_BYTES`]: a small file may name one huge image from a
+    /// thousand materials.
+    fn texture_budget(&mut self, sizes: &[Option<(u32, u32)>]) {
+        let r = self.root;
+        let texels = |image: usize| {
+            sizes
+                .get(image)
+                .copied()
+                .flatten()
+                .map_or(0, |(w, h)| w as u64 * h as u64)
+        };
+        let mut bytes: u64 = (0..sizes.len()).map(|i| 4 * texels(i)).sum();
+        for m in &r.materials {
+            let pbr = &m.pbr_metallic_roughness;
+            let used = [
+                pbr.base_color_texture.as_ref().map(|t| t.index.value()),
+                pbr.metallic_roughness_texture
+                    .as_ref()
+                    .map(|t| t.index.value()),
+                m.normal_texture.as_ref().map(|t| t.index.value()),
+                m.emissive_texture.as_ref().map(|t| t.index.value()),
+            ];
+            for t in used.into_iter().flatten() {
+                let image = r.textures.get(t).map(|t| t.source.value());
+                bytes = bytes.saturating_add(image.map_or(0, |i| 4 * texels(i) * 4 / 3));
+            }
+        }
+        if bytes > MAX_TEXTURE_BYTES {
+            self.problem(
+                "images",
+                format!(
+                    "the textures decode to {bytes} bytes (each image, and each material's use of one), above the budget of {MAX_TEXTURE_BYTES}"
+                ),
+            );
         }
     }
 }
 
 impl Validator<'_> {
     /// An external image's dimensions, read from its header alone.
-    fn image_file(&mut self, i: usize, path: &Path) {
+    fn image_file(&mut self, i: usize, path: &Path) -> Option<(u32, u32)> {
         let at = format!("images[{i}]");
         if let Err(e) = crate::files::regular_file_len(path) {
             self.problem(at, format!("{}: {e}", path.display()));
-            return;
+            return None;
         }
         let reader = ::image::ImageReader::open(path).and_then(|r| r.with_guessed_format());
         match reader.map(|r| r.into_dimensions()) {
-            Ok(Ok((w, h))) => self.image_size(&at, w, h),
-            Ok(Err(e)) => self.problem(at, format!("not a readable image: {e}")),
-            Err(e) => self.problem(at, format!("cannot be read: {e}")),
+            Ok(Ok((w, h))) => {
+                self.image_size(&at, w, h);
+                Some((w, h))
+            }
+            Ok(Err(e)) => {
+                self.problem(at, format!("not a readable image: {e}"));
+                None
+            }
+            Err(e) => {
+                self.problem(at, format!("cannot be read: {e}"));
+                None
+            }
         }
     }
 

@@ -24,7 +24,7 @@ mod nodes;
 mod types;
 
 pub use budgets::{MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
-pub use images::resolve_uri;
+pub use images::{MAX_TEXTURE_BYTES, resolve_uri};
 
 /// The largest image side we decode (its header is read first).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
