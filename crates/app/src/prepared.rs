@@ -144,11 +144,6 @@ impl Prepared {
             },
         })
     }
-
-    /// The adapter's name, as `--stats` reports it.
-    pub fn adapter(&self) -> String {
-        self.context.adapter_name()
-    }
 }
 
 /// A renderer on `context`, its pipelines built. That compiles every

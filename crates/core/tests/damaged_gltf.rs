@@ -9,11 +9,11 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use common::{Pcg, assets};
+use common::{Pcg, assets, png_header, scratch};
 use mediancut_core::scene::Scene;
 use serde_json::{Value, json};
 
@@ -83,13 +83,6 @@ fn check_any(path: &Path, what: &str) {
             "{what}: the error does not name the file: {message}"
         );
     }
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mediancut-damaged-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -345,29 +338,7 @@ fn edits() -> Vec<(&'static str, Edit)> {
 /// A PNG header that claims an absurd size (with a valid CRC, so that only
 /// the size is wrong).
 fn absurd_png() -> Vec<u8> {
-    fn crc32(data: &[u8]) -> u32 {
-        let mut crc = 0xffff_ffffu32;
-        for &b in data {
-            crc ^= b as u32;
-            for _ in 0..8 {
-                crc = if crc & 1 != 0 {
-                    (crc >> 1) ^ 0xedb8_8320
-                } else {
-                    crc >> 1
-                };
-            }
-        }
-        !crc
-    }
-    let mut ihdr = b"IHDR".to_vec();
-    ihdr.extend(1_000_000u32.to_be_bytes());
-    ihdr.extend(1_000_000u32.to_be_bytes());
-    ihdr.extend([8, 6, 0, 0, 0]);
-    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
-    png.extend(13u32.to_be_bytes());
-    png.extend(&ihdr);
-    png.extend(crc32(&ihdr).to_be_bytes());
-    png
+    png_header(1_000_000, 1_000_000)
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! the file and the problem, before anything is read from the device or
 //! allocated from the declared size (a refusal, never an abort or a hang).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use mediancut_core::EnvMap;
@@ -10,12 +12,7 @@ use mediancut_core::lights::LightSet;
 use mediancut_core::scene::Scene;
 use serde_json::{Value, json};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mediancut-hostile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{png_chunk, png_header, scratch};
 
 /// One triangle, its positions in an external buffer `tri.bin`.
 fn triangle_gltf(dir: &Path) -> Value {
@@ -228,36 +225,12 @@ fn uris_are_checked_as_the_importer_resolves_them() {
     refused(&write(&dir, &gltf), "file%3A", "not a regular file");
 }
 
-/// A PNG of a header claiming `side` x `side` RGBA pixels, and no pixels.
+/// A PNG of a header claiming `side` x `side` RGBA pixels, and no pixels:
+/// an empty IDAT and IEND complete the header.
 fn header_only_png(side: u32) -> Vec<u8> {
-    fn crc32(data: &[u8]) -> u32 {
-        let mut crc = 0xffff_ffffu32;
-        for &b in data {
-            crc ^= b as u32;
-            for _ in 0..8 {
-                crc = if crc & 1 != 0 {
-                    (crc >> 1) ^ 0xedb8_8320
-                } else {
-                    crc >> 1
-                };
-            }
-        }
-        !crc
-    }
-    let mut ihdr = b"IHDR".to_vec();
-    ihdr.extend(side.to_be_bytes());
-    ihdr.extend(side.to_be_bytes());
-    ihdr.extend([8, 6, 0, 0, 0]);
-    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
-    png.extend(13u32.to_be_bytes());
-    png.extend(&ihdr);
-    png.extend(crc32(&ihdr).to_be_bytes());
-    // An empty IDAT and IEND: the header is complete, the pixels absent.
-    for chunk in [&b"IDAT"[..], &b"IEND"[..]] {
-        png.extend(0u32.to_be_bytes());
-        png.extend(chunk);
-        png.extend(crc32(chunk).to_be_bytes());
-    }
+    let mut png = png_header(side, side);
+    png.extend(png_chunk(b"IDAT", &[]));
+    png.extend(png_chunk(b"IEND", &[]));
     png
 }
 

@@ -167,14 +167,10 @@ fn built_in_frame<'a>(
     }
 }
 
-/// Mean radiance over the covered pixels.
+/// Mean radiance over the covered pixels, the channels together.
 fn covered_mean(image: &Image) -> f64 {
-    let covered: Vec<&[f32; 4]> = image.pixels().iter().filter(|p| p[3] > 0.999).collect();
-    covered
-        .iter()
-        .map(|p| (p[0] + p[1] + p[2]) as f64)
-        .sum::<f64>()
-        / (3 * covered.len()) as f64
+    let (mean, _) = common::mean_over_covered(image);
+    mean.iter().sum::<f64>() / 3.0
 }
 
 #[test]

@@ -83,3 +83,46 @@ pub fn gradient_map(w: u32, h: u32) -> EnvMap {
         .collect();
     EnvMap::from_texels("gradient", w, h, texels)
 }
+
+/// A fresh, empty scratch folder for one test (`name`) of this process.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mediancut-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// One PNG chunk: length, kind, data and CRC-32.
+pub fn png_chunk(kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
+    fn crc32(data: &[u8]) -> u32 {
+        let mut crc = 0xffff_ffffu32;
+        for &b in data {
+            crc ^= b as u32;
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+    let mut typed = kind.to_vec();
+    typed.extend(data);
+    let mut chunk = (data.len() as u32).to_be_bytes().to_vec();
+    chunk.extend(&typed);
+    chunk.extend(crc32(&typed).to_be_bytes());
+    chunk
+}
+
+/// A PNG signature and header claiming `width x height` RGBA8 pixels, and
+/// nothing else (callers add chunks).
+pub fn png_header(width: u32, height: u32) -> Vec<u8> {
+    let mut ihdr = width.to_be_bytes().to_vec();
+    ihdr.extend(height.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    png.extend(png_chunk(b"IHDR", &ihdr));
+    png
+}

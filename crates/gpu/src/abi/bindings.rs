@@ -122,7 +122,7 @@ pub const ACCEL: Binding = binding(10, "scene_accel", Kind::AccelerationStructur
 pub const ENV_TEXELS: Binding = binding(11, "env_texels", Kind::Texels);
 
 /// The lighting kernel's bindings with our BVH; [`ACCEL`] joins them for
-/// ray queries ([`lighting`]).
+/// ray queries ([`with_tracer`]).
 pub const LIGHTING: &[Binding] = &[
     PARAMS,
     NODES,
@@ -208,11 +208,6 @@ pub fn with_tracer(set: &[Binding], ray_queries: bool) -> Vec<Binding> {
         all.push(ACCEL);
     }
     all
-}
-
-/// The lighting kernel's bindings for a tracer.
-pub fn lighting(ray_queries: bool) -> Vec<Binding> {
-    with_tracer(LIGHTING, ray_queries)
 }
 
 /// How many bindings of `set` are storage buffers, and how many storage textures.
