@@ -25,9 +25,11 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
         return radiance;
     }
     let mis = params.mis != 0u;
+    // Under MIS, the compensated distribution (envmap.wgsl's env_tables).
+    let tables = env_tables(mis);
     var rng = at.rng;
     // The map's strategy.
-    let light = sample_environment(&rng);
+    let light = sample_environment(&rng, tables);
     let cos_light = dot(surface.normal, light.direction);
     if (cos_light > 0.0 && light.pdf > 0.0) {
         *shadow_rays += 1u;
@@ -49,7 +51,7 @@ fn environment_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3
         if (cos_d > 0.0 && pdf > 0.0) {
             *shadow_rays += 1u;
             if (!occluded(surface.origin, d, 0.0, T_INF)) {
-                let weight = power_heuristic(pdf, environment_pdf(d));
+                let weight = power_heuristic(pdf, environment_pdf(d, tables));
                 radiance += brdf(surface, d) * background(d) * (weight * cos_d / pdf);
             }
         }

@@ -121,44 +121,59 @@ fn sample_stratum_alias(base: u32, n: u32, u: vec2f) -> vec2f {
     return alias_draw(n, u, i, vec2f(strata[base + 2u * i], strata[base + 2u * i + 1u]));
 }
 
-// Draw a direction from the luminance x sin(theta) distribution over the
-// map's cells: the row by the row weights, the cell within the row by its
+// Which of the map's distributions a draw uses: the plain one (luminance x
+// sin theta), or under MIS the compensated one (max(0, Y - mean Y) x sin
+// theta: mediancut_core::envmap::sampler, after Karlik et al. 2019), which
+// leaves the map's dim, even part to the BRDF samples. Where there is no
+// compensated distribution, mis_layout is env_layout.
+struct EnvTables {
+    at: EnvLayout,
+    integral: f32,
+}
+
+fn env_tables(compensated: bool) -> EnvTables {
+    if (compensated) {
+        return EnvTables(params.mis_layout, params.mis_integral);
+    }
+    return EnvTables(params.env_layout, params.env_integral);
+}
+
+// Draw a direction from the `tables` distribution over the map's cells: the row by the row weights, the cell within the row by its
 // weight (alias tables from mediancut_gpu::pack::environment, built from the same
 // weights as pbrt's PiecewiseConstant2D, so the density is map_pdf_uv's),
 // then uniformly within the cell. Four numbers from `rng`: an alias draw
 // reads one (threshold, alias) pair, where inverting the two CDFs took ~20
 // dependent reads a sample.
-fn sample_environment(rng: ptr<function, u32>) -> EnvSample {
+fn sample_environment(rng: ptr<function, u32>, tables: EnvTables) -> EnvSample {
     let w = params.env_width / params.env_cell;
     let h = params.env_height / params.env_cell;
-    let tables = params.env_layout;
-    let row_draw = sample_alias(tables.marginal_alias, h, vec2f(rng_next(rng), rng_next(rng)));
+    let row_draw = sample_alias(tables.at.marginal_alias, h, vec2f(rng_next(rng), rng_next(rng)));
     let row = u32(row_draw.x);
-    let col_draw = sample_alias(tables.conditional_alias + 2u * row * w, w, vec2f(rng_next(rng), rng_next(rng)));
+    let col_draw = sample_alias(tables.at.conditional_alias + 2u * row * w, w, vec2f(rng_next(rng), rng_next(rng)));
     let col = u32(col_draw.x);
     // Within the cell: where u.x fell within its alias-table column in each
     // of the two draws, uniform and independent of the cell chosen.
     let uu = min((f32(col) + col_draw.y) / f32(w), 0.99999994);
     let v = min((f32(row) + row_draw.y) / f32(h), 0.99999994);
-    return env_sample(row, col, uu, v, map_pdf_uv(row, col));
+    return env_sample(row, col, uu, v, map_pdf_uv(row, col, tables));
 }
 
 // The solid-angle density with which sample_environment draws the world
-// direction d (0 at the poles, where the mapping is singular).
-fn environment_pdf(direction_world: vec3f) -> f32 {
+// direction d from `tables` (0 at the poles, where the mapping is singular).
+fn environment_pdf(direction_world: vec3f, tables: EnvTables) -> f32 {
     let t = map_texel(direction_world);
     let sin_theta = sin(PI * t.v);
     if (sin_theta <= 0.0) {
         return 0.0;
     }
-    return map_pdf_uv(t.y / params.env_cell, t.x / params.env_cell) / (2.0 * PI * PI * sin_theta);
+    return map_pdf_uv(t.y / params.env_cell, t.x / params.env_cell, tables) / (2.0 * PI * PI * sin_theta);
 }
 
-// The (u, v) density of sample_environment in sampling cell (row, col).
-fn map_pdf_uv(row: u32, col: u32) -> f32 {
-    if (params.env_integral > 0.0) {
+// The (u, v) density of sample_environment from `tables` in sampling cell (row, col).
+fn map_pdf_uv(row: u32, col: u32, tables: EnvTables) -> f32 {
+    if (tables.integral > 0.0) {
         let columns = params.env_width / params.env_cell;
-        return env[params.env_layout.conditional_func + row * columns + col] / params.env_integral;
+        return env[tables.at.conditional_func + row * columns + col] / tables.integral;
     }
     return 1.0;
 }
@@ -199,5 +214,5 @@ fn sample_region(light: Light, u: vec4f) -> EnvSample {
     let col = r.x + u32(col_draw.x);
     let uu = min((f32(col) + col_draw.y) / f32(w), 0.99999994);
     let v = min((f32(row) + row_draw.y) / f32(h), 0.99999994);
-    return env_sample(row, col, uu, v, map_pdf_uv(row, col) / light.mass);
+    return env_sample(row, col, uu, v, map_pdf_uv(row, col, env_tables(false)) / light.mass);
 }

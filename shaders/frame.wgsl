@@ -61,7 +61,11 @@ struct Params {
     // Median cut and stratified: the draw slots of the energy allocation
     // (lights.wgsl, draw_light); 0: the lights themselves, one a slot.
     light_draws: u32,
-    _pad2: u32,
+    // Environment mode with MIS: the distribution the map's samples come
+    // from, the compensated one (envmap.wgsl) or env_layout's again, and
+    // the integral of its weights.
+    mis_integral: f32,
+    mis_layout: EnvLayout,
 }
 
 // rays: [0] and [1] are the low and high words of the shadow ray count.

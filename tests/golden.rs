@@ -96,6 +96,7 @@ fn golden_with(
         mis: false,
         specular_from_map: false,
         lights_in_environment: false,
+        mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();

@@ -58,6 +58,12 @@ pub struct RenderArgs {
     /// nothing of a polished material's lobe.
     #[arg(long = "no-mis")]
     pub no_mis: bool,
+    /// Environment mode with MIS: draw the map's samples from its plain
+    /// distribution (luminance x sin theta) rather than the compensated
+    /// one (only where the map stands above its mean; Karlik et al. 2019,
+    /// Mitsuba's `mis_compensation`), for comparison.
+    #[arg(long)]
+    pub no_mis_compensation: bool,
     /// MIS, the default (kept for scripts that ask for it).
     #[arg(long, hide = true, conflicts_with = "no_mis")]
     pub mis: bool,
@@ -215,6 +221,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         mis: args.uses_mis(mode),
         specular_from_map: args.specular == SpecularSource::Environment,
         lights_in_environment: rig.is_some(),
+        mis_compensation: !args.no_mis_compensation,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })?;
     renderer.render(args.spp, &mut |done, total| {
@@ -248,6 +255,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "method": args.cut.method.name(),
             "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
             "mis": args.uses_mis(mode),
+            "mis_compensation": args.uses_mis(mode) && !args.no_mis_compensation,
             "specular": (mode == Mode::MedianCut).then(|| args.specular.name()),
             "spp": args.spp,
             "width": width,

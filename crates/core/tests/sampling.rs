@@ -171,3 +171,61 @@ fn sampling_on_coarse_cells_stays_unbiased() {
         "estimate {est} against {exact}"
     );
 }
+
+#[test]
+fn the_compensated_distribution_keeps_to_what_stands_above_the_mean() {
+    // The spiky map: the compensated density is zero on texels at or below
+    // the luminance's mean over the sphere, proportional to the excess
+    // (times sin theta) elsewhere, and integrates to one.
+    let map = spiky_map();
+    let sampler = EnvSampler::new(&map);
+    let compensated = sampler.compensated().expect("a spiky map has a peak");
+    let (w, h) = (map.width(), map.height());
+    let mean = luminance_f64_mean(&map);
+    let mut total = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            let pdf_uv = compensated.pdf(uv) as f64;
+            let excess = luminance(map.texel(x, y)) as f64 - mean;
+            if excess <= 0.0 {
+                assert_eq!(pdf_uv, 0.0, "texel ({x}, {y}) is below the mean");
+            } else {
+                let sin_theta = (std::f64::consts::PI * (y as f64 + 0.5) / h as f64).sin();
+                let expected = excess * sin_theta / compensated.integral() as f64;
+                assert!(
+                    (pdf_uv / expected - 1.0).abs() < 1e-3,
+                    "({x}, {y}): {pdf_uv} against {expected}"
+                );
+            }
+            total += pdf_uv / (w * h) as f64;
+        }
+    }
+    assert!((total - 1.0).abs() < 1e-4, "{total}");
+    // The peak gets most of the samples: more than its share under the
+    // plain distribution.
+    let peak = Vec2::new(40.5 / w as f32, 9.5 / h as f32);
+    assert!(compensated.pdf(peak) > sampler.distribution().pdf(peak));
+    // A constant map has nothing above its mean, so no compensated
+    // distribution: the plain one serves.
+    assert!(
+        EnvSampler::new(&EnvMap::uniform(32, 16, [2.0; 3]))
+            .compensated()
+            .is_none()
+    );
+}
+
+/// The luminance's mean over the sphere by the midpoint rule in theta, as
+/// the sampler takes it.
+fn luminance_f64_mean(map: &EnvMap) -> f64 {
+    let (w, h) = (map.width(), map.height());
+    let (mut sum, mut weight) = (0.0f64, 0.0f64);
+    for y in 0..h {
+        let s = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin() as f64;
+        for x in 0..w {
+            sum += luminance(map.texel(x, y)) as f64 * s;
+            weight += s;
+        }
+    }
+    sum / weight
+}

@@ -52,6 +52,7 @@ impl<'a> Bench<'a> {
             mis: false,
             specular_from_map: false,
             lights_in_environment: false,
+            mis_compensation: true,
             dispatch_rays: RenderSettings::DISPATCH_RAYS,
         })
         .unwrap();

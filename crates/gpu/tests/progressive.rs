@@ -74,6 +74,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             mis: false,
             specular_from_map: false,
             lights_in_environment: false,
+            mis_compensation: true,
             dispatch_rays: RenderSettings::DISPATCH_RAYS,
         };
         let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();

@@ -48,11 +48,12 @@ fn render_seeded(
     mis: bool,
     seed: u32,
 ) -> (Image, u64) {
-    render_run(ctx, frame, mode, regions, spp, mis, seed, false)
+    render_run(ctx, frame, mode, regions, spp, mis, seed, false, true)
 }
 
 /// The one place a frame is rendered here; `specular_from_map` is median
-/// cut's `--specular environment`.
+/// cut's `--specular environment`, `mis_compensation` environment mode's
+/// compensated distribution under MIS.
 #[allow(clippy::too_many_arguments)]
 fn render_run(
     ctx: &GpuContext,
@@ -63,6 +64,7 @@ fn render_run(
     mis: bool,
     seed: u32,
     specular_from_map: bool,
+    mis_compensation: bool,
 ) -> (Image, u64) {
     let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
@@ -83,6 +85,7 @@ fn render_run(
         mis,
         specular_from_map,
         lights_in_environment: false,
+        mis_compensation,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
@@ -253,6 +256,7 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
         mis: false,
         specular_from_map: false,
         lights_in_environment: true,
+        mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
@@ -394,7 +398,7 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
     let frame = sphere_view(&scene, &map);
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, true, 1234);
     let (from_lights, _) = render(&ctx, &frame, Mode::MedianCut, 64, 64, false);
-    let (split, _) = render_run(&ctx, &frame, Mode::MedianCut, 64, 64, false, 9, true);
+    let (split, _) = render_run(&ctx, &frame, Mode::MedianCut, 64, 64, false, 9, true, true);
     let (e_lights, e_split) = (
         relative_rmse(&from_lights, &reference),
         relative_rmse(&split, &reference),
@@ -405,6 +409,54 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
         "the specular lobe from the map ({e_split}) should be far closer to the reference than from 64 point lights ({e_lights})"
     );
     assert_mean_near(&split, &reference, 0.02, "split");
+}
+
+#[test]
+fn mis_compensation_keeps_the_mean_and_lowers_the_noise_under_a_sun() {
+    // The built-in scene under the built-in sky (a sun and a bright
+    // horizon): under MIS the map's samples drawn only where the map
+    // stands above its mean, the BRDF samples covering the rest.
+    let ctx = context();
+    let scene = default_scene();
+    let map = default_sky(256);
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: scene.cameras[0],
+        size: (64, 48),
+    };
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, false, 1234);
+    let mut errors = [0.0f64; 2];
+    for (compensated, error) in [false, true].into_iter().zip(&mut errors) {
+        let mut squares = 0.0;
+        for seed in 1..=4 {
+            let (image, _) = render_run(
+                &ctx,
+                &frame,
+                Mode::Environment,
+                1,
+                32,
+                true,
+                seed,
+                false,
+                compensated,
+            );
+            assert_mean_near(
+                &image,
+                &reference,
+                0.01,
+                &format!("compensated {compensated}"),
+            );
+            squares += relative_rmse(&image, &reference).powi(2);
+        }
+        *error = (squares / 4.0).sqrt();
+    }
+    let [plain, compensated] = errors;
+    println!("MIS at 32 spp, 4 seeds: plain {plain:.4}, compensated {compensated:.4}");
+    assert!(
+        compensated < 0.95 * plain,
+        "the compensated distribution ({compensated}) is not below the plain one ({plain})"
+    );
 }
 
 #[test]

@@ -40,6 +40,7 @@ fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
         mis,
         specular_from_map: false,
         lights_in_environment: false,
+        mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();

@@ -230,6 +230,7 @@ pub fn settings_for(
         mis: s.mis,
         specular_from_map: false,
         lights_in_environment: false,
+        mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     }
 }

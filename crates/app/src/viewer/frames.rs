@@ -170,6 +170,7 @@ impl ViewerApp {
             mis: mode == Mode::Environment && self.lighting.mis,
             specular_from_map: self.lighting.specular_from_map,
             lights_in_environment: false,
+            mis_compensation: true,
             // Small dispatches keep the viewer responsive on slow adapters.
             dispatch_rays: INITIAL_FRAME_RAYS / 4,
         }

@@ -9,6 +9,19 @@
 //! varies within it, which costs some variance but no bias: the density is
 //! positive wherever any texel of the cell has light. The tables shrink by
 //! `cell^2` and fit a GPU binding.
+//!
+//! **MIS compensation** (Karlík et al. 2019, "MIS compensation: optimizing
+//! sampling techniques in multiple importance sampling"; Mitsuba 3's
+//! `envmap` `mis_compensation`, pbrt-v4's `compensatedDistribution`). When
+//! the map's samples are combined with BRDF samples by MIS, the BRDF
+//! samples already cover the map's dim, even part well; the map's strategy
+//! does better to spend its samples where the radiance stands above the
+//! mean. [`EnvSampler::compensated`] is the distribution with weights
+//! `max(0, Y - mean Y) sin(theta)`, `mean Y` the luminance's mean over the
+//! sphere. It is zero where the map is at or below its mean, so it is only
+//! unbiased beside a strategy that covers those directions: use it with MIS
+//! and never alone. A map with nothing above its mean (a constant one)
+//! has none.
 
 use glam::Vec2;
 
@@ -22,6 +35,7 @@ use crate::distribution::PiecewiseConstant2D;
 #[derive(Debug, Clone)]
 pub struct EnvSampler {
     distribution: PiecewiseConstant2D,
+    compensated: Option<PiecewiseConstant2D>,
     cell: u32,
 }
 
@@ -62,25 +76,29 @@ impl EnvSampler {
             "cells of {k} texels do not tile a {w}x{h} map"
         );
         let (cw, ch) = (w / k, h / k);
-        let mut func = vec![0.0f32; cw * ch];
-        let mut row = vec![0.0f64; cw];
-        for cy in 0..ch {
-            row.fill(0.0);
-            for y in cy * k..(cy + 1) * k {
-                // Each texel's weight in f32 as for cells of one texel
-                // (which are then exactly these), summed in f64.
-                let sin_theta = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin();
-                for (x, &t) in map.texels()[y * w..(y + 1) * w].iter().enumerate() {
-                    row[x / k] += (luminance(t) * sin_theta) as f64;
-                }
-            }
-            let texels = (k * k) as f64;
-            for (f, &sum) in func[cy * cw..(cy + 1) * cw].iter_mut().zip(&row) {
-                *f = (sum / texels) as f32;
-            }
+        // The luminance's mean over the sphere, by the same midpoint rule
+        // in theta as the weights.
+        let (mut sum_y, mut sum_sin) = (0.0f64, 0.0f64);
+        for y in 0..h {
+            let sin_theta = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin() as f64;
+            let row: f64 = map.texels()[y * w..(y + 1) * w]
+                .iter()
+                .map(|&t| luminance(t) as f64)
+                .sum();
+            sum_y += row * sin_theta;
+            sum_sin += w as f64 * sin_theta;
         }
+        let mean = (sum_y / sum_sin) as f32;
+        let plain = cell_weights(map, k, luminance);
+        let above = cell_weights(map, k, |t| (luminance(t) - mean).max(0.0));
+        // Rounding leaves a constant map a trace above its mean: that is
+        // no distribution.
+        let sum = |f: &[f32]| f.iter().map(|&x| x as f64).sum::<f64>();
+        let compensated =
+            (sum(&above) > 1e-6 * sum(&plain)).then(|| PiecewiseConstant2D::new(&above, cw, ch));
         EnvSampler {
-            distribution: PiecewiseConstant2D::new(&func, cw, ch),
+            distribution: PiecewiseConstant2D::new(&plain, cw, ch),
+            compensated,
             cell,
         }
     }
@@ -89,6 +107,13 @@ impl EnvSampler {
     /// cell` rows.
     pub fn distribution(&self) -> &PiecewiseConstant2D {
         &self.distribution
+    }
+
+    /// The MIS-compensated distribution over the same cells (see the
+    /// module docs), `None` for a map with nothing above its mean. Only
+    /// for use beside BRDF sampling, combined by MIS.
+    pub fn compensated(&self) -> Option<&PiecewiseConstant2D> {
+        self.compensated.as_ref()
     }
 
     /// The side of a sampling cell, in texels (1: one cell per texel).
@@ -109,6 +134,30 @@ impl EnvSampler {
         let sin_theta = (std::f32::consts::PI * uv.y).sin();
         solid_angle_pdf_from_uv(self.distribution.pdf(uv), sin_theta)
     }
+}
+
+/// The cells' weights of `map` on cells of `k x k` texels: the mean over
+/// each cell of `value(texel) x sin(theta)`, each texel's weight in f32
+/// (so that cells of one texel are exactly those), summed in f64.
+fn cell_weights(map: &EnvMap, k: usize, value: impl Fn([f32; 3]) -> f32) -> Vec<f32> {
+    let (w, h) = (map.width() as usize, map.height() as usize);
+    let (cw, ch) = (w / k, h / k);
+    let mut func = vec![0.0f32; cw * ch];
+    let mut row = vec![0.0f64; cw];
+    for cy in 0..ch {
+        row.fill(0.0);
+        for y in cy * k..(cy + 1) * k {
+            let sin_theta = (std::f32::consts::PI * (y as f32 + 0.5) / h as f32).sin();
+            for (x, &t) in map.texels()[y * w..(y + 1) * w].iter().enumerate() {
+                row[x / k] += (value(t) * sin_theta) as f64;
+            }
+        }
+        let texels = (k * k) as f64;
+        for (f, &sum) in func[cy * cw..(cy + 1) * cw].iter_mut().zip(&row) {
+            *f = (sum / texels) as f32;
+        }
+    }
+    func
 }
 
 /// The one place where the (u, v) -> direction Jacobian is applied:

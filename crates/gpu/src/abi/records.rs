@@ -176,7 +176,12 @@ pub struct GpuParams {
     /// Median cut and stratified: the draw slots of the energy allocation
     /// (lights.wgsl, `draw_light`), 0 for one light a slot.
     pub light_draws: u32,
-    pub _pad2: u32,
+    /// Environment mode with MIS: the integral of the weights of the
+    /// tables at `mis_layout`.
+    pub mis_integral: f32,
+    /// Environment mode with MIS: where the tables of the distribution it
+    /// draws from start (the compensated one's, or `env_layout`).
+    pub mis_layout: GpuEnvLayout,
 }
 
 /// `EnvLayout` in envmap.wgsl: where the sampling tables start in the
@@ -248,7 +253,7 @@ const _: () = {
     assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 80);
     assert!(size_of::<GpuLight>() == 48);
-    assert!(size_of::<GpuParams>() == 208);
+    assert!(size_of::<GpuParams>() == 224);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
@@ -298,7 +303,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
                 light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
-                row_stride, texture_cone, light_draws, _pad2),
+                row_stride, texture_cone, light_draws, mis_integral, mis_layout),
         ),
         (
             "EnvLayout",

@@ -6,7 +6,7 @@
 //! median cut region, for stratified mode ([`PackedStrata`]). The texels
 //! go to a texture of their own.
 
-use mediancut_core::distribution::AliasTable;
+use mediancut_core::distribution::{AliasTable, PiecewiseConstant2D};
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
@@ -15,49 +15,72 @@ use super::lights::{carries_energy, pack_lights};
 use crate::abi::{GpuEnvLayout, GpuLight};
 
 /// The map's sampling tables as one f32 array (`env` in envmap.wgsl),
-/// each where `layout` says; the texels go to a texture of their own.
+/// each where `layout` says, then those of the MIS-compensated
+/// distribution where `mis_layout` says; the texels go to a texture of
+/// their own.
 pub struct PackedEnvironment {
     /// The sampling tables (the texels go to a texture: [`env_texels_rgba`]).
     pub data: Vec<f32>,
     pub layout: GpuEnvLayout,
+    /// The tables environment mode draws from under MIS: the compensated
+    /// distribution's (`EnvSampler::compensated`), or `layout` where there
+    /// is none or it was not asked for.
+    pub mis_layout: GpuEnvLayout,
     pub width: u32,
     pub height: u32,
     /// The side of the sampling cells, in texels.
     pub cell: u32,
     /// Integral of the sampling weights (luminance x sin theta) over [0,1]^2.
     pub integral: f32,
+    /// The same for the tables at `mis_layout`.
+    pub mis_integral: f32,
 }
 
 impl PackedEnvironment {
-    pub fn new(map: &EnvMap, sampler: &EnvSampler) -> Self {
-        let dist = sampler.distribution();
+    /// The tables of `sampler`'s distribution, and of its compensated one
+    /// when `compensated` asks for them and the map has one.
+    pub fn new(map: &EnvMap, sampler: &EnvSampler, compensated: bool) -> Self {
         let k = sampler.cell() as usize;
         let (w, h) = (map.width() as usize / k, map.height() as usize / k);
         let mut data = Vec::with_capacity(2 * h + 3 * h * w);
-        let offset = |data: &Vec<f32>| data.len() as u32;
-        let marginal_alias = offset(&data);
-        push_alias(&mut data, dist.marginal().func());
-        let conditional_alias = offset(&data);
-        for c in dist.conditionals() {
-            push_alias(&mut data, c.func());
-        }
-        let conditional_func = offset(&data);
-        for c in dist.conditionals() {
-            data.extend_from_slice(c.func());
-        }
+        let dist = sampler.distribution();
+        let layout = push_distribution(&mut data, dist);
+        let (mis_layout, mis_integral) = match sampler.compensated().filter(|_| compensated) {
+            Some(c) => (push_distribution(&mut data, c), c.integral()),
+            None => (layout, dist.integral()),
+        };
         PackedEnvironment {
             data,
-            layout: GpuEnvLayout {
-                marginal_alias,
-                conditional_alias,
-                conditional_func,
-                _pad0: 0,
-            },
+            layout,
+            mis_layout,
             width: map.width(),
             height: map.height(),
             cell: sampler.cell(),
             integral: dist.integral(),
+            mis_integral,
         }
+    }
+}
+
+/// Append the alias tables over the rows and within each row of `dist`,
+/// and its cells' weights, to `data`; returns where they start.
+fn push_distribution(data: &mut Vec<f32>, dist: &PiecewiseConstant2D) -> GpuEnvLayout {
+    let offset = |data: &Vec<f32>| data.len() as u32;
+    let marginal_alias = offset(data);
+    push_alias(data, dist.marginal().func());
+    let conditional_alias = offset(data);
+    for c in dist.conditionals() {
+        push_alias(data, c.func());
+    }
+    let conditional_func = offset(data);
+    for c in dist.conditionals() {
+        data.extend_from_slice(c.func());
+    }
+    GpuEnvLayout {
+        marginal_alias,
+        conditional_alias,
+        conditional_func,
+        _pad0: 0,
     }
 }
 
@@ -188,7 +211,7 @@ mod tests {
         let texels = (0..6 * 3).map(|i| [i as f32, 0.5, 2.0]).collect();
         let map = EnvMap::from_texels("ramp", 6, 3, texels);
         let sampler = EnvSampler::new(&map);
-        let packed = PackedEnvironment::new(&map, &sampler);
+        let packed = PackedEnvironment::new(&map, &sampler, true);
         let dist = sampler.distribution();
         let l = packed.layout;
         let at = |start: u32, len: usize| &packed.data[start as usize..start as usize + len];
@@ -211,7 +234,27 @@ mod tests {
             );
             assert_eq!(at(l.conditional_func + row as u32 * 6, 6), c.func());
         }
-        assert_eq!(packed.data.len(), l.conditional_func as usize + 6 * 3);
+        // The compensated tables follow, laid out alike.
+        let compensated = sampler.compensated().unwrap();
+        let m = packed.mis_layout;
+        assert_eq!(m.marginal_alias, l.conditional_func + 6 * 3);
+        assert_eq!(
+            alias(m.marginal_alias, 3),
+            expect(compensated.marginal().func())
+        );
+        for (row, c) in compensated.conditionals().iter().enumerate() {
+            assert_eq!(
+                alias(m.conditional_alias + row as u32 * 12, 6),
+                expect(c.func())
+            );
+            assert_eq!(at(m.conditional_func + row as u32 * 6, 6), c.func());
+        }
+        assert_eq!(packed.mis_integral, compensated.integral());
+        assert_eq!(packed.data.len(), m.conditional_func as usize + 6 * 3);
+        // Not asked for, the MIS tables are the plain ones.
+        let plain = PackedEnvironment::new(&map, &sampler, false);
+        assert_eq!(plain.mis_layout, plain.layout);
+        assert_eq!(plain.data.len(), l.conditional_func as usize + 6 * 3);
         assert_eq!(packed.cell, 1);
         assert_eq!(env_texels_rgba(&map, 1..2)[1], [7.0, 0.5, 2.0, 0.0]);
     }

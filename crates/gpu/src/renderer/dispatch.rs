@@ -75,6 +75,7 @@ impl Renderer {
         let (right, up, forward) = settings.camera.image_plane(w, h);
         let tan_half = settings.camera.tan_half_fov();
         let rot = settings.env_transform.world_from_map();
+        let compensated = settings.mis && settings.mis_compensation;
         Ok(GpuParams {
             eye: settings.camera.eye,
             width: w,
@@ -113,7 +114,16 @@ impl Renderer {
             // every render of a frame converges to the same image.
             texture_cone: 2.0 * tan_half / h as f32,
             light_draws: self.light_draws(settings),
-            _pad2: 0,
+            mis_integral: if compensated {
+                env.mis_integral
+            } else {
+                env.integral
+            },
+            mis_layout: if compensated {
+                env.mis_layout
+            } else {
+                env.layout
+            },
         })
     }
 

@@ -52,6 +52,11 @@ pub struct RenderSettings {
     /// Environment mode: add a BRDF sample (and shadow ray) to
     /// each map sample, combined by multiple importance sampling.
     pub mis: bool,
+    /// Environment mode with MIS: draw the map's samples from the
+    /// compensated distribution (`EnvSampler::compensated`: only where the
+    /// map stands above its mean, the BRDF samples covering the rest),
+    /// which lowers the variance at no cost. False keeps the plain one.
+    pub mis_compensation: bool,
     /// Median cut with `--specular environment`: the lights light the
     /// diffuse lobe only, and each camera sample adds one sample of the
     /// specular lobe (GGX visible normals) looking up the map, with a
@@ -105,6 +110,9 @@ struct UploadedEnvironment {
     cell: u32,
     integral: f32,
     layout: GpuEnvLayout,
+    /// The tables environment mode draws from with MIS (compensated).
+    mis_integral: f32,
+    mis_layout: GpuEnvLayout,
 }
 
 /// What has been uploaded, beyond the buffers themselves.

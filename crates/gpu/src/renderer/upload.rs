@@ -88,7 +88,14 @@ impl Renderer {
         map: &EnvMap,
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
-        let packed = PackedEnvironment::new(map, sampler);
+        // The compensated distribution's tables beside the plain ones,
+        // unless the two together pass the binding limit (a map near the
+        // largest sampling grid): MIS then draws from the plain ones.
+        let limit = self.device.limits().max_storage_buffer_binding_size;
+        let mut packed = PackedEnvironment::new(map, sampler, true);
+        if (packed.data.len() * 4) as u64 > limit {
+            packed = PackedEnvironment::new(map, sampler, false);
+        }
         let side = self.device.limits().max_texture_dimension_2d;
         if packed.width > side || packed.height > side {
             return Err(RenderError::MapTooLarge {
@@ -115,6 +122,8 @@ impl Renderer {
             cell: packed.cell,
             integral: packed.integral,
             layout: packed.layout,
+            mis_integral: packed.mis_integral,
+            mis_layout: packed.mis_layout,
         });
         self.buffers_changed();
         Ok(())

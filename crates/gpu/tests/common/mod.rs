@@ -81,6 +81,7 @@ pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput 
         mis: false,
         specular_from_map: false,
         lights_in_environment: false,
+        mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
     })
     .unwrap();
