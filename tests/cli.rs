@@ -499,3 +499,118 @@ fn split_sun_writes_lights_and_a_residual_that_add_up_to_the_map() {
         );
     }
 }
+
+#[test]
+fn lights_sun_writes_one_sun_and_the_ambient_of_the_rest() {
+    // The built-in sky has a sun: one light, the same as `sun`, residual
+    // plus sun the map, and the SH9 of the residual and of the whole map
+    // (whose constant terms differ by the sun's irradiance times Y0).
+    let dir = scratch("sun-rig");
+    let out = mediancut(
+        &dir,
+        &[
+            "lights",
+            "--sun",
+            "--residual",
+            "ambient.exr",
+            "--no-preview",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("sun toward"));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("lights.json")).unwrap()).unwrap();
+    let lights = json["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 1);
+    let sun = &json["sun"];
+    assert_eq!(sun["direction"], lights[0]["direction"]);
+    assert_eq!(sun["irradiance"], lights[0]["irradiance"]);
+    assert!(sun["angle_deg"].as_f64().unwrap() > 0.0);
+    let ambient = &json["ambient"];
+    assert_eq!(ambient["residual"], "ambient.exr");
+    let rest = mediancut_core::image::Image::read_exr(&dir.join("ambient.exr")).unwrap();
+    let (w, h) = (rest.width(), rest.height());
+    let mut total = [0.0f64; 3];
+    for y in 0..h {
+        let omega = mediancut_core::envmap::row_solid_angle(w, h, y);
+        for x in 0..w {
+            let p = rest.pixel(x, y);
+            for c in 0..3 {
+                total[c] += p[c] as f64 * omega;
+            }
+        }
+    }
+    let y0 = 0.5 / std::f64::consts::PI.sqrt();
+    for c in 0..3 {
+        let e = sun["irradiance"][c].as_f64().unwrap();
+        let map = json["map"]["integral"][c].as_f64().unwrap();
+        assert!(((total[c] + e) / map - 1.0).abs() < 1e-6, "channel {c}");
+        let l0 = ambient["sh9_radiance"][0][c].as_f64().unwrap();
+        let whole = ambient["map_sh9_radiance"][0][c].as_f64().unwrap();
+        assert!(
+            (l0 - y0 * total[c]).abs() < 1e-6 * whole,
+            "channel {c}: L0 {l0}"
+        );
+        assert!(
+            (whole - l0 - y0 * e).abs() < 1e-6 * whole,
+            "channel {c}: whole L0 {whole}"
+        );
+        let e0 = ambient["sh9_irradiance"][0][c].as_f64().unwrap();
+        assert!((e0 - std::f64::consts::PI * l0).abs() < 1e-9 * e0);
+    }
+    // A uniform map has no sun: null, and no light.
+    let flat = dir.join("flat.hdr");
+    write_flat_hdr(&flat);
+    let out = mediancut(
+        &dir,
+        &[
+            "lights",
+            "--sun",
+            "flat.hdr",
+            "-o",
+            "flat.json",
+            "--no-preview",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no sun:"));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("flat.json")).unwrap()).unwrap();
+    assert!(json["sun"].is_null() && json["lights"].as_array().unwrap().is_empty());
+    // A map too small to look in is refused, naming it, and nothing is written.
+    let tiny = dir.join("tiny.hdr");
+    write_hdr(&tiny, 16, 8);
+    let out = mediancut(
+        &dir,
+        &[
+            "lights",
+            "--sun",
+            "tiny.hdr",
+            "-o",
+            "tiny.json",
+            "--residual",
+            "tiny.exr",
+            "--no-preview",
+        ],
+    );
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("tiny.hdr") && err.contains("too small"),
+        "{err}"
+    );
+    assert!(!dir.join("tiny.json").exists() && !dir.join("tiny.exr").exists());
+}
+
+/// A Radiance .hdr of `w x h` texels of radiance 1, flat RGBE.
+fn write_hdr(path: &Path, w: u32, h: u32) {
+    let mut bytes = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n").into_bytes();
+    for _ in 0..w * h {
+        bytes.extend_from_slice(&[128, 128, 128, 129]);
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+fn write_flat_hdr(path: &Path) {
+    write_hdr(path, 128, 64);
+}

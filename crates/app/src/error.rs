@@ -24,6 +24,11 @@ pub enum AppError {
     Camera(#[from] CameraError),
     #[error("{map}: {error}")]
     Cut { map: String, error: PartitionError },
+    #[error("{map}: {error}")]
+    Sun {
+        map: String,
+        error: mediancut_core::lights::SunError,
+    },
     #[error(transparent)]
     Lights(#[from] LightsError),
     #[error(transparent)]

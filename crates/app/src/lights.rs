@@ -6,7 +6,10 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use mediancut_core::color::luminance_f64;
-use mediancut_core::lights::{regions_figure, split_sun};
+use mediancut_core::lights::{
+    Ambient, EngineRig, LightSet, SunLight, SunOptions, find_sun, regions_figure, split_sun,
+};
+use mediancut_core::sh::Sh9;
 
 use crate::error::Result;
 use mediancut_core::image::ToneMappedFormat;
@@ -61,7 +64,17 @@ pub struct LightsArgs {
     /// least 10 times as dense as the median region).
     #[arg(long, value_name = "K", requires = "split_sun")]
     pub sun_lights: Option<usize>,
-    /// With --split-sun: the residual map (OpenEXR).
+    /// The engine rig: the sun as one directional light (direction,
+    /// irradiance, angular diameter), the map without it written to
+    /// --residual, and the ambient light as nine spherical-harmonic
+    /// coefficients, all in lights.json; a map without a sun says so.
+    #[arg(long, conflicts_with = "split_sun")]
+    pub sun: bool,
+    /// With --sun: a texel may be part of the sun when its luminance is at
+    /// least this many times the map's median.
+    #[arg(long, value_name = "RATIO", default_value_t = SunOptions::default().threshold, requires = "sun")]
+    pub sun_threshold: f64,
+    /// With --split-sun or --sun: the residual map (OpenEXR).
     #[arg(long, value_name = "EXR", default_value = "residual.exr")]
     pub residual: PathBuf,
     /// The map with the regions and lights drawn over it (PNG).
@@ -90,10 +103,16 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         outputs.push(&args.preview);
     }
     outputs.extend(args.stats.as_deref());
-    if args.split_sun {
+    if args.split_sun || args.sun {
         outputs.push(&args.residual);
     }
     check_outputs(&outputs, &inputs)?;
+    if !(args.sun_threshold.is_finite() && args.sun_threshold > 1.0) {
+        return Err(crate::error::usage(format!(
+            "--sun-threshold must be a ratio above 1 (got {})",
+            args.sun_threshold
+        )));
+    }
     if args.sun_lights == Some(0) {
         return Err(crate::error::usage("--sun-lights must be at least 1"));
     }
@@ -104,7 +123,13 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
 
     let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
     let map = map?;
+    let mut no_sun = None;
     let (set, cut_ms) = timed(|| -> Result<_> {
+        if args.sun {
+            let (set, why) = engine_rig(args, &map, &transform)?;
+            no_sun = why;
+            return Ok(set);
+        }
         if !args.split_sun {
             return args.cut.cut(&map, &transform);
         }
@@ -142,7 +167,7 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     let total_ms = ms(start);
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
-            "mode": "median-cut",
+            "mode": if args.sun { "sun" } else { "median-cut" },
             "method": set.method,
             "placement": set.placement,
             "lights": set.lights.len(),
@@ -160,25 +185,61 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         .iter()
         .map(|l| luminance_f64(l.irradiance))
         .fold(0.0, f64::max);
-    println!(
-        "{}: {}x{}, cut into {} lights ({}, {}) in {:.1} ms",
-        map.name,
-        map.width(),
-        map.height(),
-        set.lights.len(),
-        set.method,
-        set.placement.name(),
-        cut_ms
-    );
+    if args.sun {
+        println!(
+            "{}: {}x{}, the engine rig (one sun, SH9 ambient) in {:.1} ms",
+            map.name,
+            map.width(),
+            map.height(),
+            cut_ms
+        );
+    } else {
+        println!(
+            "{}: {}x{}, cut into {} lights ({}, {}) in {:.1} ms",
+            map.name,
+            map.width(),
+            map.height(),
+            set.lights.len(),
+            set.method,
+            set.placement.name(),
+            cut_ms
+        );
+    }
     println!(
         "  map irradiance (sum of L dOmega): RGB [{:.4}, {:.4}, {:.4}], luminance {:.4}",
         total[0], total[1], total[2], total_y
     );
-    if total_y > 0.0 {
+    if total_y > 0.0 && !args.sun {
         println!(
             "  brightest light carries {:.1} % of the luminous energy",
             100.0 * brightest / total_y
         );
+    }
+    if args.sun {
+        match set.engine.as_ref().and_then(|e| e.sun.as_ref()) {
+            Some(sun) => println!(
+                "  sun toward [{:.4}, {:.4}, {:.4}], {:.2} degrees across{}, irradiance RGB [{:.4}, {:.4}, {:.4}] ({:.1} % of the light); the rest of the map is {}",
+                sun.direction[0],
+                sun.direction[1],
+                sun.direction[2],
+                sun.angle_deg,
+                if sun.resolved {
+                    ""
+                } else {
+                    " at most (no wider than a texel)"
+                },
+                sun.irradiance[0],
+                sun.irradiance[1],
+                sun.irradiance[2],
+                100.0 * sun.share,
+                args.residual.display()
+            ),
+            None => println!(
+                "  no sun: {}; the ambient is the whole map ({})",
+                no_sun.as_deref().unwrap_or("none found"),
+                args.residual.display()
+            ),
+        }
     }
     if args.split_sun {
         println!(
@@ -197,9 +258,85 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     if !args.no_preview {
         wrote.push(args.preview.display().to_string());
     }
-    if args.split_sun {
+    if args.split_sun || args.sun {
         wrote.push(args.residual.display().to_string());
     }
     println!("  wrote {}", wrote.join(", "));
     Ok(())
+}
+
+/// `lights --sun`: the sun as the one light, the residual written, and the
+/// ambient's spherical harmonics; with the reason when there is no sun.
+fn engine_rig(
+    args: &LightsArgs,
+    map: &mediancut_core::EnvMap,
+    transform: &mediancut_core::EnvTransform,
+) -> Result<(LightSet, Option<String>)> {
+    let options = SunOptions {
+        threshold: args.sun_threshold,
+        ..SunOptions::default()
+    };
+    let found =
+        find_sun(map, transform, &options).map_err(|error| crate::error::AppError::Sun {
+            map: map.name.clone(),
+            error,
+        })?;
+    mediancut_core::image::Image::from_env_map(&found.residual).write_exr(&args.residual)?;
+    let residual_sh = Sh9::of_map(&found.residual, transform);
+    let map_sh = Sh9::of_map(map, transform);
+    let sun = found.sun.as_ref().map(|s| SunLight {
+        direction: s.direction,
+        irradiance: s.irradiance,
+        angle_deg: s.angle_deg,
+        illuminance: luminance_f64(s.irradiance),
+        resolved: s.resolved,
+        share: s.share,
+        texels: s.texels,
+    });
+    let lights = found
+        .sun
+        .iter()
+        .map(|s| mediancut_core::DirectionalLight {
+            direction: s.direction,
+            uv: s.uv,
+            irradiance: s.irradiance,
+            region: s.region,
+            angle_deg: s.angle_deg,
+        })
+        .collect();
+    let set = LightSet {
+        map: mediancut_core::lights::MapInfo {
+            path: map.name.clone(),
+            width: map.width(),
+            height: map.height(),
+            integral: map.integral().map(|c| c * transform.scale as f64),
+        },
+        method: args.cut.method,
+        placement: args.cut.place,
+        lights,
+        engine: Some(EngineRig {
+            sun,
+            ambient: Ambient {
+                residual: residual_reference(&args.residual, &args.output),
+                sh9_radiance: residual_sh.0,
+                sh9_irradiance: residual_sh.irradiance().0,
+                map_sh9_radiance: map_sh.0,
+                map_sh9_irradiance: map_sh.irradiance().0,
+                sh9_basis: mediancut_core::sh::BASIS_NOTE.into(),
+            },
+        }),
+    };
+    Ok((set, found.no_sun))
+}
+
+/// The residual as lights.json names it: its file name when it sits beside
+/// the JSON, else its path as given.
+fn residual_reference(residual: &Path, json: &Path) -> String {
+    let parent = |p: &Path| p.parent().map(Path::to_path_buf).unwrap_or_default();
+    if parent(residual) == parent(json)
+        && let Some(name) = residual.file_name()
+    {
+        return name.to_string_lossy().into_owned();
+    }
+    residual.display().to_string()
 }

@@ -18,6 +18,7 @@ pub mod lights;
 pub mod partition;
 pub mod sat;
 pub mod scene;
+pub mod sh;
 pub mod sky;
 
 pub use envmap::{EnvMap, EnvTransform};

@@ -13,6 +13,7 @@
 pub mod figure;
 pub mod files;
 pub mod split;
+pub mod sun;
 
 use std::f64::consts::PI;
 
@@ -28,6 +29,7 @@ use crate::partition::{Method, PartitionError, Region, partition_map};
 pub use figure::{auto_exposure, regions_figure};
 pub use files::LightsError;
 pub use split::{SunSplit, split_sun};
+pub use sun::{Sun, SunError, SunFound, SunOptions, find_sun};
 
 /// Where a region's light points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -141,6 +143,70 @@ pub struct LightSet {
     pub method: Method,
     pub placement: Placement,
     pub lights: Vec<DirectionalLight>,
+    /// The engine rig (`lights --sun`): one sun and the ambient light of
+    /// the map without it. Absent from a plain cut's file.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<EngineRig>,
+}
+
+/// What `lights --sun` adds to `lights.json` (fields fixed by
+/// docs/design.md; more may be added).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EngineRig {
+    /// The sun, or null for a map without one.
+    pub sun: Option<SunLight>,
+    pub ambient: Ambient,
+}
+
+/// The sun as one directional light.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SunLight {
+    /// Unit vector toward the sun, world space.
+    pub direction: [f64; 3],
+    /// RGB irradiance at normal incidence, the lights' units.
+    pub irradiance: [f64; 3],
+    /// Angular diameter, degrees.
+    pub angle_deg: f64,
+    /// Its luminance-weighted irradiance (Rec. 709 Y of `irradiance`):
+    /// illuminance in lux when the map's radiance is in nits.
+    #[serde(default)]
+    pub illuminance: f64,
+    /// False when the sun is no wider than a texel of the map, so that
+    /// `angle_deg` is a bound (the texel's size), not a measurement.
+    #[serde(default = "yes")]
+    pub resolved: bool,
+    /// Its share of the map's luminous energy.
+    #[serde(default)]
+    pub share: f64,
+    /// How many texels it was taken from.
+    #[serde(default)]
+    pub texels: usize,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The ambient light: the residual map and its order-2 spherical
+/// harmonics (`crate::sh`: basis, order and normalisation of
+/// docs/design.md), and those of the whole map for comparison.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ambient {
+    /// The residual map (the map without the sun), as written.
+    pub residual: String,
+    /// `L_i` of the residual.
+    pub sh9_radiance: [[f64; 3]; 9],
+    /// `E_i = A_l L_i` of the residual: `E(n) ~ sum_i E_i Y_i(n)`.
+    pub sh9_irradiance: [[f64; 3]; 9],
+    /// `L_i` of the whole map, sun included.
+    #[serde(default)]
+    pub map_sh9_radiance: [[f64; 3]; 9],
+    /// `E_i` of the whole map, sun included.
+    #[serde(default)]
+    pub map_sh9_irradiance: [[f64; 3]; 9],
+    /// The basis in words, for whoever reads the file.
+    #[serde(default)]
+    pub sh9_basis: String,
 }
 
 impl LightSet {
@@ -282,6 +348,7 @@ pub fn lights_from_regions(
         method,
         placement,
         lights,
+        engine: None,
     }
 }
 

@@ -166,6 +166,7 @@ pub fn split_sun(
             method: cut.method,
             placement: cut.placement,
             lights,
+            engine: None,
         },
         residual,
     })

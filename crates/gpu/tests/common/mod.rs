@@ -170,5 +170,6 @@ pub fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
             },
             angle_deg: 0.0,
         }],
+        engine: None,
     }
 }
