@@ -5,6 +5,11 @@ and compare every light with lights.json: OpenUSD (pip usd-core) reads the
 radiance must be albedo / pi * sum_k E_k max(0, n . l_k) (to 1 %: Mitsuba
 samples one emitter at a time).
 
+With an engine rig (`lights --sun`: lights.json has "ambient"), the USD
+layer must also hold a latlong DomeLight of the residual map, and Mitsuba
+renders the plane lit by the rig (sun and residual envmap) as it renders the
+plane lit by the original map (to 2 %).
+
 Usage: check-rigs.py DIR   (DIR holds lights.json, rig.usda, rig.xml)
 Exits non-zero with a message on any disagreement.
 """
@@ -18,7 +23,7 @@ def close(a, b, tol):
     return all(abs(x - y) <= tol * max(1.0, abs(y)) for x, y in zip(a, b))
 
 
-def check_usd(lights, path):
+def check_usd(lights, path, ambient=None):
     from pxr import Gf, Usd, UsdGeom, UsdLux
 
     stage = Usd.Stage.Open(str(path))
@@ -44,13 +49,26 @@ def check_usd(lights, path):
         angle = distant.GetAngleAttr().Get()
         if abs(angle - light["angle_deg"]) > 1e-4 * max(1.0, light["angle_deg"]):
             sys.exit(f"{prim.GetPath()}: angle {angle} vs {light['angle_deg']}")
+    if ambient is not None:
+        domes = [p for p in stage.Traverse() if p.IsA(UsdLux.DomeLight)]
+        if len(domes) != 1:
+            sys.exit(f"{path}: {len(domes)} DomeLights, an engine rig has one")
+        dome = UsdLux.DomeLight(domes[0])
+        texture = dome.GetTextureFileAttr().Get()
+        resolved = Path(texture.resolvedPath or "")
+        if not resolved.is_file() or resolved.name != Path(ambient["residual"]).name:
+            sys.exit(f"{path}: the DomeLight's texture {texture} is not the residual {ambient['residual']}")
+        if dome.GetTextureFormatAttr().Get() != "latlong":
+            sys.exit(f"{path}: the DomeLight's texture is not latlong")
+        intensity = dome.LightAPI().GetIntensityAttr().Get()
+        if abs(intensity - ambient.get("scale", 1.0)) > 1e-6:
+            sys.exit(f"{path}: the DomeLight's intensity {intensity} is not the map's scale")
     print(f"{path}: {len(found)} DistantLights agree with lights.json (OpenUSD {Usd.GetVersion()})")
 
 
-def check_mitsuba(lights, path):
-    import mitsuba as mi
-
-    mi.set_variant("scalar_rgb")
+def render_plane(mi, path, emitters):
+    """Mitsuba's mean radiance of a white plane facing +Y lit by `emitters`
+    (XML), from a scene file beside `path`; and the emitters it loaded."""
     scene_xml = path.with_name("check-rigs-scene.xml")
     scene_xml.write_text(f"""<scene version="3.0.0">
     <integrator type="direct"/>
@@ -63,13 +81,11 @@ def check_mitsuba(lights, path):
         <transform name="to_world"><scale value="100"/><rotate x="1" angle="-90"/></transform>
         <bsdf type="diffuse"><rgb name="reflectance" value="1"/></bsdf>
     </shape>
-    <include filename="{path.name}"/>
+    {emitters}
 </scene>
 """)
     try:
         scene = mi.load_file(str(scene_xml))
-        if len(scene.emitters()) != len(lights):
-            sys.exit(f"{path}: Mitsuba loaded {len(scene.emitters())} emitters, lights.json has {len(lights)}")
         image = mi.TensorXf(mi.render(scene))
         flat = image.array
         channels = image.shape[2]
@@ -77,6 +93,26 @@ def check_mitsuba(lights, path):
         rendered = [sum(flat[i * channels + c] for i in range(count)) / count for c in range(3)]
     finally:
         scene_xml.unlink()
+    return rendered, len(scene.emitters())
+
+
+def check_mitsuba(lights, path, ambient=None, map_path=None):
+    import mitsuba as mi
+
+    mi.set_variant("scalar_rgb")
+    rendered, emitters = render_plane(mi, path, f'<include filename="{path.name}"/>')
+    if ambient is not None:
+        if emitters != len(lights) + 1:
+            sys.exit(f"{path}: Mitsuba loaded {emitters} emitters, the rig has {len(lights)} and the ambient")
+        # The truth: the same plane under the original map.
+        original = f'<emitter type="envmap"><string name="filename" value="{map_path}"/></emitter>'
+        expected, _ = render_plane(mi, path, original)
+        if not close(rendered, expected, 2e-2):
+            sys.exit(f"{path}: Mitsuba renders the plane under the rig as {rendered}, under the original map as {expected}")
+        print(f"{path}: Mitsuba {mi.__version__} renders the plane under the rig as under the original map ({rendered} against {expected})")
+        return
+    if emitters != len(lights):
+        sys.exit(f"{path}: Mitsuba loaded {emitters} emitters, lights.json has {len(lights)}")
     expected = [
         sum(l["irradiance"][c] * max(0.0, l["direction"][1]) for l in lights) / math.pi
         for c in range(3)
@@ -90,9 +126,10 @@ def check_mitsuba(lights, path):
 
 def main():
     folder = Path(sys.argv[1])
-    lights = json.loads((folder / "lights.json").read_text())["lights"]
-    check_usd(lights, folder / "rig.usda")
-    check_mitsuba(lights, folder / "rig.xml")
+    info = json.loads((folder / "lights.json").read_text())
+    lights, ambient = info["lights"], info.get("ambient")
+    check_usd(lights, folder / "rig.usda", ambient)
+    check_mitsuba(lights, folder / "rig.xml", ambient, info["map"]["path"])
 
 
 if __name__ == "__main__":

@@ -51,6 +51,10 @@ pub struct LightsArgs {
     /// Also write pbrt-v4 `distant` light sources (.pbrt).
     #[arg(long, value_name = "FILE")]
     pub pbrt: Option<PathBuf>,
+    /// Also write a Python script that builds the rig in Blender: Sun
+    /// lamps, and with --sun the World lit by the residual (.py).
+    #[arg(long, value_name = "FILE")]
+    pub blender: Option<PathBuf>,
     /// Each light's size: its region's solid angle as a cone (region), or
     /// none (point); written where the format has a place for it.
     #[arg(long, value_enum, default_value = "region")]
@@ -97,7 +101,13 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     let transform = args.env.transform()?;
     let inputs: Vec<PathBuf> = args.map.iter().cloned().collect();
     let mut outputs: Vec<&Path> = vec![&args.output];
-    let rigs = [&args.gltf, &args.usd, &args.mitsuba, &args.pbrt];
+    let rigs = [
+        &args.gltf,
+        &args.usd,
+        &args.mitsuba,
+        &args.pbrt,
+        &args.blender,
+    ];
     outputs.extend(rigs.iter().filter_map(|r| r.as_deref()));
     if !args.no_preview {
         outputs.push(&args.preview);
@@ -149,17 +159,28 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
     };
 
     set.write_json(&args.output)?;
+    // Each rig names the residual from where the rig itself is.
+    let beside = |rig: &Path| {
+        let mut set = set.clone();
+        if let Some(engine) = &mut set.engine {
+            engine.ambient.residual = residual_reference(&args.residual, rig);
+        }
+        set
+    };
     if let Some(p) = &args.gltf {
-        set.write_gltf(p)?;
+        beside(p).write_gltf(p)?;
     }
     if let Some(p) = &args.usd {
-        set.write_usda(p)?;
+        beside(p).write_usda(p)?;
     }
     if let Some(p) = &args.mitsuba {
-        set.write_mitsuba(p)?;
+        beside(p).write_mitsuba(p)?;
     }
     if let Some(p) = &args.pbrt {
-        set.write_pbrt(p)?;
+        beside(p).write_pbrt(p)?;
+    }
+    if let Some(p) = &args.blender {
+        beside(p).write_blender(p)?;
     }
     if !args.no_preview {
         regions_figure(&map, &set, args.exposure).write_tone_mapped_as_named(&args.preview, 0.0)?;
@@ -323,20 +344,25 @@ fn engine_rig(
                 map_sh9_radiance: map_sh.0,
                 map_sh9_irradiance: map_sh.irradiance().0,
                 sh9_basis: mediancut_core::sh::BASIS_NOTE.into(),
+                rotate_deg: transform.rotate_deg as f64,
+                scale: transform.scale as f64,
             },
         }),
     };
     Ok((set, found.no_sun))
 }
 
-/// The residual as lights.json names it: its file name when it sits beside
-/// the JSON, else its path as given.
-fn residual_reference(residual: &Path, json: &Path) -> String {
+/// The residual as a file beside it names it: its file name when the two
+/// sit in one folder, else its absolute path (as given when that fails).
+fn residual_reference(residual: &Path, file: &Path) -> String {
     let parent = |p: &Path| p.parent().map(Path::to_path_buf).unwrap_or_default();
-    if parent(residual) == parent(json)
+    if parent(residual) == parent(file)
         && let Some(name) = residual.file_name()
     {
         return name.to_string_lossy().into_owned();
     }
-    residual.display().to_string()
+    std::path::absolute(residual)
+        .unwrap_or_else(|_| residual.to_owned())
+        .display()
+        .to_string()
 }

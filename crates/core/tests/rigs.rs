@@ -148,3 +148,54 @@ fn sizes_are_the_cones_of_the_regions_and_points_have_none() {
     assert!(points.lights.iter().all(|l| l.angle_deg == 0.0));
     assert!(points.to_usda().contains("float inputs:angle = 0\n"));
 }
+
+/// A plain cut with an engine rig's ambient attached, turned and scaled.
+fn engine_rig() -> LightSet {
+    use mediancut_core::lights::{Ambient, EngineRig};
+    let mut set = rig();
+    set.lights.truncate(1);
+    set.engine = Some(EngineRig {
+        sun: None,
+        ambient: Ambient {
+            residual: "the rest.exr".into(),
+            sh9_radiance: [[0.0; 3]; 9],
+            sh9_irradiance: [[0.0; 3]; 9],
+            map_sh9_radiance: [[0.0; 3]; 9],
+            map_sh9_irradiance: [[0.0; 3]; 9],
+            sh9_basis: String::new(),
+            rotate_deg: 30.0,
+            scale: 2.5,
+        },
+    });
+    set
+}
+
+#[test]
+fn an_engine_rig_brings_its_residual_map_along() {
+    // (scripts/check-rigs.py and check-blender-rig.py render these in
+    // Mitsuba and Cycles against the original map, in CI.)
+    let set = engine_rig();
+    let usda = set.to_usda();
+    let dome = usda.split("def DomeLight").nth(1).expect("a DomeLight");
+    assert!(dome.contains("asset inputs:texture:file = @the rest.exr@"));
+    assert!(dome.contains("token inputs:texture:format = \"latlong\""));
+    assert_eq!(scalar_after(dome, "float inputs:intensity ="), 2.5);
+    assert_eq!(scalar_after(dome, "float xformOp:rotateY ="), 30.0);
+    let xml = set.to_mitsuba();
+    assert!(xml.contains("<emitter type=\"envmap\">"));
+    assert!(xml.contains("<string name=\"filename\" value=\"the rest.exr\"/>"));
+    assert!(xml.contains("<float name=\"scale\" value=\"2.5\"/>"));
+    assert!(xml.contains("<rotate y=\"1\" angle=\"30\"/>"));
+    let py = set.to_blender();
+    assert!(py.contains("RESIDUAL = \"the rest.exr\"\nROTATE_DEG = 30.0\nSCALE = 2.5\n"));
+    // The sun's direction in Blender's frame: our (x, y, z) is its (x, -z, y).
+    let d = set.lights[0].direction;
+    assert_eq!(
+        numbers_after(&py, "SUNS = [\n    (")[..3],
+        [d[0], -d[2], d[1]]
+    );
+    // A plain cut's rigs have no ambient.
+    assert!(!rig().to_usda().contains("DomeLight"));
+    assert!(!rig().to_mitsuba().contains("envmap"));
+    assert!(rig().to_blender().contains("RESIDUAL = None"));
+}

@@ -164,6 +164,17 @@ impl LightSet {
             self.method.name(),
             self.placement.name()
         );
+        if let Some(ambient) = self.engine.as_ref().map(|e| &e.ambient) {
+            // UsdLux's latlong dome follows OpenEXR's latitude-longitude
+            // convention, which is ours (the image centre along +Z, a
+            // quarter in along +X, +Y up): only --env-rotate turns it.
+            out += &format!(
+                "    def DomeLight \"ambient\" (\n        doc = \"the map without its sun\"\n    )\n    {{\n        float inputs:exposure = 0\n        float inputs:intensity = {}\n        asset inputs:texture:file = @{}@\n        token inputs:texture:format = \"latlong\"\n        float xformOp:rotateY = {}\n        uniform token[] xformOpOrder = [\"xformOp:rotateY\"]\n    }}\n",
+                ambient.scale,
+                usd_asset(&ambient.residual),
+                ambient.rotate_deg,
+            );
+        }
         for (i, l) in self.lights.iter().enumerate() {
             let (intensity, color) = intensity_and_color(l.irradiance);
             let q = toward_light(l.direction);
@@ -206,6 +217,15 @@ impl LightSet {
                 d[0], d[1], d[2], l.irradiance[0], l.irradiance[1], l.irradiance[2]
             );
         }
+        if let Some(ambient) = self.engine.as_ref().map(|e| &e.ambient) {
+            // Mitsuba's envmap convention is ours: only --env-rotate turns it.
+            out += &format!(
+                "    <!-- the map without its sun -->\n    <emitter type=\"envmap\">\n        <string name=\"filename\" value=\"{}\"/>\n        <float name=\"scale\" value=\"{}\"/>\n        <transform name=\"to_world\"><rotate y=\"1\" angle=\"{}\"/></transform>\n    </emitter>\n",
+                xml_attribute(&ambient.residual),
+                ambient.scale,
+                ambient.rotate_deg
+            );
+        }
         out + "</scene>\n"
     }
 
@@ -229,6 +249,16 @@ impl LightSet {
                 d[0], d[1], d[2], l.irradiance[0], l.irradiance[1], l.irradiance[2]
             );
         }
+        if let Some(ambient) = self.engine.as_ref().map(|e| &e.ambient) {
+            // pbrt-v4's image infinite light takes an equal-area square
+            // image, not a latitude-longitude one: say how to make it.
+            out += &format!(
+                "# The map without its sun, {residual}, is the ambient light. pbrt-v4 wants it\n# equal-area: `imgtool makeequiarea {residual} --outfile ambient-equiarea.exr`, then\n# AttributeBegin\n#   Rotate {} 0 1 0\n#   LightSource \"infinite\" \"string filename\" \"ambient-equiarea.exr\" \"float scale\" [ {} ]\n# AttributeEnd\n# (imgtool's frame for that map is pbrt's; we have not checked its turn against ours)\n",
+                ambient.rotate_deg,
+                ambient.scale,
+                residual = ambient.residual.replace('\n', " ")
+            );
+        }
         out
     }
 
@@ -242,6 +272,145 @@ fn usd_string(s: &str) -> String {
     s.replace('\\', "\\\\")
         .replace('"', "\\\"")
         .replace('\n', " ")
+}
+
+impl LightSet {
+    /// A Python script for Blender that builds the rig in the current
+    /// scene: each light a Sun lamp (strength the largest RGB component of
+    /// its irradiance, in W/m² as Blender's is; colour the rest; angle its
+    /// diameter), and with an engine rig the World lit by the residual map.
+    ///
+    /// Our world is glTF's (+Y up, -Z forward) and Blender's is +Z up: our
+    /// `(x, y, z)` is Blender's `(x, -z, y)`, as Blender's glTF importer
+    /// maps it. Blender's equirectangular lookup puts the image centre
+    /// along its +X and a quarter in along its +Y; ours puts them along our
+    /// +Z (Blender's -Y) and +X, so the World's Mapping node turns the
+    /// lookup 90 degrees about Blender's +Z, less `--env-rotate`.
+    pub fn to_blender(&self) -> String {
+        let suns: Vec<String> = self
+            .lights
+            .iter()
+            .map(|l| {
+                let (intensity, color) = intensity_and_color(l.irradiance);
+                let d = l.direction;
+                format!(
+                    "    ({:?}, {intensity:?}, ({:?}, {:?}, {:?}), {:?}),\n",
+                    (d[0], -d[2], d[1]),
+                    color[0],
+                    color[1],
+                    color[2],
+                    l.angle_deg.to_radians()
+                )
+            })
+            .collect();
+        let ambient = self.engine.as_ref().map(|e| &e.ambient);
+        let world = match ambient {
+            Some(a) => format!(
+                "RESIDUAL = {:?}\nROTATE_DEG = {:?}\nSCALE = {:?}\n",
+                a.residual, a.rotate_deg, a.scale
+            ),
+            None => "RESIDUAL = None\nROTATE_DEG = 0.0\nSCALE = 1.0\n".into(),
+        };
+        format!(
+            r#""""The light rig of {map}, written by mediancut: {count} Sun lamp(s){and_world}.
+
+Run it in Blender (Scripting workspace, or `blender --python rig.py`), or
+import it with the bpy module and call build(). Directions are turned from
+glTF's frame (+Y up) into Blender's (+Z up) as Blender's glTF importer does:
+our (x, y, z) is Blender's (x, -z, y).
+"""
+import math
+import os
+
+import bpy
+from mathutils import Vector
+
+# (direction toward the light in Blender's frame, strength in W/m^2 (the
+# irradiance's largest RGB component), colour, angular diameter in radians)
+SUNS = [
+{suns}]
+{world}
+
+def world_mapping(rotate_deg):
+    """The Mapping node's turn (Euler XYZ, radians) that makes Blender's
+    equirectangular lookup ours: its image centre looks along its +X, ours
+    along our +Z (its -Y), so the lookup turns 90 degrees about +Z, less our
+    rotation of the map about +Y (its +Z)."""
+    return (0.0, 0.0, math.radians(90.0 - rotate_deg))
+
+
+def build_world(scene, path, rotate_deg, scale, name="mediancut ambient"):
+    """Light `scene` by the equirectangular map at `path` as mediancut does."""
+    world = bpy.data.worlds.new(name)
+    world.use_nodes = True
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    nodes.clear()
+    coordinates = nodes.new("ShaderNodeTexCoord")
+    mapping = nodes.new("ShaderNodeMapping")
+    mapping.vector_type = "POINT"
+    mapping.inputs["Rotation"].default_value = world_mapping(rotate_deg)
+    texture = nodes.new("ShaderNodeTexEnvironment")
+    texture.image = bpy.data.images.load(path, check_existing=True)
+    texture.projection = "EQUIRECTANGULAR"
+    texture.interpolation = "Closest"
+    background = nodes.new("ShaderNodeBackground")
+    background.inputs["Strength"].default_value = scale
+    output = nodes.new("ShaderNodeOutputWorld")
+    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
+    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
+    links.new(texture.outputs["Color"], background.inputs["Color"])
+    links.new(background.outputs["Background"], output.inputs["Surface"])
+    scene.world = world
+    return world
+
+
+def build(scene=None):
+    scene = scene or bpy.context.scene
+    here = os.path.dirname(os.path.abspath(__file__))
+    for i, (direction, strength, color, angle) in enumerate(SUNS):
+        light = bpy.data.lights.new(f"mediancut sun {{i}}", type="SUN")
+        light.energy = strength
+        light.color = color
+        light.angle = angle
+        sun = bpy.data.objects.new(f"mediancut sun {{i}}", light)
+        # A Sun lamp shines along its local -Z: +Z turns toward the light.
+        sun.rotation_mode = "QUATERNION"
+        sun.rotation_quaternion = Vector((0.0, 0.0, 1.0)).rotation_difference(Vector(direction))
+        scene.collection.objects.link(sun)
+    if RESIDUAL is not None:
+        build_world(scene, os.path.join(here, RESIDUAL), ROTATE_DEG, SCALE)
+
+
+if __name__ == "__main__":
+    build()
+"#,
+            map = self.map.path.replace('"', "'").replace('\n', " "),
+            count = self.lights.len(),
+            and_world = if ambient.is_some() {
+                " and the World lit by the map without its sun"
+            } else {
+                ""
+            },
+            suns = suns.concat(),
+        )
+    }
+
+    pub fn write_blender(&self, path: &Path) -> Result<(), LightsError> {
+        write(path, self.to_blender())
+    }
+}
+
+/// A path as a USD asset path's contents.
+fn usd_asset(s: &str) -> String {
+    s.replace('@', "%40").replace('\n', " ")
+}
+
+/// Text safe inside an XML attribute value.
+fn xml_attribute(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// Text safe inside an XML comment.

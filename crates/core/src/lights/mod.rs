@@ -207,6 +207,18 @@ pub struct Ambient {
     /// The basis in words, for whoever reads the file.
     #[serde(default)]
     pub sh9_basis: String,
+    /// The residual is in the map's own frame and units: light with it
+    /// turned this many degrees about +Y (`--env-rotate`) ...
+    #[serde(default)]
+    pub rotate_deg: f64,
+    /// ... and scaled by this (`--env-scale`), as the sun and the
+    /// coefficients already are.
+    #[serde(default = "one")]
+    pub scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl LightSet {
