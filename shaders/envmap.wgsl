@@ -1,8 +1,8 @@
-// The environment map, in one place: the equirectangular mapping
-// (docs/design.md, Mitsuba 3's envmap), evaluation (the background),
+// The environment map, in one place: evaluation (the background),
 // importance sampling and its density, for every lighting mode. The Rust
 // side builds every table, the strata's too, in one place:
 // mediancut_gpu::pack::environment, from mediancut_core::envmap::EnvSampler.
+// The mapping itself is mapping.wgsl's.
 //
 // `env` holds the sampling tables at the offsets of params.env_layout;
 // `env_texels` the texels, RGBA f32 (a texture: an 8K map is 512 MiB, more
@@ -20,27 +20,6 @@ struct EnvLayout {
     conditional_alias: u32,
     conditional_func: u32,
     _pad0: u32,
-}
-
-// Map-space direction to (u, v): u = atan2(x, -z) / 2pi in [0, 1), v = acos(y) / pi.
-fn direction_to_uv(d: vec3f) -> vec2f {
-    var u = atan2(d.x, -d.z) * (0.5 * INV_PI);
-    if (u < 0.0) {
-        u += 1.0;
-    }
-    if (u >= 1.0) {
-        u -= 1.0;
-    }
-    let v = acos(clamp(d.y, -1.0, 1.0)) * INV_PI;
-    return vec2f(u, v);
-}
-
-// (u, v) to a map-space unit direction (sin t sin p, cos t, -sin t cos p).
-fn uv_to_direction(uv: vec2f) -> vec3f {
-    let phi = 2.0 * PI * uv.x;
-    let theta = PI * uv.y;
-    let s = sin(theta);
-    return vec3f(s * sin(phi), cos(theta), -s * cos(phi));
 }
 
 fn world_from_map(d: vec3f) -> vec3f {

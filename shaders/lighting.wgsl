@@ -1,6 +1,7 @@
 // The one lighting kernel: camera rays, what a miss sees, coverage and
 // accumulation. The lighting at a hit is the pipeline's, chosen by the
-// override LIGHTING: median_cut.wgsl, environment.wgsl or stratified.wgsl.
+// override LIGHTING: median_cut.wgsl, environment.wgsl, stratified.wgsl or
+// engine.wgsl.
 //
 // Lights are interleaved over a pixel's samples (median_cut.wgsl) and
 // chunked over dispatches: each dispatch sums lights light_offset ..
@@ -59,6 +60,9 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
             }
             case LIGHTING_STRATIFIED: {
                 radiance = stratified_radiance(at, &shadow_rays);
+            }
+            case LIGHTING_ENGINE: {
+                radiance = engine_radiance(at, &shadow_rays);
             }
             default: {
                 radiance = lights_radiance(at, &shadow_rays) + specular_from_map(at, &shadow_rays);

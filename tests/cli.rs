@@ -614,3 +614,53 @@ fn write_hdr(path: &Path, w: u32, h: u32) {
 fn write_flat_hdr(path: &Path) {
     write_hdr(path, 128, 64);
 }
+
+#[test]
+fn render_mode_engine_draws_the_engine_rig() {
+    let dir = scratch("engine-mode");
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "--mode",
+            "engine",
+            "--size",
+            "64x48",
+            "--spp",
+            "4",
+            "--cube-size",
+            "16",
+            "-o",
+            "engine.png",
+            "--stats",
+            "stats.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("engine rig: sun toward"), "{stdout}");
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("stats.json")).unwrap()).unwrap();
+    assert_eq!(stats["mode"], "engine");
+    // One shadow ray a sample at most: the sun's.
+    assert!(stats["rays"]["shadow"].as_u64().unwrap() <= 64 * 48 * 4);
+    assert!(dir.join("engine.png").is_file());
+    // A cube size that is no power of two is refused, and nothing written.
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "--mode",
+            "engine",
+            "--size",
+            "64x48",
+            "--cube-size",
+            "48",
+            "-o",
+            "bad.png",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("power of two"), "{}", stderr(&out));
+    assert!(!dir.join("bad.png").exists());
+}

@@ -6,6 +6,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod engine;
 pub mod error;
 pub mod inputs;
 pub mod lights;

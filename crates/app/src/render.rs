@@ -8,12 +8,14 @@ use mediancut_core::image::ToneMappedFormat;
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{Mode, RenderSettings};
 
+use crate::engine::EngineInputs;
 use crate::error::{Result, usage};
 use crate::inputs::{
     CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource,
     check_outputs, ms, parse_size, timed, write_json,
 };
 use crate::prepared::{Inputs, Prepared};
+use mediancut_core::lights::SunOptions;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -24,6 +26,10 @@ pub enum ModeArg {
     /// The median cut regions as strata of the map, one sample in each:
     /// unbiased like environment, with far less noise.
     Stratified,
+    /// What a real-time engine draws from the engine rig (`lights --sun`):
+    /// the sun with its soft shadow, SH9 diffuse ambient and prefiltered
+    /// glossy ambient from the map without the sun, unshadowed.
+    Engine,
 }
 
 impl From<ModeArg> for Mode {
@@ -32,6 +38,7 @@ impl From<ModeArg> for Mode {
             ModeArg::MedianCut => Mode::MedianCut,
             ModeArg::Environment => Mode::Environment,
             ModeArg::Stratified => Mode::Stratified,
+            ModeArg::Engine => Mode::Engine,
         }
     }
 }
@@ -79,6 +86,14 @@ pub struct RenderArgs {
     /// ray each.
     #[arg(long, value_name = "JSON")]
     pub light_rig: Option<PathBuf>,
+    /// Engine mode: a texel may be part of the sun when its luminance is
+    /// at least this many times the map's median (as `lights --sun`).
+    #[arg(long, value_name = "RATIO", default_value_t = SunOptions::default().threshold)]
+    pub sun_threshold: f64,
+    /// Engine mode: the prefiltered cube map's face size at roughness 0 (a
+    /// power of two, 4 to 1024).
+    #[arg(long, value_name = "TEXELS", default_value_t = mediancut_gpu::pack::engine::CUBE_SIZE)]
+    pub cube_size: u32,
     /// Median cut and stratified: evaluate every light (region) at every
     /// sample (all), or each once per pixel at one of its samples
     /// (interleaved: spp times fewer shadow rays, the same sum).
@@ -184,6 +199,15 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         (Mode::Stratified, _) => renderer.upload_strata(&lights, map, sampler)?,
         (_, Some(rig)) => renderer.upload_lights(rig)?,
         _ => renderer.upload_lights(&lights)?,
+    }
+    if mode == Mode::Engine {
+        let options = SunOptions {
+            threshold: args.sun_threshold,
+            ..SunOptions::default()
+        };
+        let engine = EngineInputs::new(map, &transform, &options)?;
+        engine.upload(&mut renderer, args.cube_size)?;
+        println!("  engine rig: {}", engine.summary());
     }
     let upload_ms = gpu_times.upload_scene + gpu_times.upload_map + ms(t);
 
@@ -321,6 +345,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
                 },
                 args.lights_per_sample.name()
             ),
+            Mode::Engine => format!(" (the sun, SH9 and a {} cube map)", args.cube_size),
             Mode::Environment if args.uses_mis(mode) => " (map and BRDF sampling, MIS)".into(),
             Mode::Environment => String::new(),
         }

@@ -146,3 +146,34 @@ fn sample_vndf(v: DVec3, alpha: f64, u: [f64; 2]) -> DVec3 {
     // Back to the ellipsoid configuration.
     DVec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize()
 }
+
+/// The split sum's scale and bias for the specular lobe (Karis 2013): for
+/// GGX `alpha` and `n . v`, `(A, B)` such that the lobe's directional
+/// albedo with Schlick's Fresnel is `F0 A + B`, by `samples` Hammersley
+/// draws of `D(h) (n . h)` and this module's height-correlated Smith
+/// visibility: `A = mean (1 - Fc) W`, `B = mean Fc W`, `Fc = (1 - v.h)^5`,
+/// `W = 4 V (n . l) (v . h) / (n . h)` (the estimator's weight).
+pub fn split_sum(n_dot_v: f64, alpha: f64, samples: u32) -> [f64; 2] {
+    let n_dot_v = n_dot_v.clamp(1e-4, 1.0);
+    let v = DVec3::new((1.0 - n_dot_v * n_dot_v).sqrt(), 0.0, n_dot_v);
+    let a2 = alpha * alpha;
+    let (mut a, mut b) = (0.0f64, 0.0f64);
+    for k in 0..samples {
+        let u0 = (k as f64 + 0.5) / samples as f64;
+        let u1 = k.reverse_bits() as f64 / 4294967296.0;
+        let cos2 = (1.0 - u0) / (1.0 + (a2 - 1.0) * u0);
+        let (cos_h, sin_h) = (cos2.sqrt(), (1.0 - cos2).max(0.0).sqrt());
+        let phi = 2.0 * PI * u1;
+        let h = DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+        let v_dot_h = v.dot(h);
+        let l = 2.0 * v_dot_h * h - v;
+        if l.z <= 0.0 || v_dot_h <= 0.0 {
+            continue;
+        }
+        let w = 4.0 * smith_v(l.z, n_dot_v, alpha) * l.z * v_dot_h / cos_h;
+        let fc = (1.0 - v_dot_h).powi(5);
+        a += (1.0 - fc) * w;
+        b += fc * w;
+    }
+    [a / samples as f64, b / samples as f64]
+}

@@ -50,6 +50,8 @@ pub enum RenderError {
     MapTooLarge { width: u32, height: u32, limit: u32 },
     #[error(transparent)]
     InvalidBvh(#[from] mediancut_core::bvh::InvalidBvh),
+    #[error("{0}")]
+    BadCubeSize(String),
     #[error("nothing to render: {0}")]
     NotReady(&'static str),
     #[error("the image size {width}x{height} is not usable (each side from 1 to {MAX_IMAGE_SIDE})")]

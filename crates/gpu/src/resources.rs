@@ -8,8 +8,8 @@ use mediancut_core::envmap::EnvMap;
 use wgpu::util::DeviceExt;
 
 use crate::abi::bindings::{
-    ACCEL, ACCUMULATOR, ENV_TABLES, ENV_TEXELS, LIGHT_CDF, LIGHTS, MATERIALS, NODES, PARAMS,
-    SHADING, STRATA, TEXTURES, TRIANGLES,
+    ACCEL, ACCUMULATOR, ENGINE, ENV_TABLES, ENV_TEXELS, LIGHT_CDF, LIGHTS, MATERIALS, NODES,
+    PARAMS, SHADING, STRATA, TEXTURES, TRIANGLES,
 };
 use crate::abi::{GpuParams, material_texels, node_texels, shading_texels, triangle_texels};
 use crate::accel::SceneAccel;
@@ -39,6 +39,8 @@ pub(crate) struct SceneBuffers {
     pub accumulator: wgpu::Buffer,
     pub strata: wgpu::Buffer,
     pub light_cdf: wgpu::Buffer,
+    /// Engine mode's rig (`pack::PackedEngine` and the prefiltered cube).
+    pub engine: wgpu::Buffer,
     /// The ray-query tracer's acceleration structure.
     pub accel: Option<SceneAccel>,
 }
@@ -72,6 +74,7 @@ impl SceneBuffers {
             accumulator: placeholder("accumulator", wgpu::BufferUsages::COPY_SRC),
             strata: placeholder("strata", none),
             light_cdf: placeholder("light cdf", none),
+            engine: placeholder("engine rig", wgpu::BufferUsages::COPY_SRC),
             accel: match tracer {
                 Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[], false)?),
                 Tracer::Bvh => None,
@@ -118,6 +121,7 @@ impl SceneBuffers {
             buffer(ACCUMULATOR.index, &self.accumulator),
             buffer(STRATA.index, &self.strata),
             buffer(LIGHT_CDF.index, &self.light_cdf),
+            buffer(ENGINE.index, &self.engine),
             texture(ENV_TEXELS.index, &self.env_texels),
         ];
         if let Some(accel) = &self.accel {

@@ -63,6 +63,7 @@ fn every_kernel_parses_and_validates() {
                 "Hit",
                 "DisplayParams",
                 "AccumulatorView",
+                "PrefilterParams",
             ] {
                 source.push_str(&format!("struct {ty} {{ x: u32 }}\n"));
             }

@@ -25,6 +25,7 @@ fn series_of(job: &Job) -> (String, String) {
         ),
         Mode::Environment if job.mis() => ("environment (MIS)".into(), format!("{} spp", job.spp)),
         Mode::Environment => ("environment".into(), format!("{} spp", job.spp)),
+        Mode::Engine => ("engine rig".into(), format!("{} spp", job.spp)),
         Mode::Stratified => (
             format!(
                 "stratified: {} partition, {} regions",

@@ -123,7 +123,8 @@ impl ViewerApp {
     /// The other side of the toggle (and of the A/B split).
     pub fn other_mode(&self) -> Mode {
         match self.lighting.mode {
-            Mode::MedianCut => self.lighting.unbiased,
+            // (The viewer does not offer engine mode yet.)
+            Mode::MedianCut | Mode::Engine => self.lighting.unbiased,
             Mode::Environment | Mode::Stratified => Mode::MedianCut,
         }
     }
@@ -164,7 +165,7 @@ impl ViewerApp {
                     self.max_samples(mode),
                     self.lanes.main.renderer.light_count(),
                 ),
-                Mode::Environment => 1,
+                Mode::Environment | Mode::Engine => 1,
             },
             light_draws: 0,
             mis: mode == Mode::Environment && self.lighting.mis,
@@ -188,7 +189,7 @@ impl ViewerApp {
     /// Samples at which a lighting stops, the user's limit included.
     pub(super) fn max_samples(&self, mode: Mode) -> u32 {
         self.limit(match mode {
-            Mode::Environment | Mode::Stratified => MAX_SAMPLES_ENVIRONMENT,
+            Mode::Environment | Mode::Stratified | Mode::Engine => MAX_SAMPLES_ENVIRONMENT,
             Mode::MedianCut => MAX_SAMPLES_MEDIAN_CUT,
         })
     }
@@ -232,7 +233,7 @@ impl ViewerApp {
                 // The difference view: the median cut side shows its relative
                 // error against the (converging) unbiased side.
                 let (mc, env) = match self.lighting.mode {
-                    Mode::MedianCut => (main, other),
+                    Mode::MedianCut | Mode::Engine => (main, other),
                     Mode::Environment | Mode::Stratified => (other, main),
                 };
                 mc.renderer.display_difference(&env.renderer, &mc.view)?;

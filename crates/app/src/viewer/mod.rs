@@ -259,6 +259,7 @@ impl eframe::App for ViewerApp {
             ui.horizontal(|ui| {
                 let mode = match self.lighting.mode {
                     Mode::Environment => format!("Environment: {}", samples(self.samples())),
+                    Mode::Engine => format!("Engine rig: {}", samples(self.samples())),
                     Mode::MedianCut => format!(
                         "Median cut: {}, {}",
                         count(self.lighting.lights.lights.len(), "light", "lights"),

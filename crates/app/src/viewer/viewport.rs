@@ -50,6 +50,7 @@ impl ViewerApp {
                     Mode::Environment => "Environment",
                     Mode::MedianCut => "Median cut",
                     Mode::Stratified => "Stratified",
+                    Mode::Engine => "Engine rig",
                 };
                 let font = egui::FontId::proportional(14.0);
                 ui.painter().text(

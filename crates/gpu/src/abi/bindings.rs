@@ -4,7 +4,7 @@
 //! WGSL declarations ([`wgsl_declarations`], part of every kernel's
 //! generated prelude) are all made from it.
 
-use super::records::{GpuDisplayParams, GpuParams, GpuTraceParams};
+use super::records::{GpuDisplayParams, GpuParams, GpuPrefilterParams, GpuTraceParams};
 
 /// What is bound, as WGSL declares it and as a bind group layout describes it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -121,6 +121,17 @@ pub const ACCEL: Binding = binding(10, "scene_accel", Kind::AccelerationStructur
 /// The map's texels, RGBA f32.
 pub const ENV_TEXELS: Binding = binding(11, "env_texels", Kind::Texels);
 
+/// Engine mode's rig: the sun, the SH coefficients, the prefiltered cube
+/// map and the DFG table (`engine::EngineRig`, engine.wgsl).
+pub const ENGINE: Binding = binding(
+    13,
+    "engine",
+    Kind::Storage {
+        ty: "array<vec4f>",
+        read_only: true,
+    },
+);
+
 /// The lighting kernel's bindings with our BVH; [`ACCEL`] joins them for
 /// ray queries ([`with_tracer`]).
 pub const LIGHTING: &[Binding] = &[
@@ -136,7 +147,31 @@ pub const LIGHTING: &[Binding] = &[
     STRATA,
     ENV_TEXELS,
     LIGHT_CDF,
+    ENGINE,
 ];
+
+// -- The prefilter kernel (prefilter.wgsl): the engine rig's cube map. --
+
+pub const PREFILTER_PARAMS: Binding = binding(
+    0,
+    "prefilter_params",
+    Kind::Uniform {
+        ty: "PrefilterParams",
+        size: size_of::<GpuPrefilterParams>() as u64,
+        dynamic_offset: false,
+    },
+);
+/// The engine rig's buffer, written at the cube's place.
+pub const CUBE_OUT: Binding = binding(
+    1,
+    "cube_out",
+    Kind::Storage {
+        ty: "array<vec4f>",
+        read_only: false,
+    },
+);
+/// The prefilter kernel reads the residual map as the lighting kernel reads its map.
+pub const PREFILTER: &[Binding] = &[PREFILTER_PARAMS, CUBE_OUT, ENV_TEXELS];
 
 // -- The trace kernel (trace.wgsl): rays in, hits out. --
 

@@ -61,6 +61,13 @@ pub const MODEL_METALLIC_ROUGHNESS: u32 = 1;
 pub const LIGHTING_MEDIAN_CUT: u32 = 0;
 pub const LIGHTING_ENVIRONMENT: u32 = 1;
 pub const LIGHTING_STRATIFIED: u32 = 2;
+pub const LIGHTING_ENGINE: u32 = 3;
+
+/// Where the engine rig's SH coefficients start in `engine` (engine.wgsl),
+/// after the sun's two texels and the layout's one; the header ends nine
+/// later.
+pub const ENGINE_SH: u32 = 3;
+pub const ENGINE_HEADER_TEXELS: u32 = ENGINE_SH + 9;
 
 /// Every shared constant by its WGSL name.
 pub const SHARED: &[(&str, u32)] = &[
@@ -85,6 +92,9 @@ pub const SHARED: &[(&str, u32)] = &[
     ("LIGHTING_MEDIAN_CUT", LIGHTING_MEDIAN_CUT),
     ("LIGHTING_ENVIRONMENT", LIGHTING_ENVIRONMENT),
     ("LIGHTING_STRATIFIED", LIGHTING_STRATIFIED),
+    ("LIGHTING_ENGINE", LIGHTING_ENGINE),
+    ("ENGINE_SH", ENGINE_SH),
+    ("ENGINE_HEADER_TEXELS", ENGINE_HEADER_TEXELS),
 ];
 
 /// The WGSL declarations of [`SHARED`] (the first part of every kernel's

@@ -184,6 +184,24 @@ pub struct GpuParams {
     pub mis_layout: GpuEnvLayout,
 }
 
+/// `PrefilterParams` in prefilter.wgsl: one mip of the engine rig's cube.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuPrefilterParams {
+    /// The face's side in texels.
+    pub size: u32,
+    /// Where the mip starts in the engine buffer, in vec4 texels.
+    pub offset: u32,
+    /// GGX samples a texel.
+    pub samples: u32,
+    /// GGX alpha; 0 for the mirror mip.
+    pub alpha: f32,
+    pub env_width: u32,
+    pub env_height: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
 /// `EnvLayout` in envmap.wgsl: where the sampling tables start in the
 /// environment array, in f32 elements (see [`crate::pack::PackedEnvironment`]).
 #[repr(C)]
@@ -255,6 +273,7 @@ const _: () = {
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 224);
     assert!(size_of::<GpuEnvLayout>() == 16);
+    assert!(size_of::<GpuPrefilterParams>() == 32);
     assert!(size_of::<GpuTraceParams>() == 16);
     assert!(size_of::<GpuRay>() == 32);
     assert!(size_of::<GpuHit>() == 16);
@@ -304,6 +323,11 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
                 light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
                 row_stride, texture_cone, light_draws, mis_integral, mis_layout),
+        ),
+        (
+            "PrefilterParams",
+            size_of::<GpuPrefilterParams>(),
+            fields!(GpuPrefilterParams; size, offset, samples, alpha, env_width, env_height, _pad0, _pad1),
         ),
         (
             "EnvLayout",

@@ -142,6 +142,8 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
         Mode::MedianCut => lights.max(1) + shape.specular_map as u64,
         Mode::Stratified => lights.max(1),
         Mode::Environment => 1 + shape.mis as u64 + lights,
+        // The sun's shadow ray.
+        Mode::Engine => 1,
     };
     let pixel_samples = (shape.dispatch_rays / rays_per_sample).max(1);
     let rows = ((pixel_samples / w as u64) as u32).clamp(1, h);
@@ -149,7 +151,7 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
         Mode::MedianCut | Mode::Stratified => {
             (SAMPLES_PER_DISPATCH as u64 / rays_per_sample).max(1) as u32
         }
-        Mode::Environment => SAMPLES_PER_DISPATCH,
+        Mode::Environment | Mode::Engine => SAMPLES_PER_DISPATCH,
     };
     let per_dispatch = if rows >= h {
         ((pixel_samples / (w as u64 * h as u64)) as u32)

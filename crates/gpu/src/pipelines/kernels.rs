@@ -1,7 +1,11 @@
 //! The long-lived part of rendering: the bind group layout and the compute
-//! pipelines of the three lightings, built once per device.
+//! pipelines of the four lightings, built once per device (engine mode's,
+//! and its prefilter kernel's, on first use).
 
-use super::shaders::{ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, STRATIFIED_KERNEL};
+use super::shaders::{
+    ENGINE_KERNEL, ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, PREFILTER_KERNEL,
+    STRATIFIED_KERNEL,
+};
 use super::tracer::Tracer;
 use crate::abi::bindings;
 
@@ -15,6 +19,10 @@ pub enum Mode {
     /// The median cut regions as strata of the map: one importance sample
     /// inside each region, unbiased like `Environment`, with far less noise.
     Stratified,
+    /// What a real-time engine draws from the engine rig: the sun with its
+    /// soft shadow, SH9 diffuse ambient and prefiltered glossy ambient
+    /// (`Renderer::upload_engine`).
+    Engine,
 }
 
 impl Mode {
@@ -28,6 +36,7 @@ impl Mode {
             Mode::MedianCut => "median-cut",
             Mode::Environment => "environment",
             Mode::Stratified => "stratified",
+            Mode::Engine => "engine",
         }
     }
 }
@@ -38,6 +47,11 @@ pub struct RenderKernels {
     median_cut: wgpu::ComputePipeline,
     environment: wgpu::ComputePipeline,
     stratified: wgpu::ComputePipeline,
+    /// Built on first use: only engine mode needs them.
+    engine: std::sync::OnceLock<wgpu::ComputePipeline>,
+    prefilter: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
+    device: wgpu::Device,
+    pipeline_layout: wgpu::PipelineLayout,
 }
 
 impl RenderKernels {
@@ -54,25 +68,15 @@ impl RenderKernels {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |kernel: &Kernel| {
-            let module = kernel.module(device, tracer);
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.name),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(kernel.entry_point),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: kernel.constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
         RenderKernels {
             tracer,
-            median_cut: pipeline(&MEDIAN_CUT_KERNEL),
-            environment: pipeline(&ENVIRONMENT_KERNEL),
-            stratified: pipeline(&STRATIFIED_KERNEL),
+            median_cut: compute_pipeline(device, &pipeline_layout, &MEDIAN_CUT_KERNEL, tracer),
+            environment: compute_pipeline(device, &pipeline_layout, &ENVIRONMENT_KERNEL, tracer),
+            stratified: compute_pipeline(device, &pipeline_layout, &STRATIFIED_KERNEL, tracer),
+            engine: Default::default(),
+            prefilter: Default::default(),
+            device: device.clone(),
+            pipeline_layout,
             layout,
         }
     }
@@ -82,6 +86,54 @@ impl RenderKernels {
             Mode::MedianCut => &self.median_cut,
             Mode::Environment => &self.environment,
             Mode::Stratified => &self.stratified,
+            Mode::Engine => self.engine.get_or_init(|| {
+                compute_pipeline(
+                    &self.device,
+                    &self.pipeline_layout,
+                    &ENGINE_KERNEL,
+                    self.tracer,
+                )
+            }),
         }
     }
+
+    /// The prefilter kernel and its bind group layout, built on first use.
+    pub fn prefilter(&self) -> &(wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+        self.prefilter.get_or_init(|| {
+            let device = &self.device;
+            let entries = bindings::layout_entries(PREFILTER_KERNEL.bindings);
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("prefilter bindings"),
+                entries: &entries,
+            });
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("prefilter"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline =
+                compute_pipeline(device, &pipeline_layout, &PREFILTER_KERNEL, Tracer::Bvh);
+            (pipeline, layout)
+        })
+    }
+}
+
+fn compute_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    kernel: &Kernel,
+    tracer: Tracer,
+) -> wgpu::ComputePipeline {
+    let module = kernel.module(device, tracer);
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(kernel.name),
+        layout: Some(layout),
+        module: &module,
+        entry_point: Some(kernel.entry_point),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: kernel.constants,
+            ..Default::default()
+        },
+        cache: None,
+    })
 }

@@ -6,7 +6,7 @@
 
 use crate::abi::bindings::{self, Binding};
 use crate::abi::constants::{
-    LIGHTING_ENVIRONMENT, LIGHTING_MEDIAN_CUT, LIGHTING_STRATIFIED, wgsl_constants,
+    LIGHTING_ENGINE, LIGHTING_ENVIRONMENT, LIGHTING_MEDIAN_CUT, LIGHTING_STRATIFIED, wgsl_constants,
 };
 use crate::pipelines::tracer::Tracer;
 
@@ -36,11 +36,14 @@ pub const MATERIALS: ShaderFile = shader_file!("materials.wgsl");
 pub const TEXTURES: ShaderFile = shader_file!("textures.wgsl");
 pub const SURFACE: ShaderFile = shader_file!("surface.wgsl");
 pub const BRDF: ShaderFile = shader_file!("brdf.wgsl");
+pub const MAPPING: ShaderFile = shader_file!("mapping.wgsl");
 pub const ENVMAP: ShaderFile = shader_file!("envmap.wgsl");
 pub const LIGHTS: ShaderFile = shader_file!("lights.wgsl");
 pub const MEDIAN_CUT: ShaderFile = shader_file!("median_cut.wgsl");
 pub const ENVIRONMENT: ShaderFile = shader_file!("environment.wgsl");
 pub const STRATIFIED: ShaderFile = shader_file!("stratified.wgsl");
+pub const ENGINE: ShaderFile = shader_file!("engine.wgsl");
+pub const PREFILTER: ShaderFile = shader_file!("prefilter.wgsl");
 pub const LIGHTING: ShaderFile = shader_file!("lighting.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
@@ -49,7 +52,7 @@ pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
 /// lighting kernel's, and those of no other kernel.
 pub fn all_files() -> Vec<&'static ShaderFile> {
     let mut files = LIGHTING_FILES.to_vec();
-    files.extend([&RAY_QUERY, &TRACE, &DISPLAY]);
+    files.extend([&RAY_QUERY, &TRACE, &DISPLAY, &PREFILTER]);
     files
 }
 
@@ -152,11 +155,13 @@ const LIGHTING_FILES: &[&ShaderFile] = &[
     &TEXTURES,
     &SURFACE,
     &BRDF,
+    &MAPPING,
     &ENVMAP,
     &LIGHTS,
     &MEDIAN_CUT,
     &ENVIRONMENT,
     &STRATIFIED,
+    &ENGINE,
     &LIGHTING,
 ];
 
@@ -170,7 +175,8 @@ const fn lighting_kernel(name: &'static str, lighting: u32) -> Kernel {
         constants: match lighting {
             LIGHTING_MEDIAN_CUT => &[("LIGHTING", LIGHTING_MEDIAN_CUT as f64)],
             LIGHTING_ENVIRONMENT => &[("LIGHTING", LIGHTING_ENVIRONMENT as f64)],
-            _ => &[("LIGHTING", LIGHTING_STRATIFIED as f64)],
+            LIGHTING_STRATIFIED => &[("LIGHTING", LIGHTING_STRATIFIED as f64)],
+            _ => &[("LIGHTING", LIGHTING_ENGINE as f64)],
         },
     }
 }
@@ -178,6 +184,15 @@ const fn lighting_kernel(name: &'static str, lighting: u32) -> Kernel {
 pub const MEDIAN_CUT_KERNEL: Kernel = lighting_kernel("median_cut", LIGHTING_MEDIAN_CUT);
 pub const ENVIRONMENT_KERNEL: Kernel = lighting_kernel("environment", LIGHTING_ENVIRONMENT);
 pub const STRATIFIED_KERNEL: Kernel = lighting_kernel("stratified", LIGHTING_STRATIFIED);
+pub const ENGINE_KERNEL: Kernel = lighting_kernel("engine", LIGHTING_ENGINE);
+/// The engine rig's cube map from its residual map (prefilter.wgsl).
+pub const PREFILTER_KERNEL: Kernel = Kernel {
+    name: "prefilter",
+    entry_point: "prefilter",
+    bindings: bindings::PREFILTER,
+    files: &[&MATH, &MAPPING, &PREFILTER],
+    constants: &[],
+};
 pub const TRACE_KERNEL: Kernel = Kernel {
     name: "trace",
     entry_point: "trace",
@@ -203,10 +218,12 @@ pub const DIFFERENCE_KERNEL: Kernel = Kernel {
     constants: &[],
 };
 
-pub const ALL_KERNELS: [&Kernel; 6] = [
+pub const ALL_KERNELS: [&Kernel; 8] = [
     &MEDIAN_CUT_KERNEL,
     &ENVIRONMENT_KERNEL,
     &STRATIFIED_KERNEL,
+    &ENGINE_KERNEL,
+    &PREFILTER_KERNEL,
     &TRACE_KERNEL,
     &DISPLAY_KERNEL,
     &DIFFERENCE_KERNEL,

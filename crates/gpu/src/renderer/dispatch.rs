@@ -66,6 +66,11 @@ impl Renderer {
         let Some(env) = uploaded.env else {
             return Err(RenderError::NotReady("no environment map uploaded"));
         };
+        if settings.mode == Mode::Engine && uploaded.engine.is_none() {
+            return Err(RenderError::NotReady(
+                "engine mode needs an engine rig uploaded with upload_engine",
+            ));
+        }
         if settings.mode == Mode::Stratified && !uploaded.has_strata {
             return Err(RenderError::NotReady(
                 "stratified mode needs the lights uploaded with upload_strata",

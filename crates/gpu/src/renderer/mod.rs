@@ -5,6 +5,7 @@
 //! taken, so it is exact at any point, shown or read back (`output`).
 
 mod dispatch;
+mod engine;
 mod output;
 mod upload;
 
@@ -127,6 +128,8 @@ struct Uploaded {
     light_count: u32,
     /// Whether the lights carry their strata (stratified mode).
     has_strata: bool,
+    /// Engine mode's rig.
+    engine: Option<engine::UploadedEngine>,
 }
 
 /// The progressive sample in flight: its dispatches, how many are
