@@ -156,6 +156,7 @@ fn object_pixel_errors_noise_floor_and_the_new_modes() {
             "--lights-per-sample",
             "all,interleaved",
             "--mis",
+            "--engine",
         ],
     );
     // The reference's own noise, from its two halves: positive, and below
@@ -198,6 +199,13 @@ fn object_pixel_errors_noise_floor_and_the_new_modes() {
         6
     );
     assert_eq!(count(&|r| r["mode"] == "stratified"), 2 * 3);
+    // The engine rig at each spp, its error measured like the others'.
+    assert_eq!(count(&|r| r["mode"] == "engine"), 3);
+    assert!(
+        runs.iter()
+            .filter(|r| r["mode"] == "engine")
+            .all(|r| r["rmse_objects"].as_f64().unwrap() > 0.0)
+    );
 }
 
 #[test]

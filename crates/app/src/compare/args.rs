@@ -46,6 +46,10 @@ pub struct CompareArgs {
     /// Region counts of the stratified renders (at each --spp); none by default.
     #[arg(long, value_delimiter = ',')]
     pub strata: Vec<usize>,
+    /// Also render the engine rig (`render --mode engine`: the map's sun,
+    /// SH9 and prefiltered ambient) at each --spp.
+    #[arg(long)]
+    pub engine: bool,
     /// Environment renders (and the reference) take the map sample alone;
     /// by default they add a BRDF sample, combined by MIS, as `render` does.
     #[arg(long = "no-mis")]

@@ -67,6 +67,8 @@ pub enum JobKind {
     Environment { mis: bool },
     /// The regions of a cut as strata of the map, interleaved over samples.
     Stratified { cut: CutOptions },
+    /// The engine rig as a real-time engine draws it.
+    Engine,
 }
 
 /// One configuration to render.
@@ -83,20 +85,21 @@ impl Job {
             JobKind::MedianCut { .. } => Mode::MedianCut,
             JobKind::Environment { .. } => Mode::Environment,
             JobKind::Stratified { .. } => Mode::Stratified,
+            JobKind::Engine => Mode::Engine,
         }
     }
     /// How the job cuts the map (median cut and stratified jobs).
     pub fn cut(&self) -> Option<CutOptions> {
         match self.kind {
             JobKind::MedianCut { cut, .. } | JobKind::Stratified { cut } => Some(cut),
-            JobKind::Environment { .. } => None,
+            JobKind::Environment { .. } | JobKind::Engine => None,
         }
     }
     pub fn lights_per_sample(&self) -> Option<LightsPerSample> {
         match self.kind {
             JobKind::MedianCut { per_sample, .. } => Some(per_sample),
             JobKind::Stratified { .. } => Some(LightsPerSample::Interleaved),
-            JobKind::Environment { .. } => None,
+            JobKind::Environment { .. } | JobKind::Engine => None,
         }
     }
     /// Median cut jobs that take the specular lobe from the map.
@@ -178,6 +181,15 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
             kind: JobKind::Environment { mis: !args.no_mis },
             spp,
         });
+    }
+    if args.engine {
+        for &spp in &args.spp {
+            jobs.push(Job {
+                id: format!("engine-{spp}spp-{w}x{h}"),
+                kind: JobKind::Engine,
+                spp,
+            });
+        }
     }
     for &method in &args.methods {
         for &n in &args.strata {

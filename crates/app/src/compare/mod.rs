@@ -23,7 +23,10 @@ mod report;
 pub use args::{CompareArgs, McSpp};
 pub use metrics::{Errors, REL_MSE_EPSILON, errors, heat_map, noise_floor};
 
+use crate::engine::EngineInputs;
 use jobs::{ImageSettings, JobKind, RunRecord, plan_jobs, read_json, read_sized_exr, settings_for};
+use mediancut_core::lights::SunOptions;
+use mediancut_gpu::pack::engine::CUBE_SIZE;
 use report::{plot_svg, report_html};
 
 use std::time::Instant;
@@ -183,6 +186,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     bar.inc(1);
 
     let mut records = Vec::new();
+    let mut engine_uploaded = false;
     for job in &jobs {
         bar.set_message(job.id.clone());
         let settings = ImageSettings {
@@ -219,6 +223,15 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                         (renderer.light_count(), ms(t))
                     }
                     JobKind::Environment { .. } => (0, env_table_ms),
+                    JobKind::Engine => {
+                        // One rig for every engine job: the sun, SH9, the cube.
+                        if !engine_uploaded {
+                            EngineInputs::new(map, &transform, &SunOptions::default())?
+                                .upload(renderer, CUBE_SIZE)?;
+                            engine_uploaded = true;
+                        }
+                        (0, ms(t))
+                    }
                 };
                 let t = Instant::now();
                 renderer.begin(RenderSettings {
