@@ -377,3 +377,35 @@ fn the_specular_split_and_mis_restart_their_lighting() {
     );
     run_until_samples(&mut h, 2);
 }
+
+#[test]
+fn the_engine_rig_is_a_fourth_lighting() {
+    let mut h = harness((96, 72));
+    h.get_by_label("Engine rig").click();
+    h.step();
+    assert_eq!(h.state().lighting.mode, Mode::Engine);
+    run_until_samples(&mut h, 4);
+    h.get_by_label_contains("Engine rig: ");
+    assert!(
+        h.state().panels.error.is_none(),
+        "{:?}",
+        h.state().panels.error
+    );
+    // The built-in sky's sun was found, and said so.
+    assert!(
+        h.state()
+            .panels
+            .log
+            .iter()
+            .any(|l| l.contains("engine rig: sun toward")),
+        "{:?}",
+        h.state().panels.log
+    );
+    // The toggle sets it against median cut, and back.
+    h.state_mut().toggle_mode();
+    h.step();
+    assert_eq!(h.state().lighting.mode, Mode::MedianCut);
+    h.state_mut().toggle_mode();
+    h.step();
+    assert_eq!(h.state().lighting.mode, Mode::Engine);
+}

@@ -82,6 +82,7 @@ impl ViewerApp {
     }
 
     pub(super) fn upload_map(&mut self) {
+        self.lighting.map_generation += 1;
         self.upload(Send::Map);
     }
 

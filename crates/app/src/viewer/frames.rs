@@ -2,6 +2,9 @@
 //! the toggle and the A/B split, the frame's settings and sample limits,
 //! and the work of each egui frame, paced to the adapter's speed.
 
+use crate::engine::EngineInputs;
+use mediancut_core::lights::SunOptions;
+use mediancut_gpu::pack::engine::CUBE_SIZE;
 use std::time::Instant;
 
 use mediancut_gpu::frame::plan::interleave_for;
@@ -123,9 +126,8 @@ impl ViewerApp {
     /// The other side of the toggle (and of the A/B split).
     pub fn other_mode(&self) -> Mode {
         match self.lighting.mode {
-            // (The viewer does not offer engine mode yet.)
-            Mode::MedianCut | Mode::Engine => self.lighting.unbiased,
-            Mode::Environment | Mode::Stratified => Mode::MedianCut,
+            Mode::MedianCut => self.lighting.unbiased,
+            Mode::Environment | Mode::Stratified | Mode::Engine => Mode::MedianCut,
         }
     }
 
@@ -199,9 +201,57 @@ impl ViewerApp {
         if self.pace.scene_dirty {
             self.upload_scene();
         }
+        if let Err(e) = self.ensure_engine() {
+            self.panels.error = Some(e);
+        }
         if let Err(e) = self.advance_lanes() {
             self.panels.error = Some(e.to_string());
         }
+    }
+
+    /// Engine mode's rig for the map and transform shown: made when a lane
+    /// first shows engine mode (or the map, rotation or scale changed since),
+    /// and sent to each lane that shows it.
+    pub(super) fn ensure_engine(&mut self) -> Result<(), String> {
+        let modes = [self.lighting.mode, self.other_mode()];
+        if !modes.contains(&Mode::Engine) {
+            return Ok(());
+        }
+        let key = (
+            self.lighting.map_generation,
+            self.lighting.env_rotate,
+            self.lighting.env_scale,
+        );
+        if self.lighting.engine.as_ref().map(|e| e.0) != Some(key) {
+            let rig =
+                EngineInputs::new(&self.inputs.map, &self.transform(), &SunOptions::default())
+                    .map_err(|e| e.to_string())?;
+            self.panels.log.push(format!(
+                "{}: engine rig: {}",
+                self.inputs.map.name,
+                rig.summary()
+            ));
+            self.lighting.engine = Some((key, rig));
+        }
+        let Some((_, rig)) = &self.lighting.engine else {
+            return Ok(());
+        };
+        let lanes = [
+            (Some(&mut self.lanes.main), modes[0]),
+            (self.lanes.other.as_mut(), modes[1]),
+        ];
+        for (lane, mode) in lanes {
+            if let Some(lane) = lane
+                && mode == Mode::Engine
+                && lane.engine_key != Some(key)
+            {
+                rig.upload(&mut lane.renderer, CUBE_SIZE)
+                    .map_err(|e| e.to_string())?;
+                lane.engine_key = Some(key);
+                lane.invalidate();
+            }
+        }
+        Ok(())
     }
 
     pub(super) fn advance_lanes(&mut self) -> Result<(), mediancut_gpu::RenderError> {
@@ -233,8 +283,8 @@ impl ViewerApp {
                 // The difference view: the median cut side shows its relative
                 // error against the (converging) unbiased side.
                 let (mc, env) = match self.lighting.mode {
-                    Mode::MedianCut | Mode::Engine => (main, other),
-                    Mode::Environment | Mode::Stratified => (other, main),
+                    Mode::MedianCut => (main, other),
+                    Mode::Environment | Mode::Stratified | Mode::Engine => (other, main),
                 };
                 mc.renderer.display_difference(&env.renderer, &mc.view)?;
                 env.renderer.display(&env.view, exposure)

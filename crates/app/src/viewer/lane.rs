@@ -22,6 +22,8 @@ pub struct Lane {
     pub texture_id: egui::TextureId,
     /// The frame being accumulated; `None` once an upload invalidated it.
     begun: Option<RenderSettings>,
+    /// What the engine rig uploaded to this lane was made from.
+    pub engine_key: Option<super::state::EngineKey>,
 }
 
 /// What every lane gets: the scene, the map and the lights.
@@ -52,6 +54,7 @@ impl Lane {
             view,
             texture_id,
             begun: None,
+            engine_key: None,
         })
     }
 

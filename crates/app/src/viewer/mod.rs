@@ -159,6 +159,8 @@ impl ViewerApp {
                 clay_albedo: 0.8,
                 mis: false,
                 specular_from_map: false,
+                map_generation: 0,
+                engine: None,
             },
             look: Look {
                 exposure: 0.0,

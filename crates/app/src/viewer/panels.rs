@@ -20,6 +20,7 @@ impl ViewerApp {
                 (Mode::Environment, "Environment"),
                 (Mode::MedianCut, "Median cut"),
                 (Mode::Stratified, "Stratified"),
+                (Mode::Engine, "Engine rig"),
             ] {
                 if ui
                     .selectable_label(self.lighting.mode == mode, label)

@@ -2,6 +2,7 @@
 //! lighting and look the panels set, the camera, the pace of the work, and
 //! what the panels show. Public fields are what the tests read.
 
+use crate::engine::EngineInputs;
 use std::time::Instant;
 
 use eframe::egui;
@@ -55,8 +56,8 @@ impl Lanes {
 /// the map's placement, and the materials' switches.
 pub struct Lighting {
     pub mode: Mode,
-    /// The unbiased lighting the toggle sets against median cut:
-    /// environment or stratified.
+    /// The lighting the toggle sets against median cut: environment,
+    /// stratified, or the engine rig.
     pub unbiased: Mode,
     pub lights: LightSet,
     pub light_count: usize,
@@ -72,7 +73,16 @@ pub struct Lighting {
     /// Median cut takes glossy surfaces' specular lobe from the map
     /// (`render --specular environment`).
     pub specular_from_map: bool,
+    /// Counts the maps opened: with the transform, what engine mode's rig
+    /// is made from.
+    pub map_generation: u64,
+    /// Engine mode's rig, made when first shown, with what it was made for.
+    pub engine: Option<(EngineKey, EngineInputs)>,
 }
+
+/// What an engine rig is made from: the map (its generation) and the
+/// rotation and scale it is lit with.
+pub type EngineKey = (u64, f32, f32);
 
 /// The exposure, set by hand or from the first sample.
 pub struct Look {
