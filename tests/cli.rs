@@ -664,3 +664,68 @@ fn render_mode_engine_draws_the_engine_rig() {
     assert!(stderr(&out).contains("power of two"), "{}", stderr(&out));
     assert!(!dir.join("bad.png").exists());
 }
+
+#[test]
+fn lights_sun_gltf_carries_the_cube_map_and_the_sh() {
+    // The engine rig as glTF: the sun a KHR_lights_punctual light, the
+    // ambient an EXT_lights_image_based light whose cube map (prefiltered
+    // on the GPU) is one RGBD PNG a face a mip beside the file. (CI also
+    // runs the Khronos validator on it: scripts/validate-gltf.mjs.)
+    let dir = scratch("sun-gltf");
+    let out = mediancut(
+        &dir,
+        &[
+            "lights",
+            "--sun",
+            "--gltf",
+            "rig.gltf",
+            "--cube-size",
+            "16",
+            "--no-preview",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let gltf: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("rig.gltf")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("lights.json")).unwrap()).unwrap();
+    assert_eq!(
+        gltf["extensions"]["KHR_lights_punctual"]["lights"]
+            .as_array()
+            .unwrap()
+            .len(),
+        1
+    );
+    let ibl = &gltf["extensions"]["EXT_lights_image_based"]["lights"][0];
+    assert_eq!(ibl["specularImageSize"], 16);
+    let mips = ibl["specularImages"].as_array().unwrap();
+    assert_eq!(mips.len(), 4, "faces of 16, 8, 4 and 2");
+    let images = gltf["images"].as_array().unwrap();
+    assert_eq!(images.len(), 4 * 6);
+    for (m, mip) in mips.iter().enumerate() {
+        for index in mip.as_array().unwrap() {
+            let uri = images[index.as_u64().unwrap() as usize]["uri"]
+                .as_str()
+                .unwrap();
+            let image = image::open(dir.join(uri)).unwrap();
+            assert_eq!(image.width(), 16 >> m, "{uri}");
+        }
+    }
+    assert_eq!(
+        gltf["scenes"][0]["extensions"]["EXT_lights_image_based"]["light"],
+        0
+    );
+    // Without a rotation the map's frame is the world's: the coefficients
+    // are lights.json's, divided as the intensity is multiplied.
+    let intensity = ibl["intensity"].as_f64().unwrap();
+    for i in 0..9 {
+        for c in 0..3 {
+            let ours = json["ambient"]["sh9_irradiance"][i][c].as_f64().unwrap();
+            let theirs = ibl["irradianceCoefficients"][i][c].as_f64().unwrap() * intensity;
+            assert!(
+                (ours - theirs).abs() <= 1e-9 * ours.abs().max(1e-6),
+                "E_{i}[{c}]"
+            );
+        }
+    }
+}

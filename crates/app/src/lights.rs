@@ -78,6 +78,14 @@ pub struct LightsArgs {
     /// least this many times the map's median.
     #[arg(long, value_name = "RATIO", default_value_t = SunOptions::default().threshold, requires = "sun")]
     pub sun_threshold: f64,
+    /// With --sun and --gltf: the face size of the prefiltered cube map the
+    /// glTF's `EXT_lights_image_based` light gets (a power of two, 4 to
+    /// 1024), computed on the GPU.
+    #[arg(long, value_name = "TEXELS", default_value_t = mediancut_gpu::pack::engine::CUBE_SIZE, requires = "sun")]
+    pub cube_size: u32,
+    /// The GPU adapter for the cube map (a substring of its name).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
     /// With --split-sun or --sun: the residual map (OpenEXR).
     #[arg(long, value_name = "EXR", default_value = "residual.exr")]
     pub residual: PathBuf,
@@ -133,11 +141,11 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
 
     let (map, load_ms) = timed(|| load_map(args.map.as_deref()));
     let map = map?;
-    let mut no_sun = None;
+    let (mut no_sun, mut residual) = (None, None);
     let (set, cut_ms) = timed(|| -> Result<_> {
         if args.sun {
-            let (set, why) = engine_rig(args, &map, &transform)?;
-            no_sun = why;
+            let (set, why, rest) = engine_rig(args, &map, &transform)?;
+            (no_sun, residual) = (why, Some(rest));
             return Ok(set);
         }
         if !args.split_sun {
@@ -168,7 +176,12 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         set
     };
     if let Some(p) = &args.gltf {
-        beside(p).write_gltf(p)?;
+        match (&set.engine, &residual) {
+            (Some(engine), Some(rest)) => {
+                write_gltf_ibl(args, &beside(p), engine, rest, &transform, p)?
+            }
+            _ => beside(p).write_gltf(p)?,
+        }
     }
     if let Some(p) = &args.usd {
         beside(p).write_usda(p)?;
@@ -292,7 +305,7 @@ fn engine_rig(
     args: &LightsArgs,
     map: &mediancut_core::EnvMap,
     transform: &mediancut_core::EnvTransform,
-) -> Result<(LightSet, Option<String>)> {
+) -> Result<(LightSet, Option<String>, mediancut_core::EnvMap)> {
     let options = SunOptions {
         threshold: args.sun_threshold,
         ..SunOptions::default()
@@ -349,7 +362,7 @@ fn engine_rig(
             },
         }),
     };
-    Ok((set, found.no_sun))
+    Ok((set, found.no_sun, found.residual))
 }
 
 /// The residual as a file beside it names it: its file name when the two
@@ -365,4 +378,124 @@ fn residual_reference(residual: &Path, file: &Path) -> String {
         .unwrap_or_else(|_| residual.to_owned())
         .display()
         .to_string()
+}
+
+/// The engine rig as glTF: the sun as a `KHR_lights_punctual` directional
+/// light and the ambient as an `EXT_lights_image_based` light: the SH9
+/// irradiance of the residual in the map's own frame, and the residual
+/// prefiltered into a cube map on the GPU (engine mode's, `--cube-size`),
+/// each face of each mip an RGBD PNG beside the glTF (mirrored left to
+/// right, as the extension asks), the environment turned by `rotation`
+/// (--env-rotate about +Y) and scaled by `intensity`.
+fn write_gltf_ibl(
+    args: &LightsArgs,
+    set: &LightSet,
+    engine: &EngineRig,
+    residual: &mediancut_core::EnvMap,
+    transform: &mediancut_core::EnvTransform,
+    path: &Path,
+) -> Result<()> {
+    use mediancut_core::envmap::EnvTransform;
+    use mediancut_gpu::pack::{EngineRig as GpuRig, EngineSun};
+    // The map's own frame and units: the glTF light turns and scales them.
+    let sh = Sh9::of_map(residual, &EnvTransform::default()).irradiance();
+    let context = mediancut_gpu::GpuContext::new(args.adapter.as_deref())?;
+    let mut renderer =
+        mediancut_gpu::Renderer::new(&context.device, &context.queue, mediancut_gpu::Tracer::Bvh)?;
+    renderer.upload_engine(&GpuRig {
+        sun: engine.sun.as_ref().map(|s| EngineSun {
+            direction: s.direction,
+            irradiance: s.irradiance,
+            angle_deg: s.angle_deg,
+        }),
+        sh9_irradiance: sh.0,
+        residual,
+        cube_size: args.cube_size,
+    })?;
+    let (layout, cube) = renderer.engine_cube()?;
+    // RGBD reaches 255: divide by what brings the brightest texel there,
+    // and give it back in the light's intensity.
+    let peak = cube
+        .iter()
+        .flat_map(|t| t.iter().copied())
+        .fold(0.0f32, f32::max);
+    let divisor = (peak / 255.0).max(1.0);
+    let stem = path
+        .file_stem()
+        .map_or("rig".into(), |s| s.to_string_lossy().into_owned());
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let faces = ["px", "nx", "py", "ny", "pz", "nz"];
+    let mut images = Vec::new();
+    let mut mips = Vec::new();
+    for mip in 0..layout.mips {
+        let n = layout.side(mip) as usize;
+        let base = layout.offset(mip) as usize;
+        let mut indices = Vec::new();
+        for (f, face) in faces.iter().enumerate() {
+            let texels = &cube[base + f * n * n..base + (f + 1) * n * n];
+            let mirrored: Vec<[f32; 3]> = (0..n * n)
+                .map(|i| {
+                    let (x, y) = (i % n, i / n);
+                    texels[y * n + (n - 1 - x)].map(|c| c / divisor)
+                })
+                .collect();
+            let name = format!("{stem}-specular-{mip}-{face}.png");
+            let file = folder.join(&name);
+            let bytes = mediancut_core::image::encode_rgbd_png(n as u32, n as u32, &mirrored)
+                .map_err(|message| mediancut_core::image::ImageError::WritePng {
+                    path: file.clone(),
+                    message,
+                })?;
+            let error = |e: std::io::Error| mediancut_core::image::ImageError::WritePng {
+                path: file.clone(),
+                message: e.to_string(),
+            };
+            mediancut_core::files::write_atomically(
+                &file,
+                |tmp| std::fs::write(tmp, &bytes).map_err(error),
+                error,
+            )?;
+            indices.push(images.len());
+            images.push(serde_json::json!({ "uri": name, "mimeType": "image/png" }));
+        }
+        mips.push(indices);
+    }
+    let half = (0.5 * transform.rotate_deg as f64).to_radians();
+    let coefficients: Vec<[f64; 3]> = sh.0.iter().map(|c| c.map(|v| v / divisor as f64)).collect();
+    let mut gltf = set.to_gltf();
+    gltf["images"] = serde_json::json!(images);
+    let mut used = gltf["extensionsUsed"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    used.push("EXT_lights_image_based".into());
+    gltf["extensionsUsed"] = used.into();
+    gltf["extensions"]["EXT_lights_image_based"] = serde_json::json!({
+        "lights": [{
+            "name": "the map without its sun",
+            "intensity": transform.scale as f64 * divisor as f64,
+            "rotation": [0.0, half.sin(), 0.0, half.cos()],
+            "irradianceCoefficients": coefficients,
+            "specularImageSize": layout.size,
+            "specularImages": mips,
+            "extras": {
+                "sh9_basis": mediancut_core::sh::BASIS_NOTE,
+                "cube": "split-sum GGX prefiltered (Karis 2013), mip m at roughness m / (mips - 1); OpenGL face order and orientation; RGBD PNG, linear, rgb / alpha",
+                "residual": engine.ambient.residual,
+            },
+        }]
+    });
+    gltf["scenes"][0]["extensions"] =
+        serde_json::json!({ "EXT_lights_image_based": { "light": 0 } });
+    let text = serde_json::to_string_pretty(&gltf).expect("glTF JSON serialises") + "\n";
+    let error = |e: std::io::Error| mediancut_core::lights::LightsError::Write {
+        path: path.to_owned(),
+        error: e,
+    };
+    mediancut_core::files::write_atomically(
+        path,
+        |tmp| std::fs::write(tmp, &text).map_err(error),
+        error,
+    )?;
+    Ok(())
 }

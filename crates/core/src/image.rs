@@ -283,3 +283,30 @@ pub fn tone_map_texel(rgb: [f32; 3], scale: f32) -> [f32; 3] {
         }
     })
 }
+
+/// Linear RGB radiance as an RGBD PNG (`EXT_lights_image_based`'s HDR
+/// images): each texel's RGB times `D` in the colour channels and `D` in
+/// alpha, so that `rgb / alpha` is the radiance, `D` the largest of
+/// `1/255, 2/255, ... 1` that keeps every channel at most 1 (a range up
+/// to 255). Stored linearly, as the extension defines the decoding; what
+/// is above 255 is clipped (scale the map down first).
+pub fn encode_rgbd_png(width: u32, height: u32, rgb: &[[f32; 3]]) -> Result<Vec<u8>, String> {
+    use ::image::ImageEncoder;
+    assert_eq!(rgb.len(), width as usize * height as usize);
+    let mut rgbd = Vec::with_capacity(rgb.len() * 4);
+    for t in rgb {
+        let max = t.iter().cloned().fold(0.0f32, f32::max);
+        let d = if max > 1.0 {
+            ((255.0 / max).floor() / 255.0).clamp(1.0 / 255.0, 1.0)
+        } else {
+            1.0
+        };
+        let q = |v: f32| ((v * d).clamp(0.0, 1.0) * 255.0).round() as u8;
+        rgbd.extend_from_slice(&[q(t[0]), q(t[1]), q(t[2]), (d * 255.0).round() as u8]);
+    }
+    let mut bytes = Vec::new();
+    ::image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(&rgbd, width, height, ::image::ExtendedColorType::Rgba8)
+        .map_err(|e| e.to_string())?;
+    Ok(bytes)
+}

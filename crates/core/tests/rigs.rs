@@ -199,3 +199,28 @@ fn an_engine_rig_brings_its_residual_map_along() {
     assert!(!rig().to_mitsuba().contains("envmap"));
     assert!(rig().to_blender().contains("RESIDUAL = None"));
 }
+
+#[test]
+fn rgbd_pngs_decode_to_the_radiance() {
+    // rgb / alpha gives the radiance back, within 8-bit steps of the
+    // scaled value, up to 255; dim values keep alpha 1.
+    let texels = [
+        [0.0f32, 0.5, 1.0],
+        [3.0, 2.0, 1.0],
+        [200.0, 20.0, 2.0],
+        [0.01, 0.02, 0.03],
+    ];
+    let bytes = mediancut_core::image::encode_rgbd_png(2, 2, &texels).unwrap();
+    let decoded = image::load_from_memory(&bytes).unwrap().to_rgba8();
+    for (t, p) in texels.iter().zip(decoded.pixels()) {
+        let d = p[3] as f32 / 255.0;
+        for c in 0..3 {
+            let back = p[c] as f32 / 255.0 / d;
+            assert!(
+                (back - t[c]).abs() <= 0.5 / 255.0 / d + 1e-6,
+                "{t:?} came back as {p:?}"
+            );
+        }
+    }
+    assert_eq!(decoded.get_pixel(1, 1)[3], 255);
+}

@@ -133,6 +133,15 @@ impl LightSet {
                 "extensions": { "KHR_lights_punctual": { "light": i } },
             }));
         }
+        if lights.is_empty() {
+            // glTF has no empty arrays: a rig without lights (an engine
+            // rig of a map with no sun) is a scene alone.
+            return json!({
+                "asset": { "version": "2.0", "generator": "mediancut" },
+                "scene": 0,
+                "scenes": [{ "name": "median cut light rig" }],
+            });
+        }
         json!({
             "asset": { "version": "2.0", "generator": "mediancut" },
             "extensionsUsed": ["KHR_lights_punctual"],
