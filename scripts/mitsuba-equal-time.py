@@ -18,8 +18,14 @@ does for our own environment renders). Times: `ms.render` of our runs
 (pipelines compiled beforehand); Mitsuba's the median of five renders after
 two untimed ones (mitsuba_scene.py).
 
-Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf]
-  [--env MAP] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
+Each map is studied with each scene (`--env A,B,C --scene X,Y`; an empty
+entry is the built-in one), and a
+last table gathers every run. Mitsuba is given the better of its two
+estimators at each time: the map sample alone, or map and BSDF samples by
+MIS with its compensated map distribution (as our environment mode).
+
+Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
+  [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
   [--strata-spp 16,64] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
   [--out DIR]
 (the built-in scene and sky without --scene and --env).
@@ -42,40 +48,27 @@ def rmse(a, b):
     return float(np.sqrt(np.mean((a - b) ** 2)))
 
 
-def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--scene")
-    p.add_argument("--env")
-    p.add_argument("--size", default="200x150")
-    p.add_argument("--lights", default="64,256")
-    p.add_argument("--mc-spp", default="16")
-    p.add_argument("--strata", default="64")
-    p.add_argument("--strata-spp", default="16,64")
-    p.add_argument("--mitsuba-spp", default="4,16,64,256")
-    p.add_argument("--reference-spp", type=int, default=4096)
-    p.add_argument("--out")
-    a = p.parse_args()
+def study(a, env, scene, out):
+    """One map and one scene: our study and Mitsuba's renders; the rows of
+    the table."""
     w, h = map(int, a.size.split("x"))
-    out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="mitsuba-equal-time-"))
     out.mkdir(parents=True, exist_ok=True)
     # A fresh folder: compare would reuse the finished renders of an old
     # study, and with them another build's times.
     study = out / "study"
     if study.exists():
         sys.exit(f"{study} exists: give another --out (its renders would be reused)")
-
-    run(["cargo", "build", "--release", "--quiet"])
-    env = a.env
     if env is None:
         env = out / "sky.exr"
         run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
              "sky_to_exr", "--", env])
-    scene_arg = [a.scene] if a.scene else []
+    scene_arg = [scene] if scene else []
     ply = out / "scene.ply"
     run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
          "scene_to_ply", "--", *scene_arg, ply])
 
-    # Ours: the study, clay, one report.
+    # Ours: the study, clay, one report; environment mode at the strata's
+    # spp with MIS (the default), against a MIS reference.
     run(["target/release/mediancut", "compare", *scene_arg, "--env", env, "--clay",
          "--size", a.size, "--reference-spp", str(a.reference_spp),
          "--lights", a.lights, "--methods", "median-cut", "--mc-spp", a.mc_spp,
@@ -83,19 +76,16 @@ def main():
          "-o", study])
     summary = json.loads((study / "summary.json").read_text())
 
-    use_toolchain_llvm()
     import mitsuba as mi
-    mi.set_variant("llvm_ad_rgb")
     load = lambda path: np.array(mi.Bitmap(str(path)).convert(
         mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32), dtype=np.float64)
     cam = summary["camera"]
 
-    scene_at = lambda spp: clay_scene(mi, cam, w, h, spp, env, ply)
-
     # Mitsuba's reference: passes of 256 spp with their own seeds (one
-    # wavefront of 4096 spp would hold every sample in memory at once).
+    # wavefront of 4096 spp would hold every sample in memory at once),
+    # with MIS (either estimator converges to it).
     passes = max(a.reference_spp // 256, 2)
-    ref_scene = scene_at(256)
+    ref_scene = clay_scene(mi, cam, w, h, 256, env, ply, mis=True)
     halves = [np.zeros((h, w, 3)), np.zeros((h, w, 3))]
     for k in range(passes):
         img = np.array(mi.render(ref_scene, spp=256, seed=1000 + k), dtype=np.float64)
@@ -104,15 +94,25 @@ def main():
     # The two halves' difference: the reference's own noise, as compare's.
     mitsuba_ref_noise = rmse(halves[0], halves[1]) / 2
 
-    mitsuba = []
-    for spp in map(int, a.mitsuba_spp.split(",")):
-        ms, img = timed_render(mi, scene_at(spp), spp)
-        img = np.array(img, dtype=np.float64)
-        mitsuba.append((spp, ms, rmse(img, mitsuba_ref)))
+    # Both of Mitsuba's estimators, warm: the map alone, and map and BSDF
+    # samples by MIS with its compensated map distribution.
+    mitsuba = {False: [], True: []}
+    for mis in (False, True):
+        for spp in map(int, a.mitsuba_spp.split(",")):
+            ms, img = timed_render(mi, clay_scene(mi, cam, w, h, spp, env, ply, mis=mis), spp)
+            mitsuba[mis].append((spp, ms, rmse(np.array(img, dtype=np.float64), mitsuba_ref)))
 
     def mitsuba_at(ms):
-        spp, m_ms, m_rmse = min(mitsuba, key=lambda r: abs(math.log(r[1] / ms)))
-        return m_rmse * math.sqrt(m_ms / ms)
+        """Mitsuba's RMSE in `ms`, the better of its two estimators: each
+        one's measured RMSE at its nearest time, scaled by the square root
+        of the time ratio."""
+        best = None
+        for mis, rows in mitsuba.items():
+            _, m_ms, m_rmse = min(rows, key=lambda r: abs(math.log(r[1] / ms)))
+            e = m_rmse * math.sqrt(m_ms / ms)
+            if best is None or e < best[0]:
+                best = (e, mis)
+        return best
 
     ours_ref = load(study / summary["reference"]["exr"])
     print(f"scene {summary['scene']}, map {summary['map']}, {w}x{h}, clay 0.8, {os.cpu_count()} cores")
@@ -122,23 +122,57 @@ def main():
           f"{summary['reference']['noise_rmse']:.4f}), mitsuba {passes * 256} spp (own noise "
           f"{mitsuba_ref_noise:.4f}); apart by RMSE {rmse(ours_ref, mitsuba_ref):.4f}, mean "
           f"{100 * (ours_ref.mean() / mitsuba_ref.mean() - 1):+.2f} %")
-    print()
-    print("mitsuba environment (direct, 1 emitter sample):")
-    for spp, ms, e in mitsuba:
-        print(f"  {spp:5d} spp {ms:8.0f} ms  RMSE {e:.4f}")
-    print()
-    print(f"{'mediancut run':<44} {'ms':>7} {'RMSE':>8} {'mitsuba same time':>18} {'ratio':>6}")
+    for mis, rows in mitsuba.items():
+        print(f"mitsuba direct, {'map and BSDF by MIS (compensated)' if mis else 'map sample alone'}:")
+        for spp, ms, e in rows:
+            print(f"  {spp:5d} spp {ms:8.0f} ms  RMSE {e:.4f}")
+    rows = []
     for r in summary["runs"]:
         ms = r["ms"]["render"]
         e = r["rmse"]  # compare's: linear RGB over the whole image, as rmse() here
-        m = mitsuba_at(ms)
+        m, m_mis = mitsuba_at(ms)
         if r["mode"] == "median-cut":
             name = f"median cut, {r['lights']} lights, {r['spp']} spp, {r['lights_per_sample']}"
         elif r["mode"] == "stratified":
             name = f"stratified, {r['lights']} regions, {r['spp']} spp"
         else:
-            name = f"{r['mode']}, {r['spp']} spp"
-        print(f"{name:<44} {ms:7.0f} {e:8.4f} {m:18.4f} {e / m:6.2f}")
+            name = f"{r['mode']}{' (MIS)' if r.get('mis') else ''}, {r['spp']} spp"
+        rows.append((summary["map"], summary["scene"], name, ms, e, m, m_mis))
+    return rows
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--scene", help="scenes, comma-separated (the built-in one without)")
+    p.add_argument("--env", help="maps, comma-separated (the built-in sky without)")
+    p.add_argument("--size", default="200x150")
+    p.add_argument("--lights", default="64,256")
+    p.add_argument("--mc-spp", default="16")
+    p.add_argument("--strata", default="64")
+    p.add_argument("--strata-spp", default="16,64")
+    p.add_argument("--mitsuba-spp", default="4,16,64,256")
+    p.add_argument("--reference-spp", type=int, default=4096)
+    p.add_argument("--out")
+    a = p.parse_args()
+    out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="mitsuba-equal-time-"))
+    out.mkdir(parents=True, exist_ok=True)
+    run(["cargo", "build", "--release", "--quiet"])
+    use_toolchain_llvm()
+    import mitsuba as mi
+    mi.set_variant("llvm_ad_rgb")
+    # An empty entry is the built-in scene or sky.
+    envs = [e or None for e in a.env.split(",")] if a.env else [None]
+    scenes = [s or None for s in a.scene.split(",")] if a.scene else [None]
+    rows = []
+    for i, env in enumerate(envs):
+        for j, scene in enumerate(scenes):
+            rows += study(a, env, scene, out / f"map{i}-scene{j}")
+            print()
+    print(f"{'map':<28} {'scene':<22} {'mediancut run':<44} {'ms':>7} {'RMSE':>8} "
+          f"{'mitsuba same time':>18} {'its best':>9} {'ratio':>6}")
+    for map_name, scene_name, name, ms, e, m, m_mis in rows:
+        print(f"{Path(map_name).name[:28]:<28} {Path(scene_name).name[:22]:<22} {name:<44} "
+              f"{ms:7.0f} {e:8.4f} {m:18.4f} {'MIS' if m_mis else 'map':>9} {e / m:6.2f}")
     print(f"\nfiles in {out}")
 
 

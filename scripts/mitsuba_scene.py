@@ -36,14 +36,16 @@ def use_toolchain_llvm():
             os.environ["DRJIT_LIBLLVM_PATH"] = str(found[0])
 
 
-def clay_scene(mi, camera, width, height, spp, env, ply):
+def clay_scene(mi, camera, width, height, spp, env, ply, mis=False):
     """The scene: `camera` as mediancut's --stats/summary.json give it, the
-    geometry as the scene_to_ply example writes it, the map `env`."""
+    geometry as the scene_to_ply example writes it, the map `env`. Direct
+    light only, one emitter (map) sample per camera sample and no BSDF
+    sample (mediancut's environment mode with --no-mis); with `mis`, one
+    of each combined by MIS, the map's drawn from its compensated
+    distribution (`mis_compensation`), as our environment mode does."""
     return mi.load_dict({
         "type": "scene",
-        # Direct light only, one emitter (map) sample per camera sample, no
-        # BSDF sample: mediancut's environment mode with --no-mis.
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": int(mis)},
         "sensor": {
             "type": "perspective",
             "fov": camera["yfov_deg"],
@@ -54,7 +56,8 @@ def clay_scene(mi, camera, width, height, spp, env, ply):
                      "rfilter": {"type": "box"}, "pixel_format": "rgb"},
             "sampler": {"type": "independent", "sample_count": spp},
         },
-        "env": {"type": "envmap", "filename": str(Path(env).resolve())},
+        "env": {"type": "envmap", "filename": str(Path(env).resolve()),
+                "mis_compensation": mis},
         "shape": {
             "type": "ply", "filename": str(ply), "face_normals": False,
             "bsdf": {"type": "twosided",
