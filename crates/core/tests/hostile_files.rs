@@ -251,3 +251,65 @@ fn one_image_used_by_many_materials_is_budgeted_before_decoding() {
     gltf["meshes"][0]["primitives"][0]["material"] = json!(0);
     refused(&write(&dir, &gltf), "40 uses of a 16K image", "budget");
 }
+
+/// The triangle with a sparse substitution of the vertices at `indices`
+/// (u32), each moved to (2, 0, 0); the positions' bytes come first in the
+/// buffer, then the indices and the values.
+fn with_sparse(dir: &Path, indices: &[u32]) -> PathBuf {
+    let mut gltf = triangle_gltf(dir);
+    let mut bytes = std::fs::read(dir.join("tri.bin")).unwrap();
+    for i in indices {
+        bytes.extend_from_slice(&i.to_le_bytes());
+    }
+    for _ in indices {
+        for v in [2.0f32, 0.0, 0.0] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    std::fs::write(dir.join("tri.bin"), &bytes).unwrap();
+    let n = indices.len();
+    gltf["buffers"][0]["byteLength"] = json!(bytes.len());
+    gltf["bufferViews"] = json!([
+        { "buffer": 0, "byteLength": 36 },
+        { "buffer": 0, "byteOffset": 36, "byteLength": 4 * n },
+        { "buffer": 0, "byteOffset": 36 + 4 * n, "byteLength": 12 * n }
+    ]);
+    gltf["accessors"][0]["max"] = json!([2.0, 1.0, 0.0]);
+    gltf["accessors"][0]["sparse"] = json!({
+        "count": n,
+        "indices": { "bufferView": 1, "componentType": 5125 },
+        "values": { "bufferView": 2 }
+    });
+    write(dir, &gltf)
+}
+
+#[test]
+fn sparse_indices_must_increase_and_stay_in_range() {
+    // In order and in range: the substitution is applied.
+    let dir = scratch("sparse-ok");
+    let scene = Scene::load_gltf(&with_sparse(&dir, &[0, 2])).unwrap();
+    let t = &scene.triangles[0];
+    assert_eq!((t.positions[0].x, t.positions[2].x), (2.0, 2.0), "{t:?}");
+    // Out of order, repeated, or past the count: refused, not a different
+    // triangle.
+    for (name, indices, expect) in [
+        ("sparse-order", &[2u32, 1][..], "strictly increase"),
+        ("sparse-repeat", &[1, 1][..], "strictly increase"),
+        ("sparse-range", &[0, 3][..], "below the accessor's count"),
+    ] {
+        let dir = scratch(name);
+        refused(&with_sparse(&dir, indices), name, expect);
+    }
+}
+
+#[test]
+fn a_document_of_too_many_nodes_is_refused() {
+    let dir = scratch("nodes");
+    let mut gltf = triangle_gltf(&dir);
+    let nodes: Vec<Value> = (0..(mediancut_core::scene::validate::MAX_NODES + 1))
+        .map(|_| json!({}))
+        .collect();
+    gltf["nodes"] = Value::Array(nodes);
+    gltf["nodes"][0] = json!({ "mesh": 0 });
+    refused(&write(&dir, &gltf), "a million and one nodes", "budget");
+}

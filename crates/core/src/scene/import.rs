@@ -88,6 +88,9 @@ impl Scene {
         .map_err(|problem| super::validate::error(path, problem))?;
         drop(header);
         let (document, buffers, images) = gltf::import(path).map_err(gltf_error)?;
+        // What needs the buffers' bytes: sparse indices in order.
+        super::validate::sparse_indices(&document, &buffers)
+            .map_err(|problem| super::validate::error(path, problem))?;
         let mut scene = Scene {
             name: path.display().to_string(),
             ..Default::default()

@@ -11,12 +11,25 @@ use super::Validator;
 /// twice what lavapipe's textures hold.
 pub const MAX_SCENE_TRIANGLES: u64 = 16 << 20;
 
+/// The most nodes a document may have: a million (a scene of that many
+/// objects is far beyond what the tracer's budgets place anyway).
+pub const MAX_NODES: usize = 1 << 20;
+
 /// The most bytes an accessor without a buffer view (all zeros, or a
 /// sparse accessor's base) may decode to: 256 MiB.
 pub const MAX_UNBACKED_ACCESSOR_BYTES: u64 = 256 << 20;
 
 impl Validator<'_> {
     pub(super) fn budgets(&mut self) {
+        if self.root.nodes.len() > MAX_NODES {
+            self.problem(
+                "nodes",
+                format!(
+                    "{} nodes, above the budget of {MAX_NODES}",
+                    self.root.nodes.len()
+                ),
+            );
+        }
         self.unbacked_accessors();
         self.scene_triangles();
     }

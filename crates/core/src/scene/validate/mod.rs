@@ -23,7 +23,7 @@ mod indices;
 mod nodes;
 mod types;
 
-pub use budgets::{MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
+pub use budgets::{MAX_NODES, MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
 pub use images::{MAX_TEXTURE_BYTES, resolve_uri};
 
 /// The largest image side we decode (its header is read first).
@@ -113,4 +113,61 @@ pub fn error(path: &Path, problem: Problem) -> super::SceneError {
         path: PathBuf::from(path),
         problem: problem.to_string(),
     }
+}
+
+/// After the import, what only the buffers' bytes show: each sparse
+/// accessor's indices strictly increasing and within its count, as the
+/// specification requires (the importer would otherwise apply the values
+/// it meets in order and drop the rest: a silently different scene).
+pub fn sparse_indices(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(), Problem> {
+    for a in document.accessors() {
+        let Some(sparse) = a.sparse() else { continue };
+        let indices = sparse.indices();
+        let view = indices.view();
+        let Some(data) = buffers.get(view.buffer().index()) else {
+            continue;
+        };
+        let size = indices.index_type().size();
+        let start = view.offset() + indices.offset();
+        let path = format!("accessors[{}].sparse.indices", a.index());
+        let mut previous: Option<u64> = None;
+        for k in 0..sparse.count() {
+            let at = start + k * size;
+            // Within the view: the validator checked it before the import.
+            let Some(bytes) = data.get(at..at + size) else {
+                return Err(Problem {
+                    path,
+                    message: "reach past their buffer".into(),
+                });
+            };
+            let index = match size {
+                1 => bytes[0] as u64,
+                2 => u16::from_le_bytes([bytes[0], bytes[1]]) as u64,
+                _ => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as u64,
+            };
+            if index >= a.count() as u64 {
+                return Err(Problem {
+                    path,
+                    message: format!(
+                        "index {index} (entry {k}) is not below the accessor's count {}",
+                        a.count()
+                    ),
+                });
+            }
+            if previous.is_some_and(|p| index <= p) {
+                return Err(Problem {
+                    path,
+                    message: format!(
+                        "index {index} (entry {k}) does not follow {}: sparse indices must strictly increase",
+                        previous.unwrap_or(0)
+                    ),
+                });
+            }
+            previous = Some(index);
+        }
+    }
+    Ok(())
 }
