@@ -22,9 +22,15 @@ fuzz_target!(|data: &[u8]| {
     // buffers and images there, so that their .gltf seeds load whole).
     let dir = std::env::var_os("MEDIANCUT_FUZZ_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::env::temp_dir().join(format!("mediancut-fuzz-{}", std::process::id())));
+        .unwrap_or_else(|| {
+            std::env::temp_dir().join(format!("mediancut-fuzz-{}", std::process::id()))
+        });
     std::fs::create_dir_all(&dir).unwrap();
-    let name = if data.starts_with(b"glTF") { "input.glb" } else { "input.gltf" };
+    let name = if data.starts_with(b"glTF") {
+        "input.glb"
+    } else {
+        "input.gltf"
+    };
     let path = dir.join(name);
     std::fs::write(&path, data).unwrap();
     if let Err(SceneError::ImporterPanic { message, .. }) = Scene::load_gltf(&path) {

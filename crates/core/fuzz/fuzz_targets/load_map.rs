@@ -7,7 +7,11 @@ use mediancut_core::envmap::{EnvMap, EnvMapError};
 
 fuzz_target!(|data: &[u8]| {
     // Exercise both decoders whatever the input's first bytes are.
-    for prefix in [&b""[..], &[0x76, 0x2f, 0x31, 0x01][..], &b"#?RADIANCE\n"[..]] {
+    for prefix in [
+        &b""[..],
+        &[0x76, 0x2f, 0x31, 0x01][..],
+        &b"#?RADIANCE\n"[..],
+    ] {
         let mut bytes = prefix.to_vec();
         bytes.extend_from_slice(data);
         let result = EnvMap::decode(std::path::Path::new("fuzz-input"), &bytes);
