@@ -409,3 +409,78 @@ fn the_engine_rig_is_a_fourth_lighting() {
     h.step();
     assert_eq!(h.state().lighting.mode, Mode::Engine);
 }
+
+#[test]
+fn a_hostile_file_dropped_is_refused_and_the_scene_kept() {
+    // A glTF whose buffer names a device, and one that declares 2^31
+    // zeros: each is refused with an error naming the file, and the scene
+    // and map shown stay as they were.
+    let dir = std::env::temp_dir().join(format!("mediancut-viewer-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let triangle = |buffer: serde_json::Value, extra_accessor: bool| {
+        let mut accessors = vec![serde_json::json!({
+            "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+            "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]
+        })];
+        if extra_accessor {
+            accessors.push(serde_json::json!({ "componentType": 5126, "count": 2147483000u64, "type": "VEC3" }));
+        }
+        serde_json::json!({
+            "asset": { "version": "2.0" }, "scene": 0, "scenes": [{ "nodes": [0] }],
+            "nodes": [{ "mesh": 0 }],
+            "meshes": [{ "primitives": [{ "attributes": if extra_accessor {
+                serde_json::json!({ "POSITION": 0, "NORMAL": 1 })
+            } else {
+                serde_json::json!({ "POSITION": 0 })
+            } }] }],
+            "accessors": accessors,
+            "bufferViews": [{ "buffer": 0, "byteLength": 36 }],
+            "buffers": [buffer]
+        })
+    };
+    let bin = dir.join("tri.bin");
+    std::fs::write(&bin, [0u8; 36]).unwrap();
+    let device = dir.join("device.gltf");
+    std::fs::write(
+        &device,
+        triangle(
+            serde_json::json!({ "uri": "/dev/zero", "byteLength": 36 }),
+            false,
+        )
+        .to_string(),
+    )
+    .unwrap();
+    let zeros = dir.join("zeros.gltf");
+    std::fs::write(
+        &zeros,
+        triangle(
+            serde_json::json!({ "uri": "tri.bin", "byteLength": 36 }),
+            true,
+        )
+        .to_string(),
+    )
+    .unwrap();
+    let mut h = harness((64, 48));
+    run_until_samples(&mut h, 1);
+    let (scene, triangles) = (
+        h.state().inputs.scene.name.clone(),
+        h.state().inputs.scene.triangles.len(),
+    );
+    for (path, expect) in [(&device, "regular file"), (&zeros, "budget")] {
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(path.clone())));
+        h.step();
+        let error = h.state().panels.error.clone().unwrap_or_default();
+        assert!(
+            error.contains(&path.display().to_string()) && error.contains(expect),
+            "{}: {error}",
+            path.display()
+        );
+        assert_eq!(h.state().inputs.scene.name, scene);
+        assert_eq!(h.state().inputs.scene.triangles.len(), triangles);
+        // It keeps rendering what it had.
+        h.step();
+        h.get_by_label_contains("error:");
+    }
+}
