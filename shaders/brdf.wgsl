@@ -1,12 +1,11 @@
 // The glTF metallic-roughness BRDF and its sampling: the WGSL twin of
-// mediancut_core::brdf (the specification's normative form; tests compare
-// the two). The diffuse lobe is sampled by cosine, the specular lobe by the
+// mediancut_core::brdf (the specification's normative form, with the
+// dielectric Fresnel of KHR_materials_ior and _specular; tests compare the
+// two). The diffuse lobe is sampled by cosine, the specular lobe by the
 // GGX distribution of visible normals (Heitz 2018), chosen with
 // specular_probability.
 
 const ALPHA_MIN: f32 = 1e-3;
-
-const DIELECTRIC_F0: f32 = 0.04;
 
 fn schlick(f0: vec3f, cos_theta: f32) -> vec3f {
     return f0 + (vec3f(1.0) - f0) * pow(clamp(1.0 - cos_theta, 0.0, 1.0), 5.0);
@@ -49,8 +48,9 @@ fn brdf(surface: Surface, l: vec3f) -> vec3f {
     let alpha = max(surface.roughness * surface.roughness, ALPHA_MIN);
     let specular = ggx_d(dot(n, h), alpha) * smith_v(n_dot_l, n_dot_v, alpha);
     let metal = specular * schlick(surface.albedo, v_dot_h);
-    let fr = schlick(vec3f(DIELECTRIC_F0), v_dot_h).x;
-    let dielectric = (1.0 - fr) * surface.albedo * INV_PI + vec3f(fr * specular);
+    let fr = schlick(surface.dielectric.rgb, v_dot_h);
+    let s = surface.dielectric.w;
+    let dielectric = (1.0 - s * max(fr.x, max(fr.y, fr.z))) * surface.albedo * INV_PI + s * fr * specular;
     return mix(dielectric, metal, surface.metallic);
 }
 
@@ -63,8 +63,9 @@ fn brdf_diffuse(surface: Surface, l: vec3f) -> vec3f {
         return vec3f(0.0);
     }
     let h = normalize(surface.view + l);
-    let fr = schlick(vec3f(DIELECTRIC_F0), max(dot(surface.view, h), 0.0)).x;
-    return (1.0 - surface.metallic) * (1.0 - fr) * surface.albedo * INV_PI;
+    let fr = schlick(surface.dielectric.rgb, max(dot(surface.view, h), 0.0));
+    let s = surface.dielectric.w;
+    return (1.0 - surface.metallic) * (1.0 - s * max(fr.x, max(fr.y, fr.z))) * surface.albedo * INV_PI;
 }
 
 // How often sample_brdf takes the specular lobe (0 for a Lambertian).
@@ -72,7 +73,8 @@ fn specular_probability(surface: Surface) -> f32 {
     if (surface.model == MODEL_LAMBERTIAN) {
         return 0.0;
     }
-    let p = DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * surface.metallic;
+    let f0 = surface.dielectric.w * max(surface.dielectric.x, max(surface.dielectric.y, surface.dielectric.z));
+    let p = f0 + (1.0 - f0) * surface.metallic;
     return clamp(p, 0.1, 0.9);
 }
 

@@ -110,11 +110,14 @@ fn engine_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     if (surface.model == MODEL_LAMBERTIAN) {
         return radiance + surface.albedo * INV_PI * irradiance;
     }
-    let f0 = mix(vec3f(DIELECTRIC_F0), surface.albedo, surface.metallic);
     let n_dot_v = clamp(dot(n, surface.view), 1e-4, 1.0);
     let ab = engine_dfg(n_dot_v, surface.roughness);
-    let specular = f0 * ab.x + ab.y;
-    let diffuse = surface.albedo * (1.0 - surface.metallic) * (vec3f(1.0) - specular);
+    // The dielectric's layer (KHR_materials_ior and _specular's f0 and
+    // weight) and the metal's, each by the split sum, mixed by metallic.
+    let s = surface.dielectric.w;
+    let layer = s * (surface.dielectric.rgb * ab.x + ab.y);
+    let specular = mix(layer, surface.albedo * ab.x + ab.y, surface.metallic);
+    let diffuse = surface.albedo * (1.0 - surface.metallic) * (vec3f(1.0) - layer);
     let r = reflect(-surface.view, n);
     return radiance + diffuse * INV_PI * irradiance + specular * engine_prefiltered(r, surface.roughness);
 }

@@ -54,6 +54,9 @@ struct Material {
     // 0: camera rays pass through back faces (glTF's back-face culling).
     double_sided: u32,
     _pad2: u32,
+    // The dielectric's Fresnel at normal incidence (KHR_materials_ior and
+    // _specular's f0, RGB) and the specular layer's weight.
+    dielectric: vec4f,
 }
 
 // Texel k of record i in a texture of records of `stride` texels,
@@ -92,14 +95,14 @@ fn vertex_color(sh: Shading, b: vec3f) -> vec4f {
 }
 
 fn material_at(i: u32) -> Material {
-    var t: array<vec4u, 5>;
+    var t: array<vec4u, 6>;
     for (var k = 0u; k < MATERIAL_TEXELS; k++) {
         t[k] = record_texel(materials, i, MATERIAL_ROW, MATERIAL_TEXELS, k);
     }
     return Material(
         bitcast<vec4f>(t[0]), t[1].x, t[1].y, bitcast<f32>(t[1].z), bitcast<f32>(t[1].w),
         t[2].x, t[2].y, t[2].z, bitcast<f32>(t[2].w), bitcast<vec4f>(t[3]),
-        t[4].x, bitcast<f32>(t[4].y), t[4].z, t[4].w,
+        t[4].x, bitcast<f32>(t[4].y), t[4].z, t[4].w, bitcast<vec4f>(t[5]),
     );
 }
 

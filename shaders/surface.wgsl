@@ -16,6 +16,8 @@ struct Surface {
     roughness: f32,
     // Emitted radiance toward the camera.
     emission: vec3f,
+    // The dielectric's f0 (RGB) and specular weight (Material.dielectric).
+    dielectric: vec4f,
 }
 
 fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
@@ -74,7 +76,7 @@ fn surface_at(hit: Hit, incoming: vec3f) -> Surface {
     }
     let scale = max(max(abs(p.x), abs(p.y)), abs(p.z));
     let offset = params.ray_epsilon + 4e-7 * scale;
-    return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission);
+    return Surface(p + ng * offset, ns, albedo, -incoming, m.model, clamp(metallic, 0.0, 1.0), clamp(roughness, 0.0, 1.0), emission, m.dielectric);
 }
 
 // The shading normal from a material's normal texture (glTF: tangent-space

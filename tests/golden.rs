@@ -46,6 +46,7 @@ fn glossy_scene() -> mediancut_core::scene::Scene {
             metallic,
             roughness,
             texture: None,
+            dielectric: Default::default(),
         });
     }
     scene

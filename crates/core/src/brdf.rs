@@ -4,12 +4,18 @@
 //! ```text
 //! f        = mix(dielectric, metal, metallic)
 //! metal    = specular * conductor_fresnel(f0 = baseColor, v.h)
-//! dielectric = fresnel_mix(ior = 1.5, base = baseColor / pi, layer = specular)
+//! dielectric = fresnel_mix(ior, specular, specularColor,
+//!                          base = baseColor / pi, layer = specular)
 //! specular = D_GGX(n.h) * V_GGX(n.l, n.v)      (height-correlated Smith)
 //! alpha    = max(roughness^2, ALPHA_MIN)
 //! ```
 //!
-//! with Schlick's Fresnel in both mixes. `eval` is `f` alone (the caller
+//! with Schlick's Fresnel in both mixes. The dielectric's Fresnel is that
+//! of KHR_materials_ior and KHR_materials_specular: `f0 = min(((ior - 1) /
+//! (ior + 1))^2 specularColor, 1)`, `F = f0 + (1 - f0) (1 - v.h)^5` (RGB),
+//! and `fresnel_mix = (1 - specular max(F)) base + specular F layer`; glTF's
+//! defaults (ior 1.5, specular 1, white) give `f0 = 0.04` and the core
+//! specification's form. `eval` is `f` alone (the caller
 //! multiplies by `n.l`); `sample` draws the diffuse lobe by cosine and the
 //! specular one by the GGX distribution of visible normals (Heitz 2018),
 //! and `pdf` is the density of that mixture over solid angle. Directions
@@ -23,7 +29,7 @@ use glam::DVec3;
 /// that a perfectly smooth material keeps a (very narrow) lobe.
 pub const ALPHA_MIN: f64 = 1e-3;
 
-/// The index of refraction of glTF's dielectric.
+/// The index of refraction of glTF's dielectric (KHR_materials_ior's default).
 pub const IOR: f64 = 1.5;
 
 /// A metallic-roughness material at one point.
@@ -32,9 +38,35 @@ pub struct MetallicRoughness {
     pub base_color: DVec3,
     pub metallic: f64,
     pub roughness: f64,
+    /// The dielectric's Fresnel at normal incidence (KHR_materials_ior and
+    /// _specular's `f0`; 0.04 by default).
+    pub dielectric_f0: DVec3,
+    /// KHR_materials_specular's `specular` (1 by default).
+    pub specular_weight: f64,
+}
+
+/// glTF's default dielectric: ior 1.5, specular 1, white: f0 = 0.04.
+pub const DEFAULT_DIELECTRIC_F0: f64 = 0.04;
+
+/// KHR_materials_ior and _specular's dielectric `f0`:
+/// `min(((ior - 1) / (ior + 1))^2 specularColor, 1)`.
+pub fn dielectric_f0(ior: f64, specular_color: DVec3) -> DVec3 {
+    let r = ((ior - 1.0) / (ior + 1.0)).powi(2);
+    (r * specular_color).min(DVec3::ONE)
 }
 
 impl MetallicRoughness {
+    /// glTF's default dielectric (ior 1.5, specular 1, white).
+    pub fn new(base_color: DVec3, metallic: f64, roughness: f64) -> Self {
+        MetallicRoughness {
+            base_color,
+            metallic,
+            roughness,
+            dielectric_f0: DVec3::splat(DEFAULT_DIELECTRIC_F0),
+            specular_weight: 1.0,
+        }
+    }
+
     pub fn alpha(&self) -> f64 {
         (self.roughness * self.roughness).max(ALPHA_MIN)
     }
@@ -48,17 +80,16 @@ impl MetallicRoughness {
         let v_dot_h = v.dot(h).max(0.0);
         let specular = ggx_d(h.z, self.alpha()) * smith_v(l.z, v.z, self.alpha());
         let metal = specular * schlick(self.base_color, v_dot_h);
-        let f0 = ((1.0 - IOR) / (1.0 + IOR)).powi(2);
-        let fr = schlick(DVec3::splat(f0), v_dot_h).x;
-        let dielectric = (1.0 - fr) * self.base_color / PI + DVec3::splat(fr * specular);
+        let fr = schlick(self.dielectric_f0, v_dot_h);
+        let s = self.specular_weight;
+        let dielectric = (1.0 - s * fr.max_element()) * self.base_color / PI + s * fr * specular;
         dielectric.lerp(metal, self.metallic)
     }
 
     /// How often `sample` takes the specular lobe: its weight in the
     /// material at normal incidence, kept away from 0 and 1.
     pub fn specular_probability(&self) -> f64 {
-        let f0 = ((1.0 - IOR) / (1.0 + IOR)).powi(2);
-        let dielectric = f0;
+        let dielectric = self.specular_weight * self.dielectric_f0.max_element();
         let p = dielectric + (1.0 - dielectric) * self.metallic;
         p.clamp(0.1, 0.9)
     }

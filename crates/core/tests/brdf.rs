@@ -48,11 +48,7 @@ fn albedo_sampled(m: &MetallicRoughness, v: DVec3, rng: &mut Pcg, n: usize) -> f
 }
 
 fn white_metal(roughness: f64) -> MetallicRoughness {
-    MetallicRoughness {
-        base_color: DVec3::ONE,
-        metallic: 1.0,
-        roughness,
-    }
+    MetallicRoughness::new(DVec3::ONE, 1.0, roughness)
 }
 
 #[test]
@@ -105,11 +101,7 @@ fn each_lobe_reflects_at_most_what_arrives() {
         }
     }
     // A black dielectric keeps only its specular layer: about 4 % at normal incidence.
-    let black = MetallicRoughness {
-        base_color: DVec3::ZERO,
-        metallic: 0.0,
-        roughness: 0.5,
-    };
+    let black = MetallicRoughness::new(DVec3::ZERO, 0.0, 0.5);
     let a = albedo(&black, DVec3::Z);
     assert!(a > 0.02 && a < 0.06, "{a}");
 }
@@ -118,11 +110,11 @@ fn each_lobe_reflects_at_most_what_arrives() {
 fn the_brdf_is_reciprocal() {
     let mut rng = Pcg::new(5);
     for _ in 0..1000 {
-        let m = MetallicRoughness {
-            base_color: DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()),
-            metallic: rng.next_f64(),
-            roughness: rng.next_f64(),
-        };
+        let m = MetallicRoughness::new(
+            DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()),
+            rng.next_f64(),
+            rng.next_f64(),
+        );
         let v = direction(rng.next_f64(), 2.0 * PI * rng.next_f64());
         let l = direction(rng.next_f64(), 2.0 * PI * rng.next_f64());
         let (a, b) = (m.eval(v, l), m.eval(l, v));
@@ -134,11 +126,7 @@ fn the_brdf_is_reciprocal() {
 fn the_sampling_density_integrates_to_one_and_gives_the_albedo() {
     let mut rng = Pcg::new(9);
     for (roughness, metallic) in [(0.2, 1.0), (0.5, 0.0), (0.8, 0.5), (1.0, 1.0)] {
-        let m = MetallicRoughness {
-            base_color: DVec3::new(0.9, 0.6, 0.3),
-            metallic,
-            roughness,
-        };
+        let m = MetallicRoughness::new(DVec3::new(0.9, 0.6, 0.3), metallic, roughness);
         let v = direction(0.6, 1.0);
         // A sub-probability: reflections below the surface are lost (sample
         // returns None: a third of them for a rough metal seen at n.v =
@@ -163,11 +151,7 @@ fn samples_follow_the_density_chi_square() {
     let mut rng = Pcg::new(13);
     let (nz, nphi) = (16usize, 16usize);
     for roughness in [0.3, 0.7] {
-        let m = MetallicRoughness {
-            base_color: DVec3::splat(0.8),
-            metallic: 0.5,
-            roughness,
-        };
+        let m = MetallicRoughness::new(DVec3::splat(0.8), 0.5, roughness);
         let v = direction(0.5, 0.0);
         let n = 200_000usize;
         let mut observed = vec![0usize; nz * nphi];
@@ -206,4 +190,23 @@ fn samples_follow_the_density_chi_square() {
             "roughness {roughness}: chi-square {chi2} over {dof} bins"
         );
     }
+}
+
+#[test]
+fn an_ior_of_one_leaves_the_dielectric_lambertian() {
+    // KHR_materials_ior 1: f0 = 0, so at normal incidence the dielectric
+    // has no specular layer and its diffuse is the whole base colour; a
+    // specular weight of 0 removes the layer at every angle.
+    let base = DVec3::new(0.6, 0.4, 0.2);
+    let v = DVec3::Z;
+    let l = DVec3::new(0.3, 0.0, 1.0).normalize();
+    let mut m = MetallicRoughness::new(base, 0.0, 0.5);
+    m.dielectric_f0 = mediancut_core::brdf::dielectric_f0(1.0, DVec3::ONE);
+    assert_eq!(m.dielectric_f0, DVec3::ZERO);
+    m.specular_weight = 0.0;
+    let f = m.eval(v, l);
+    assert!((f - base / PI).abs().max_element() < 1e-12, "{f}");
+    // The default is the core specification's f0 = 0.04.
+    let d = mediancut_core::brdf::dielectric_f0(mediancut_core::brdf::IOR, DVec3::ONE);
+    assert!((d - DVec3::splat(0.04)).abs().max_element() < 1e-12);
 }

@@ -348,3 +348,43 @@ fn khr_texture_transform_is_read_and_applied() {
         "({u}, {v})"
     );
 }
+
+#[test]
+fn khr_materials_ior_and_specular_set_the_dielectric_fresnel() {
+    let mut doc = test_document();
+    doc["extensionsUsed"] = json!(["KHR_materials_ior", "KHR_materials_specular"]);
+    doc["materials"] = json!([
+        { "extensions": {
+            "KHR_materials_ior": { "ior": 2.0 },
+            "KHR_materials_specular": { "specularFactor": 0.5, "specularColorFactor": [1.0, 0.5, 0.25] }
+        } },
+        // Out of range: warned about, glTF's defaults used.
+        { "extensions": {
+            "KHR_materials_ior": { "ior": 0.5 },
+            "KHR_materials_specular": { "specularFactor": 3.0, "specularTexture": { "index": 0 } }
+        } }
+    ]);
+    doc["textures"] = json!([{ "source": 0 }]);
+    let png = mediancut_core::image::encode_rgbd_png(1, 1, &[[0.5; 3]]).unwrap();
+    doc["images"] = json!([{ "uri": format!("data:image/png;base64,{}", base64(&png)) }]);
+    doc["meshes"][0]["primitives"][1]["material"] = json!(1);
+    let scene = Scene::load_gltf(&write("ior.gltf", &doc)).unwrap();
+    let d = scene.materials[0].pbr.unwrap().dielectric;
+    assert_eq!((d.ior, d.specular, d.specular_color), (2.0, 0.5, [1.0, 0.5, 0.25]));
+    // ((2 - 1) / (2 + 1))^2 = 1/9, times the colour.
+    let f0 = d.f0();
+    for (c, k) in f0.iter().zip([1.0, 0.5, 0.25]) {
+        assert!((c - k / 9.0).abs() < 1e-7, "{f0:?}");
+    }
+    let defaults = scene.materials[1].pbr.unwrap().dielectric;
+    assert_eq!(defaults, mediancut_core::scene::Dielectric::GLTF_DEFAULT);
+    for expect in ["ior 0.5", "specularFactor 3", "textures are not read"] {
+        assert!(
+            scene.warnings.iter().any(|w| w.contains(expect)),
+            "no warning with {expect:?}: {:?}",
+            scene.warnings
+        );
+    }
+    // Read, so not reported as ignored.
+    assert!(!scene.warnings.iter().any(|w| w.contains("ignored by mediancut")));
+}

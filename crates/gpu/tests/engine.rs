@@ -224,6 +224,7 @@ fn engine_mode_passes_the_furnace() {
         metallic: 1.0,
         roughness: 0.5,
         texture: None,
+        dielectric: Default::default(),
     });
     let engine = mean_over_covered(&render_engine(&ctx, &metal, camera, &map, &rig, 4)).0;
     let truth = mean_over_covered(&render_truth(&ctx, &metal, camera, &map, 512)).0;

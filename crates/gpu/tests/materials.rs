@@ -9,7 +9,7 @@ use glam::{DVec3, Vec3};
 use mediancut_core::EnvMap;
 use mediancut_core::brdf;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::scene::{Material, MetallicRoughness, Scene, shapes};
+use mediancut_core::scene::{Dielectric, Material, MetallicRoughness, Scene, shapes};
 use mediancut_gpu::Mode;
 
 /// World (y up) to the BRDF's shading frame (z up); isotropic, so any
@@ -53,9 +53,19 @@ fn the_gpu_brdf_is_the_cpu_twin() {
     };
     let eye = Vec3::new(0.0, 1.2, 1.6);
     let view = -eye.as_dvec3().normalize();
-    for case in 0..6 {
+    for case in 0..10 {
         let base = [next() as f32, next() as f32, next() as f32];
         let (metallic, roughness) = (next() as f32, 0.15 + 0.85 * next() as f32);
+        // From case 4 on, KHR_materials_ior and _specular: another ior, a
+        // weaker and tinted specular layer.
+        let dielectric = match case {
+            0..4 => Dielectric::GLTF_DEFAULT,
+            _ => Dielectric {
+                ior: 1.0 + 2.0 * next() as f32,
+                specular: next() as f32,
+                specular_color: [2.0 * next() as f32, next() as f32, next() as f32],
+            },
+        };
         let l = DVec3::new(next() - 0.5, 0.5 + next(), next() - 0.5).normalize();
         let scene = Scene {
             name: "plane".into(),
@@ -68,6 +78,7 @@ fn the_gpu_brdf_is_the_cpu_twin() {
                     metallic,
                     roughness,
                     texture: None,
+                    dielectric,
                 }),
                 ..Default::default()
             }],
@@ -75,17 +86,22 @@ fn the_gpu_brdf_is_the_cpu_twin() {
         };
         // Every pixel sees v = -view.
         let p = lit_centre(&ctx, &scene, eye, l.as_vec3());
+        let f0 = dielectric.f0();
         let twin = brdf::MetallicRoughness {
-            base_color: DVec3::new(base[0] as f64, base[1] as f64, base[2] as f64),
-            metallic: metallic as f64,
-            roughness: roughness as f64,
+            dielectric_f0: DVec3::new(f0[0] as f64, f0[1] as f64, f0[2] as f64),
+            specular_weight: dielectric.specular as f64,
+            ..brdf::MetallicRoughness::new(
+                DVec3::new(base[0] as f64, base[1] as f64, base[2] as f64),
+                metallic as f64,
+                roughness as f64,
+            )
         };
         let expected = twin.eval(local(-view), local(l)) * 2.0 * l.y;
         for c in 0..3 {
             let got = p[c] as f64;
             assert!(
                 (got - expected[c]).abs() <= 0.01 * expected[c].abs() + 1e-5,
-                "case {case} (metallic {metallic}, roughness {roughness}): GPU {p:?} vs CPU {expected}"
+                "case {case} (metallic {metallic}, roughness {roughness}, {dielectric:?}): GPU {p:?} vs CPU {expected}"
             );
         }
     }

@@ -296,6 +296,7 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
                     metallic: 0.7,
                     roughness: 0.7,
                     texture: None,
+                    dielectric: Default::default(),
                 }),
                 ..Default::default()
             },
@@ -357,6 +358,7 @@ fn sphere_of(metallic: f32, roughness: f32) -> Scene {
                     metallic,
                     roughness,
                     texture: None,
+                    dielectric: Default::default(),
                 }),
                 ..Default::default()
             },

@@ -30,6 +30,8 @@ use super::{
 const KNOWN_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
     "KHR_materials_unlit",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_texture_transform",
@@ -113,8 +115,12 @@ impl Scene {
                 "KHR_materials_unlit" => scene.warnings.push(
                     "KHR_materials_unlit is ignored: unlit materials are shaded by the lighting".into(),
                 ),
-                // Read: KHR_texture_transform above, emissive strength with the materials.
-                "KHR_texture_transform" | "KHR_materials_emissive_strength" => {}
+                // Read: KHR_texture_transform above; emissive strength, ior
+                // and specular with the materials.
+                "KHR_texture_transform"
+                | "KHR_materials_emissive_strength"
+                | "KHR_materials_ior"
+                | "KHR_materials_specular" => {}
                 other => scene.warnings.push(format!(
                     "the glTF extension {other} is used by the file but ignored by mediancut"
                 )),
@@ -196,6 +202,7 @@ impl Scene {
                     metallic: pbr.metallic_factor(),
                     roughness: pbr.roughness_factor(),
                     texture: metallic_roughness,
+                    dielectric: dielectric(&m, &mut scene.warnings),
                 }),
                 emissive: m.emissive_factor().map(|c| c * strength),
                 emissive_texture,
@@ -562,4 +569,48 @@ pub fn generate_tangents(triangles: &mut [Triangle]) -> Result<(), String> {
         }
     }
     bevy_mikktspace::generate_tangents(&mut Soup(triangles)).map_err(|e| e.to_string())
+}
+
+/// A material's dielectric Fresnel from KHR_materials_ior and
+/// KHR_materials_specular (their factors; a specular texture is warned
+/// about and left out). An ior below 1 or not finite, or factors outside
+/// their ranges, are warned about and replaced by glTF's defaults.
+fn dielectric(m: &gltf::Material, warnings: &mut Vec<String>) -> super::Dielectric {
+    let name = m.name().unwrap_or("unnamed");
+    let mut d = super::Dielectric::GLTF_DEFAULT;
+    if let Some(ior) = m.ior() {
+        // ior 0 is the extension's way of saying "a perfect mirror" only
+        // with transmission, which we do not render: the default then.
+        if ior.is_finite() && ior >= 1.0 {
+            d.ior = ior;
+        } else {
+            warnings.push(format!(
+                "material '{name}': KHR_materials_ior's ior {ior} is not 1 or more; 1.5 is used"
+            ));
+        }
+    }
+    if let Some(s) = m.specular() {
+        let factor = s.specular_factor();
+        let color = s.specular_color_factor();
+        if factor.is_finite() && (0.0..=1.0).contains(&factor) {
+            d.specular = factor;
+        } else {
+            warnings.push(format!(
+                "material '{name}': KHR_materials_specular's specularFactor {factor} is not in [0, 1]; 1 is used"
+            ));
+        }
+        if color.iter().all(|c| c.is_finite() && *c >= 0.0) {
+            d.specular_color = color;
+        } else {
+            warnings.push(format!(
+                "material '{name}': KHR_materials_specular's specularColorFactor {color:?} is not finite and non-negative; white is used"
+            ));
+        }
+        if s.specular_texture().is_some() || s.specular_color_texture().is_some() {
+            warnings.push(format!(
+                "material '{name}': KHR_materials_specular's textures are not read; its factors are used"
+            ));
+        }
+    }
+    d
 }

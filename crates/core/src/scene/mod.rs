@@ -300,6 +300,39 @@ pub struct MetallicRoughness {
     pub roughness: f32,
     /// Index into [`Scene::textures`] (linear; B = metallic, G = roughness).
     pub texture: Option<usize>,
+    /// The dielectric's Fresnel (KHR_materials_ior and _specular).
+    pub dielectric: Dielectric,
+}
+
+/// The dielectric part's Fresnel: KHR_materials_ior's `ior` and
+/// KHR_materials_specular's `specularFactor` and `specularColorFactor`
+/// (their textures are not read: the loader warns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dielectric {
+    pub ior: f32,
+    pub specular: f32,
+    pub specular_color: [f32; 3],
+}
+
+impl Dielectric {
+    /// glTF's defaults: ior 1.5, specular 1, white (f0 = 0.04).
+    pub const GLTF_DEFAULT: Dielectric = Dielectric {
+        ior: 1.5,
+        specular: 1.0,
+        specular_color: [1.0; 3],
+    };
+
+    /// `f0 = min(((ior - 1) / (ior + 1))^2 specularColor, 1)`.
+    pub fn f0(&self) -> [f32; 3] {
+        let r = ((self.ior - 1.0) / (self.ior + 1.0)).powi(2);
+        self.specular_color.map(|c| (r * c).min(1.0))
+    }
+}
+
+impl Default for Dielectric {
+    fn default() -> Self {
+        Self::GLTF_DEFAULT
+    }
 }
 
 impl MetallicRoughness {
@@ -308,6 +341,7 @@ impl MetallicRoughness {
         metallic: 1.0,
         roughness: 1.0,
         texture: None,
+        dielectric: Dielectric::GLTF_DEFAULT,
     };
 }
 

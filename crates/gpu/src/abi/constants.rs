@@ -30,7 +30,7 @@ pub const SHADING_TEXELS: u32 = 11;
 /// Materials a row of the material texture.
 pub const MATERIAL_ROW: u32 = 512;
 /// Texels a material takes (`GpuMaterial`, 80 bytes).
-pub const MATERIAL_TEXELS: u32 = 5;
+pub const MATERIAL_TEXELS: u32 = 6;
 
 /// Words of a glTF texture's header in the texture set: texel offset,
 /// width, height, wraps, its KHR_texture_transform (six f32, row-major

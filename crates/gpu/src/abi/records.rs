@@ -107,6 +107,10 @@ pub struct GpuMaterial {
     /// 0: camera rays pass through its back faces.
     pub double_sided: u32,
     pub _pad: u32,
+    /// The dielectric's Fresnel at normal incidence (KHR_materials_ior and
+    /// _specular's `f0`, RGB) and the specular layer's weight
+    /// (`specularFactor`).
+    pub dielectric: [f32; 4],
 }
 
 /// `Light` in lights.wgsl.
@@ -269,7 +273,7 @@ const _: () = {
     assert!(size_of::<GpuTriangle>() == 48);
     assert!(size_of::<GpuShading>() == 16 * SHADING_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
-    assert!(size_of::<GpuMaterial>() == 80);
+    assert!(size_of::<GpuMaterial>() == 96);
     assert!(size_of::<GpuLight>() == 48);
     assert!(size_of::<GpuParams>() == 224);
     assert!(size_of::<GpuEnvLayout>() == 16);
@@ -308,7 +312,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Material",
             size_of::<GpuMaterial>(),
-            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, normal_texture, normal_scale, emissive, alpha_mode, alpha_cutoff, double_sided),
+            fields!(GpuMaterial; base_color, texture, model, metallic, roughness, metallic_roughness_texture, emissive_texture, normal_texture, normal_scale, emissive, alpha_mode, alpha_cutoff, double_sided, dielectric),
         ),
         (
             "Light",

@@ -190,6 +190,7 @@ mod tests {
                 alpha_cutoff: 0.5,
                 double_sided: 1,
                 _pad: 0,
+                dielectric: [0.04, i as f32, 0.5, 1.0],
             })
             .collect();
         let (texels, width, height) = material_texels(&materials);

@@ -90,6 +90,11 @@ impl PreparedScene {
                 },
                 double_sided: m.double_sided as u32,
                 _pad: 0,
+                dielectric: {
+                    let d = m.pbr.map_or(Default::default(), |p| p.dielectric);
+                    let f0 = d.f0();
+                    [f0[0], f0[1], f0[2], d.specular]
+                },
             })
             .collect::<Vec<_>>();
         // Whether any triangle's material needs a look at each hit.
