@@ -370,7 +370,10 @@ fn khr_materials_ior_and_specular_set_the_dielectric_fresnel() {
     doc["meshes"][0]["primitives"][1]["material"] = json!(1);
     let scene = Scene::load_gltf(&write("ior.gltf", &doc)).unwrap();
     let d = scene.materials[0].pbr.unwrap().dielectric;
-    assert_eq!((d.ior, d.specular, d.specular_color), (2.0, 0.5, [1.0, 0.5, 0.25]));
+    assert_eq!(
+        (d.ior, d.specular, d.specular_color),
+        (2.0, 0.5, [1.0, 0.5, 0.25])
+    );
     // ((2 - 1) / (2 + 1))^2 = 1/9, times the colour.
     let f0 = d.f0();
     for (c, k) in f0.iter().zip([1.0, 0.5, 0.25]) {
@@ -386,5 +389,10 @@ fn khr_materials_ior_and_specular_set_the_dielectric_fresnel() {
         );
     }
     // Read, so not reported as ignored.
-    assert!(!scene.warnings.iter().any(|w| w.contains("ignored by mediancut")));
+    assert!(
+        !scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("ignored by mediancut"))
+    );
 }
