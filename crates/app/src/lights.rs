@@ -78,6 +78,10 @@ pub struct LightsArgs {
     /// least this many times the map's median.
     #[arg(long, value_name = "RATIO", default_value_t = SunOptions::default().threshold, requires = "sun")]
     pub sun_threshold: f64,
+    /// With --sun: a patch measured wider than this (degrees) is no sun
+    /// (a softbox, a window, a lit cloud).
+    #[arg(long, value_name = "DEGREES", default_value_t = SunOptions::default().max_angle_deg, requires = "sun")]
+    pub sun_max_angle: f64,
     /// With --sun and --gltf: the face size of the prefiltered cube map the
     /// glTF's `EXT_lights_image_based` light gets (a power of two, 4 to
     /// 1024), computed on the GPU.
@@ -125,6 +129,12 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
         outputs.push(&args.residual);
     }
     check_outputs(&outputs, &inputs)?;
+    if !(args.sun_max_angle.is_finite() && args.sun_max_angle > 0.0) {
+        return Err(crate::error::usage(format!(
+            "--sun-max-angle must be a positive number of degrees (got {})",
+            args.sun_max_angle
+        )));
+    }
     if !(args.sun_threshold.is_finite() && args.sun_threshold > 1.0) {
         return Err(crate::error::usage(format!(
             "--sun-threshold must be a ratio above 1 (got {})",
@@ -308,6 +318,7 @@ fn engine_rig(
 ) -> Result<(LightSet, Option<String>, mediancut_core::EnvMap)> {
     let options = SunOptions {
         threshold: args.sun_threshold,
+        max_angle_deg: args.sun_max_angle,
         ..SunOptions::default()
     };
     let found =

@@ -90,6 +90,9 @@ pub struct RenderArgs {
     /// at least this many times the map's median (as `lights --sun`).
     #[arg(long, value_name = "RATIO", default_value_t = SunOptions::default().threshold)]
     pub sun_threshold: f64,
+    /// Engine mode: a patch measured wider than this (degrees) is no sun.
+    #[arg(long, value_name = "DEGREES", default_value_t = SunOptions::default().max_angle_deg)]
+    pub sun_max_angle: f64,
     /// Engine mode: the prefiltered cube map's face size at roughness 0 (a
     /// power of two, 4 to 1024).
     #[arg(long, value_name = "TEXELS", default_value_t = mediancut_gpu::pack::engine::CUBE_SIZE)]
@@ -203,6 +206,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if mode == Mode::Engine {
         let options = SunOptions {
             threshold: args.sun_threshold,
+            max_angle_deg: args.sun_max_angle,
             ..SunOptions::default()
         };
         let engine = EngineInputs::new(map, &transform, &options)?;

@@ -268,3 +268,22 @@ fn maps_a_sun_cannot_be_measured_in_are_refused() {
         "{error}"
     );
 }
+
+#[test]
+fn a_sky_only_map_with_a_black_ground_has_its_sun() {
+    // Sky-only probes leave the lower hemisphere black: the median is
+    // taken over the texels with light, so the sun still stands out.
+    let centre = direction(35.0, 60.0);
+    let (mut map, drawn) = disk_sun_map(1024, centre, 2.0);
+    for y in 256..512 {
+        for x in 0..1024 {
+            *map.texel_mut(x, y) = [0.0; 3];
+        }
+    }
+    let found = find_sun(&map, &EnvTransform::default(), &SunOptions::default()).unwrap();
+    let sun = found
+        .sun
+        .unwrap_or_else(|| panic!("no sun: {:?}", found.no_sun));
+    assert!(DVec3::from(sun.direction).angle_between(centre) < 0.1 * PI / 512.0);
+    assert!((sun.irradiance[1] / drawn[1] - 1.0).abs() < 1e-6);
+}

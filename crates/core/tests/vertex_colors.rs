@@ -114,7 +114,7 @@ fn color_0_in_every_stored_form_becomes_vertex_colours() {
 fn every_ignored_extension_and_feature_gets_a_warning() {
     let mut gltf = colored_triangles();
     gltf["extensionsUsed"] = json!([
-        "KHR_materials_ior",
+        "KHR_materials_clearcoat",
         "KHR_lights_punctual",
         "EXT_something_new"
     ]);
@@ -130,7 +130,7 @@ fn every_ignored_extension_and_feature_gets_a_warning() {
     let scene = Scene::load_gltf(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
     for needle in [
-        "KHR_materials_ior",
+        "KHR_materials_clearcoat",
         "KHR_lights_punctual",
         "EXT_something_new",
         "1 animations ignored",

@@ -6,7 +6,8 @@
 //!
 //! **Which texels are the sun.** A texel is bright enough when its
 //! luminance is at least [`SunOptions::threshold`] times the map's median
-//! texel luminance (weighted by solid angle). The sun is the connected set
+//! texel luminance (weighted by solid angle, over the texels that have
+//! light: a sky-only map's black lower half does not count). The sun is the connected set
 //! of bright texels that holds the brightest one: 8-neighbours, longitude
 //! wrapping across the seam and rows continuing across each pole (texel
 //! `x` of the top row touches texels `x + W/2` of the same row). Other
@@ -302,11 +303,13 @@ pub fn find_sun(
     })
 }
 
-/// The median of `lum`, each texel weighted by its row's solid angle.
+/// The median of the positive values of `lum`, each texel weighted by its
+/// row's solid angle.
 fn weighted_median(lum: &[f64], omega: &[f64], w: usize) -> f64 {
     let mut pairs: Vec<(f64, f64)> = lum
         .iter()
         .enumerate()
+        .filter(|(_, l)| **l > 0.0)
         .map(|(i, &l)| (l, omega[i / w]))
         .collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
