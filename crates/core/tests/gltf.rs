@@ -166,17 +166,28 @@ fn embedded_buffers_strips_fans_indices_instances_and_cameras() {
 #[test]
 fn unsupported_and_broken_files_are_clear_errors() {
     let mut doc = test_document();
-    doc["extensionsUsed"] = json!(["EXT_meshopt_compression"]);
-    doc["extensionsRequired"] = json!(["EXT_meshopt_compression"]);
-    let err = Scene::load_gltf(&write("meshopt.gltf", &doc)).unwrap_err();
-    assert!(
-        matches!(err, SceneError::UnsupportedExtension { .. }),
-        "{err}"
-    );
-    assert!(
-        err.to_string().contains("EXT_meshopt_compression")
-            && err.to_string().contains("meshopt.gltf")
-    );
+    // Each with the command that converts it, where one exists.
+    for (extension, hint) in [
+        ("KHR_draco_mesh_compression", "gltf-transform/cli copy"),
+        ("KHR_texture_basisu", "ktxdecompress"),
+        ("EXT_texture_avif", "gltf-transform/cli png"),
+        ("MSFT_unknown_future", "re-export the model without it"),
+    ] {
+        doc["extensionsUsed"] = json!([extension]);
+        doc["extensionsRequired"] = json!([extension]);
+        let err = Scene::load_gltf(&write("required.gltf", &doc)).unwrap_err();
+        assert!(
+            matches!(err, SceneError::UnsupportedExtension { .. }),
+            "{err}"
+        );
+        let message = err.to_string();
+        assert!(
+            message.contains(extension)
+                && message.contains("required.gltf")
+                && message.contains(hint),
+            "{message}"
+        );
+    }
 
     // Only points: no triangles at all is an error, not an empty image.
     let mut doc = test_document();

@@ -8,15 +8,17 @@
 //! stays the outside, as glTF says, for single-sided materials and normal
 //! maps); TRIANGLES,
 //! TRIANGLE_STRIP and TRIANGLE_FAN primitives, indexed or not, sparse
-//! accessors included; normals (flat shading when absent); TEXCOORD_0; the
-//! base colour factor and texture (sRGB, with the sampler's wrap modes);
-//! perspective cameras.
+//! accessors included, quantized (KHR_mesh_quantization) or compressed
+//! (EXT_meshopt_compression) ones too; normals (flat shading when absent),
+//! tangents, TEXCOORD_0 and COLOR_0; glTF's metallic-roughness material
+//! with its textures (PNG, JPEG, WebP), normal maps, emission, ior and
+//! specular; perspective cameras. Buffers and images are read by
+//! [`super::data`], after [`super::validate`].
 //!
 //! What is not: points and lines are skipped with a warning; orthographic
-//! cameras are skipped with a warning; files that require an extension we do
-//! not implement (Draco, meshopt, ...) are refused with an error that says so.
-//! Other material properties (metal, roughness, emission, normal maps) are
-//! ignored: the material model is Lambertian `albedo / pi` (docs/design.md).
+//! cameras are skipped with a warning; files that require an extension we
+//! do not implement (Draco, KTX2, ...) are refused with an error that says
+//! so and names the command that converts them (docs/scenes.md).
 
 use std::path::{Path, PathBuf};
 
@@ -35,7 +37,24 @@ const KNOWN_EXTENSIONS: &[&str] = &[
     "KHR_materials_unlit",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_texture_transform",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "EXT_texture_webp",
 ];
+
+/// For an extension we cannot honour, what turns the file into one we read.
+fn conversion_hint(extension: &str) -> String {
+    let copy = "npx @gltf-transform/cli copy IN.glb OUT.glb";
+    match extension {
+        // glTF-Transform decodes Draco on reading and writes plain geometry.
+        "KHR_draco_mesh_compression" => {
+            format!("decode it with glTF-Transform (`{copy}`), or compress with meshopt instead, which mediancut reads")
+        }
+        "KHR_texture_basisu" => "decompress its KTX2 textures (`npx @gltf-transform/cli ktxdecompress IN.glb OUT.glb`, which needs KTX-Software) or export PNG, JPEG or WebP textures".into(),
+        "EXT_texture_avif" => "convert its textures (`npx @gltf-transform/cli png IN.glb OUT.glb`) or export PNG, JPEG or WebP textures".into(),
+        _ => "re-export the model without it".into(),
+    }
+}
 
 impl Scene {
     /// Load a `.gltf` or `.glb` file. The document is validated first
@@ -66,6 +85,7 @@ impl Scene {
                 return Err(SceneError::UnsupportedExtension {
                     path: path.to_owned(),
                     extension: extension.to_string(),
+                    hint: conversion_hint(extension),
                 });
             }
         }
@@ -88,11 +108,16 @@ impl Scene {
             },
         )
         .map_err(|problem| super::validate::error(path, problem))?;
-        drop(header);
-        let (document, buffers, images) = gltf::import(path).map_err(gltf_error)?;
-        // What needs the buffers' bytes: sparse indices in order.
-        super::validate::sparse_indices(&document, &buffers)
+        // The glTF crate's own checks (required fields, enumerations), but
+        // for the extensions it does not know and we read.
+        crate_checks(header.document.as_json())
             .map_err(|problem| super::validate::error(path, problem))?;
+        let gltf::Gltf { document, blob } = header;
+        let invalid = |problem| super::validate::error(path, problem);
+        let buffers = super::data::buffers(document.as_json(), blob, dir).map_err(invalid)?;
+        let images = super::data::images(document.as_json(), &buffers, dir).map_err(invalid)?;
+        // What needs the buffers' bytes: sparse indices in order.
+        super::validate::sparse_indices(&document, &buffers).map_err(invalid)?;
         let mut scene = Scene {
             name: path.display().to_string(),
             ..Default::default()
@@ -120,7 +145,15 @@ impl Scene {
                 "KHR_texture_transform"
                 | "KHR_materials_emissive_strength"
                 | "KHR_materials_ior"
-                | "KHR_materials_specular" => {}
+                | "KHR_materials_specular"
+                | "KHR_mesh_quantization"
+                | "EXT_meshopt_compression"
+                | "EXT_texture_webp" => {}
+                // Only ever optional here (a required one was refused):
+                // the textures' PNG or JPEG fallbacks are used.
+                "KHR_texture_basisu" | "EXT_texture_avif" | "MSFT_texture_dds" => scene.warnings.push(format!(
+                    "{extension} images are not decoded: textures use their fallback image where they have one"
+                )),
                 other => scene.warnings.push(format!(
                     "the glTF extension {other} is used by the file but ignored by mediancut"
                 )),
@@ -167,20 +200,20 @@ impl Scene {
                     }
                     texture_transform(t.offset(), t.rotation(), t.scale())
                 });
-                let index = push_texture(&mut scene, &images, &info.texture(), srgb);
+                let index = push_texture(&mut scene, &images, &info.texture(), srgb, what)?;
                 scene.textures[index].transform = transform;
-                index
+                Some(index)
             };
             let texture = pbr
                 .base_color_texture()
-                .map(|info| texture_of(info, true, "base colour"));
+                .and_then(|info| texture_of(info, true, "base colour"));
             let metallic_roughness = pbr
                 .metallic_roughness_texture()
-                .map(|info| texture_of(info, false, "metallic-roughness"));
+                .and_then(|info| texture_of(info, false, "metallic-roughness"));
             let emissive_texture = m
                 .emissive_texture()
-                .map(|info| texture_of(info, true, "emission"));
-            let normal_texture = m.normal_texture().map(|n| {
+                .and_then(|info| texture_of(info, true, "emission"));
+            let normal_texture = m.normal_texture().and_then(|n| {
                 let tex = n.texture();
                 let scale = n.scale();
                 // A NormalTexture is not a texture::Info; read it the same way.
@@ -191,7 +224,7 @@ impl Scene {
                         n.tex_coord()
                     ));
                 }
-                (push_texture(&mut scene, &images, &tex, false), scale)
+                push_texture(&mut scene, &images, &tex, false, "normal map").map(|t| (t, scale))
             });
             let strength = m.emissive_strength().unwrap_or(1.0);
             scene.materials.push(Material {
@@ -310,36 +343,71 @@ fn referenced_uris(gltf: &gltf::Gltf, path: &Path) -> Vec<PathBuf> {
     buffers.chain(images).filter_map(resolve).collect()
 }
 
-/// Add a glTF texture to the scene's list (as packed RGBA8, sRGB or linear).
+/// The glTF crate's own validation of `root`, less its refusal of the
+/// required extensions it does not know (we checked those against ours).
+fn crate_checks(root: &gltf::json::Root) -> Result<(), super::validate::Problem> {
+    use gltf::json::validation::Validate;
+    let mut first = None;
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        let path = path().to_string();
+        if first.is_none() && !path.starts_with("extensionsRequired") {
+            first = Some(super::validate::Problem {
+                path,
+                message: error.to_string(),
+            });
+        }
+    });
+    first.map_or(Ok(()), Err)
+}
+
+/// Add a glTF texture to the scene's list (as packed RGBA8, sRGB or
+/// linear); `None`, with a warning, where its image is in a format we do
+/// not decode and it has no other.
 fn push_texture(
     scene: &mut Scene,
-    images: &[gltf::image::Data],
+    images: &[Option<::image::DynamicImage>],
     tex: &gltf::Texture,
     srgb: bool,
-) -> usize {
+    what: &str,
+) -> Option<usize> {
     let sampler = tex.sampler();
     let wrap = |w: gltf::texture::WrappingMode| match w {
         gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
         gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
         gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
     };
-    let image = &images[tex.source().index()];
+    // EXT_texture_webp's image first, then the texture's own source (the
+    // fallback of a KTX2 or other texture we do not decode).
+    let decoded = |i: usize| images.get(i).and_then(Option::as_ref);
+    let webp = tex
+        .extensions()
+        .and_then(|e| e.get("EXT_texture_webp"))
+        .and_then(|w| w.get("source"))
+        .and_then(serde_json::Value::as_u64)
+        .and_then(|i| decoded(i as usize));
+    let Some(image) = webp.or_else(|| tex.source().and_then(|s| decoded(s.index()))) else {
+        scene.warnings.push(format!(
+            "texture {} ({what}) has no image in a format mediancut decodes (PNG, JPEG, WebP): it is left out",
+            tex.index()
+        ));
+        return None;
+    };
     scene.textures.push(Texture {
-        width: image.width,
-        height: image.height,
+        width: image.width(),
+        height: image.height(),
         texels: pack_image(image, srgb),
         wrap_s: wrap(sampler.wrap_s()),
         wrap_t: wrap(sampler.wrap_t()),
         srgb,
         transform: IDENTITY_UV,
     });
-    scene.textures.len() - 1
+    Some(scene.textures.len() - 1)
 }
 
 fn add_primitive(
     scene: &mut Scene,
     prim: &gltf::Primitive,
-    buffers: &[gltf::buffer::Data],
+    buffers: &[Vec<u8>],
     world: Mat4,
     default_material: u32,
     skipped: &mut std::collections::BTreeMap<String, usize>,
@@ -353,35 +421,48 @@ fn add_primitive(
         *skipped.entry(format!("{mode:?}")).or_default() += 1;
         return;
     }
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let Some(positions) = reader.read_positions() else {
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
+    let reader = prim.reader(get);
+    // Float attributes, or KHR_mesh_quantization's integers (normalized
+    // or not), as floats.
+    let attribute = |semantic: gltf::Semantic| prim.get(&semantic);
+    let Some(positions) =
+        attribute(gltf::Semantic::Positions).and_then(|a| read_floats::<3>(a, get))
+    else {
         scene
             .warnings
             .push("a primitive without positions was skipped".into());
         return;
     };
     let positions: Vec<Vec3> = positions
+        .into_iter()
         .map(|p| world.transform_point3(Vec3::from(p)))
         .collect();
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-    let normals: Option<Vec<Vec3>> = reader.read_normals().map(|ns| {
-        ns.map(|n| (normal_matrix * Vec3::from(n)).normalize_or_zero())
-            .collect()
-    });
-    let uvs: Option<Vec<Vec2>> = reader
-        .read_tex_coords(0)
-        .map(|t| t.into_f32().map(Vec2::from).collect());
+    let normals: Option<Vec<Vec3>> = attribute(gltf::Semantic::Normals)
+        .and_then(|a| read_floats::<3>(a, get))
+        .map(|ns| {
+            ns.into_iter()
+                .map(|n| (normal_matrix * Vec3::from(n)).normalize_or_zero())
+                .collect()
+        });
+    let uvs: Option<Vec<Vec2>> = attribute(gltf::Semantic::TexCoords(0))
+        .and_then(|a| read_floats::<2>(a, get))
+        .map(|t| t.into_iter().map(Vec2::from).collect());
     // Tangents transform with the model matrix; a mirroring transform flips
     // the bitangent's handedness.
     let model = Mat3::from_mat4(world);
     let handedness = model.determinant().signum();
-    let tangents: Option<Vec<Vec4>> = reader.read_tangents().map(|ts| {
-        ts.map(|t| {
-            let xyz = (model * Vec3::new(t[0], t[1], t[2])).normalize_or_zero();
-            xyz.extend(if t[3] < 0.0 { -handedness } else { handedness })
-        })
-        .collect()
-    });
+    let tangents: Option<Vec<Vec4>> = attribute(gltf::Semantic::Tangents)
+        .and_then(|a| read_floats::<4>(a, get))
+        .map(|ts| {
+            ts.into_iter()
+                .map(|t| {
+                    let xyz = (model * Vec3::new(t[0], t[1], t[2])).normalize_or_zero();
+                    xyz.extend(if t[3] < 0.0 { -handedness } else { handedness })
+                })
+                .collect()
+        });
     // COLOR_0 in any of glTF's forms (VEC3/VEC4, float or normalized
     // u8/u16), as linear RGBA (alpha 1 for VEC3).
     let colors: Option<Vec<Vec4>> = reader
@@ -482,16 +563,55 @@ fn add_primitive(
     }
 }
 
-/// Any glTF image as packed RGBA8: 8-bit data as it is stored (sRGB for
-/// colour, linear for data textures), float data encoded as `srgb` says.
-fn pack_image(image: &gltf::image::Data, srgb: bool) -> Vec<u32> {
-    use gltf::image::Format;
-    let px = &image.pixels;
-    let n = image.width as usize * image.height as usize;
-    let pack = |r: u8, g: u8, b: u8, a: u8| {
-        r as u32 | (g as u32) << 8 | (b as u32) << 16 | (a as u32) << 24
-    };
-    let f32_at = |i: usize| f32::from_le_bytes([px[i], px[i + 1], px[i + 2], px[i + 3]]);
+/// An accessor's elements as floats, whatever their component type:
+/// normalized integers mapped to [0, 1] or [-1, 1] as glTF 2.0 (3.11)
+/// says, other integers taken as they are (`KHR_mesh_quantization`;
+/// the node transforms carry the scale). Sparse accessors included.
+fn read_floats<'a, 's, const N: usize>(
+    accessor: gltf::Accessor<'a>,
+    get: impl Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+) -> Option<Vec<[f32; N]>>
+where
+    [f32; N]: gltf::accessor::Item,
+    [i8; N]: gltf::accessor::Item,
+    [u8; N]: gltf::accessor::Item,
+    [i16; N]: gltf::accessor::Item,
+    [u16; N]: gltf::accessor::Item,
+    [u32; N]: gltf::accessor::Item,
+{
+    use gltf::accessor::{DataType, Iter};
+    fn each<T: Copy, const N: usize>(
+        items: impl Iterator<Item = [T; N]>,
+        f: impl Fn(T) -> f32,
+    ) -> Vec<[f32; N]> {
+        items.map(|v| v.map(&f)).collect()
+    }
+    let normalized = accessor.normalized();
+    Some(match (accessor.data_type(), normalized) {
+        (DataType::F32, _) => Iter::<[f32; N]>::new(accessor, get)?.collect(),
+        (DataType::I8, true) => each(Iter::<[i8; N]>::new(accessor, get)?, |c| {
+            (c as f32 / 127.0).max(-1.0)
+        }),
+        (DataType::U8, true) => each(Iter::<[u8; N]>::new(accessor, get)?, |c| c as f32 / 255.0),
+        (DataType::I16, true) => each(Iter::<[i16; N]>::new(accessor, get)?, |c| {
+            (c as f32 / 32767.0).max(-1.0)
+        }),
+        (DataType::U16, true) => each(Iter::<[u16; N]>::new(accessor, get)?, |c| {
+            c as f32 / 65535.0
+        }),
+        (DataType::I8, false) => each(Iter::<[i8; N]>::new(accessor, get)?, |c| c as f32),
+        (DataType::U8, false) => each(Iter::<[u8; N]>::new(accessor, get)?, |c| c as f32),
+        (DataType::I16, false) => each(Iter::<[i16; N]>::new(accessor, get)?, |c| c as f32),
+        (DataType::U16, false) => each(Iter::<[u16; N]>::new(accessor, get)?, |c| c as f32),
+        (DataType::U32, _) => each(Iter::<[u32; N]>::new(accessor, get)?, |c| c as f32),
+    })
+}
+
+/// A decoded image as packed RGBA8: 8- and 16-bit data as stored (sRGB
+/// for colour, linear for data textures; 16 bits rounded to 8; grey
+/// expanded to RGB), float data encoded as `srgb` says.
+fn pack_image(image: &::image::DynamicImage, srgb: bool) -> Vec<u32> {
+    use ::image::DynamicImage;
     let encode = |v: f32| {
         let v = v.clamp(0.0, 1.0);
         let v = if srgb {
@@ -501,33 +621,21 @@ fn pack_image(image: &gltf::image::Data, srgb: bool) -> Vec<u32> {
         };
         (v * 255.0 + 0.5) as u8
     };
-    (0..n)
-        .map(|i| match image.format {
-            Format::R8 => pack(px[i], px[i], px[i], 255),
-            Format::R8G8 => pack(px[2 * i], px[2 * i + 1], 0, 255),
-            Format::R8G8B8 => pack(px[3 * i], px[3 * i + 1], px[3 * i + 2], 255),
-            Format::R8G8B8A8 => pack(px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]),
-            // 16-bit images: the high byte (little-endian storage).
-            Format::R16 => pack(px[2 * i + 1], px[2 * i + 1], px[2 * i + 1], 255),
-            Format::R16G16 => pack(px[4 * i + 1], px[4 * i + 3], 0, 255),
-            Format::R16G16B16 => pack(px[6 * i + 1], px[6 * i + 3], px[6 * i + 5], 255),
-            Format::R16G16B16A16 => {
-                pack(px[8 * i + 1], px[8 * i + 3], px[8 * i + 5], px[8 * i + 7])
-            }
-            Format::R32G32B32FLOAT => pack(
-                encode(f32_at(12 * i)),
-                encode(f32_at(12 * i + 4)),
-                encode(f32_at(12 * i + 8)),
-                255,
-            ),
-            Format::R32G32B32A32FLOAT => pack(
-                encode(f32_at(16 * i)),
-                encode(f32_at(16 * i + 4)),
-                encode(f32_at(16 * i + 8)),
-                (f32_at(16 * i + 12).clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
-            ),
-        })
-        .collect()
+    match image {
+        DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_) => image
+            .to_rgba32f()
+            .pixels()
+            .map(|p| {
+                let alpha = (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                u32::from_le_bytes([encode(p[0]), encode(p[1]), encode(p[2]), alpha])
+            })
+            .collect(),
+        _ => image
+            .to_rgba8()
+            .pixels()
+            .map(|p| u32::from_le_bytes(p.0))
+            .collect(),
+    }
 }
 
 /// MikkTSpace tangents for triangles (unwelded: three corners each), from

@@ -4,6 +4,7 @@
 //! simple geometry are in [`shapes`].
 
 pub mod camera;
+mod data;
 pub mod import;
 pub mod shapes;
 pub mod validate;
@@ -19,9 +20,14 @@ pub enum SceneError {
     #[error("{path}: cannot read the glTF file: {message}")]
     Gltf { path: PathBuf, message: String },
     #[error(
-        "{path}: the file requires the glTF extension {extension}, which mediancut does not implement; re-export the model without it"
+        "{path}: the file requires the glTF extension {extension}, which mediancut does not implement; {hint}"
     )]
-    UnsupportedExtension { path: PathBuf, extension: String },
+    UnsupportedExtension {
+        path: PathBuf,
+        extension: String,
+        /// What turns the file into one we read.
+        hint: String,
+    },
     #[error("{path}: the file refers to {referenced}, which cannot be read: {error}")]
     MissingFile {
         path: PathBuf,

@@ -5,6 +5,10 @@ use gltf::json::validation::Checked;
 
 use super::images::{data_uri_length, resolve_uri};
 use super::{BufferSources, Validator};
+use crate::scene::data::Meshopt;
+
+/// The most bytes `EXT_meshopt_compression` may decode into: 2 GiB.
+pub const MAX_DECODED_BYTES: u64 = 2 << 30;
 
 impl Validator<'_> {
     /// Accessors within their views, views within their buffers, buffers
@@ -14,6 +18,8 @@ impl Validator<'_> {
         // The importer reads each external buffer whole, however little of
         // it the file declares: their files together are budgeted.
         let mut external = 0u64;
+        // EXT_meshopt_compression's fallback buffers, allocated and decoded into.
+        let mut fallback = 0u64;
         for (i, b) in r.buffers.iter().enumerate() {
             let declared = b.byte_length.0;
             if declared == 0 {
@@ -35,6 +41,9 @@ impl Validator<'_> {
                     format!("buffers[{i}].byteLength"),
                     format!("{declared} bytes declared, but only {n} are there (a truncated or wrong file)"),
                 ),
+                None if b.uri.is_none() && crate::scene::data::is_meshopt_fallback(b) => {
+                    fallback = fallback.saturating_add(declared);
+                }
                 None if b.uri.is_none() => self.problem(
                     format!("buffers[{i}]"),
                     "has no uri and there is no binary chunk for it",
@@ -51,7 +60,18 @@ impl Validator<'_> {
                 ),
             );
         }
+        if fallback > MAX_DECODED_BYTES {
+            self.problem(
+                "buffers",
+                format!(
+                    "its EXT_meshopt_compression fallback buffers hold {fallback} bytes together, above the budget of {MAX_DECODED_BYTES}"
+                ),
+            );
+        }
         for (i, v) in r.buffer_views.iter().enumerate() {
+            if let Some(m) = crate::scene::data::Meshopt::of(v) {
+                self.meshopt_view(i, v, m);
+            }
             let Some(buffer) = r.buffers.get(v.buffer.value()) else {
                 continue;
             };
@@ -150,6 +170,49 @@ impl Validator<'_> {
                     );
                 }
             }
+        }
+    }
+}
+
+impl Validator<'_> {
+    /// A compressed view: its object as the extension defines it, its
+    /// compressed bytes within their buffer, its decoded bytes within the view.
+    fn meshopt_view(&mut self, i: usize, v: &gltf::json::buffer::View, m: Result<Meshopt, String>) {
+        let at = format!("bufferViews[{i}].extensions.EXT_meshopt_compression");
+        let m = match m.and_then(|m| m.check().map(|()| m)) {
+            Ok(m) => m,
+            Err(e) => return self.problem(at, e),
+        };
+        match self.root.buffers.get(m.buffer) {
+            None => self.index(
+                format!("{at}.buffer"),
+                m.buffer,
+                "buffers",
+                self.root.buffers.len(),
+            ),
+            Some(b)
+                if m.byte_offset
+                    .checked_add(m.byte_length)
+                    .is_none_or(|e| e > b.byte_length.0) =>
+            {
+                self.problem(
+                    at.clone(),
+                    format!(
+                        "compressed bytes {} + {} run past buffers[{}] ({} bytes)",
+                        m.byte_offset, m.byte_length, m.buffer, b.byte_length.0
+                    ),
+                )
+            }
+            Some(_) => {}
+        }
+        if m.decoded_len() > v.byte_length.0 {
+            self.problem(
+                at,
+                format!(
+                    "{} elements of {} bytes decode to more than the view's {} bytes",
+                    m.count, m.byte_stride, v.byte_length.0
+                ),
+            );
         }
     }
 }

@@ -49,6 +49,10 @@ impl Validator<'_> {
             };
             let Some(bytes) = bytes else { continue };
             let at = format!("images[{i}]");
+            // KTX2 and DDS are not decoded: their textures fall back or go.
+            if crate::scene::data::undecoded_format(im, &bytes) {
+                continue;
+            }
             let reader =
                 ::image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format();
             match reader.map(|r| r.into_dimensions()) {
@@ -89,7 +93,7 @@ impl Validator<'_> {
                 m.emissive_texture.as_ref().map(|t| t.index.value()),
             ];
             for t in used.into_iter().flatten() {
-                let image = r.textures.get(t).map(|t| t.source.value());
+                let image = r.textures.get(t).and_then(super::texture_image);
                 bytes = bytes.saturating_add(image.map_or(0, |i| 4 * texels(i) * 4 / 3));
             }
         }
@@ -147,7 +151,7 @@ pub(super) fn data_uri_length(uri: &str) -> Option<u64> {
 }
 
 /// The bytes of a base64 data URI, if it is one and decodes.
-fn data_uri_bytes(uri: &str) -> Option<Vec<u8>> {
+pub fn data_uri_bytes(uri: &str) -> Option<Vec<u8>> {
     use base64::Engine;
     let (_, data) = uri.split_once(";base64,")?;
     base64::engine::general_purpose::STANDARD.decode(data).ok()

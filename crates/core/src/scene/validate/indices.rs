@@ -201,12 +201,41 @@ impl Validator<'_> {
             }
         }
         for (i, t) in r.textures.iter().enumerate() {
-            self.index(
-                format!("textures[{i}].source"),
-                t.source.value(),
-                "images",
-                r.images.len(),
-            );
+            // A texture may lack `source` only where an extension gives one.
+            let webp = t
+                .extensions
+                .as_ref()
+                .and_then(|e| e.others.get("EXT_texture_webp"));
+            if let Some(w) = webp {
+                match w.get("source").and_then(serde_json::Value::as_u64) {
+                    Some(s) => self.index(
+                        format!("textures[{i}].extensions.EXT_texture_webp.source"),
+                        s as usize,
+                        "images",
+                        r.images.len(),
+                    ),
+                    None => self.problem(
+                        format!("textures[{i}].extensions.EXT_texture_webp.source"),
+                        "is missing or not an index",
+                    ),
+                }
+            }
+            let others = t.extensions.as_ref().map_or(0, |e| e.others.len());
+            if t.source.value() == u32::MAX as usize {
+                if others == 0 {
+                    self.problem(
+                        format!("textures[{i}].source"),
+                        "is missing (and no extension gives the texture an image)",
+                    );
+                }
+            } else {
+                self.index(
+                    format!("textures[{i}].source"),
+                    t.source.value(),
+                    "images",
+                    r.images.len(),
+                );
+            }
             if let Some(s) = t.sampler {
                 self.index(
                     format!("textures[{i}].sampler"),

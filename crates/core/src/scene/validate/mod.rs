@@ -24,7 +24,7 @@ mod nodes;
 mod types;
 
 pub use budgets::{MAX_NODES, MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
-pub use images::{MAX_TEXTURE_BYTES, resolve_uri};
+pub use images::{MAX_TEXTURE_BYTES, data_uri_bytes, resolve_uri};
 
 /// The largest image side we decode (its header is read first).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -107,6 +107,22 @@ impl Validator<'_> {
     }
 }
 
+/// The image a texture shows: `EXT_texture_webp`'s source where it has
+/// one (we decode WebP), else its own `source` (absent only where an
+/// extension gives one).
+pub fn texture_image(t: &json::Texture) -> Option<usize> {
+    let webp = t
+        .extensions
+        .as_ref()
+        .and_then(|e| e.others.get("EXT_texture_webp"))
+        .and_then(|w| w.get("source"))
+        .and_then(serde_json::Value::as_u64);
+    webp.map(|w| w as usize).or_else(|| {
+        let source = t.source.value();
+        (source != u32::MAX as usize).then_some(source)
+    })
+}
+
 /// The error for a problem in the file at `path`.
 pub fn error(path: &Path, problem: Problem) -> super::SceneError {
     super::SceneError::Invalid {
@@ -119,10 +135,7 @@ pub fn error(path: &Path, problem: Problem) -> super::SceneError {
 /// accessor's indices strictly increasing and within its count, as the
 /// specification requires (the importer would otherwise apply the values
 /// it meets in order and drop the rest: a silently different scene).
-pub fn sparse_indices(
-    document: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-) -> Result<(), Problem> {
+pub fn sparse_indices(document: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), Problem> {
     for a in document.accessors() {
         let Some(sparse) = a.sparse() else { continue };
         let indices = sparse.indices();

@@ -1,5 +1,6 @@
 //! Accessor types against their use, as the glTF 2.0 specification (3.7.2)
-//! and the Khronos validator require: each vertex attribute and index
+//! and the Khronos validator require (with the integer types
+//! `KHR_mesh_quantization` adds, where the file uses it): each vertex attribute and index
 //! accessor of the allowed type, component type and normalization; its
 //! offsets aligned to its component size; a vertex buffer view's stride at
 //! least one element and a multiple of the component size. A SCALAR
@@ -22,6 +23,48 @@ struct Allowed {
 const FLOAT: (ComponentType, bool) = (ComponentType::F32, false);
 const UBYTE_NORM: (ComponentType, bool) = (ComponentType::U8, true);
 const USHORT_NORM: (ComponentType, bool) = (ComponentType::U16, true);
+
+const BYTE: (ComponentType, bool) = (ComponentType::I8, false);
+const BYTE_NORM: (ComponentType, bool) = (ComponentType::I8, true);
+const UBYTE: (ComponentType, bool) = (ComponentType::U8, false);
+const SHORT: (ComponentType, bool) = (ComponentType::I16, false);
+const SHORT_NORM: (ComponentType, bool) = (ComponentType::I16, true);
+const USHORT: (ComponentType, bool) = (ComponentType::U16, false);
+
+/// What KHR_mesh_quantization adds to the core specification's types.
+fn allowed_quantized(semantic: &Semantic) -> Option<Allowed> {
+    const ANY_INTEGER: &[(ComponentType, bool)] = &[
+        FLOAT,
+        BYTE,
+        BYTE_NORM,
+        UBYTE,
+        UBYTE_NORM,
+        SHORT,
+        SHORT_NORM,
+        USHORT,
+        USHORT_NORM,
+    ];
+    const SIGNED_NORM: &[(ComponentType, bool)] = &[FLOAT, BYTE_NORM, SHORT_NORM];
+    Some(match semantic {
+        Semantic::Positions => Allowed {
+            types: &[Type::Vec3],
+            components: ANY_INTEGER,
+        },
+        Semantic::Normals => Allowed {
+            types: &[Type::Vec3],
+            components: SIGNED_NORM,
+        },
+        Semantic::Tangents => Allowed {
+            types: &[Type::Vec4],
+            components: SIGNED_NORM,
+        },
+        Semantic::TexCoords(_) => Allowed {
+            types: &[Type::Vec2],
+            components: ANY_INTEGER,
+        },
+        _ => return None,
+    })
+}
 
 fn allowed(semantic: &Semantic) -> Allowed {
     match semantic {
@@ -88,6 +131,10 @@ impl Validator<'_> {
     /// Every primitive's attributes and indices of a type their use allows.
     pub(super) fn accessor_types(&mut self) {
         let r = self.root;
+        let quantized = r
+            .extensions_used
+            .iter()
+            .any(|e| e == "KHR_mesh_quantization");
         for (i, m) in r.meshes.iter().enumerate() {
             for (j, p) in m.primitives.iter().enumerate() {
                 let at = format!("meshes[{i}].primitives[{j}]");
@@ -97,7 +144,11 @@ impl Validator<'_> {
                         continue;
                     };
                     let what = format!("{at}.attributes.{}", semantic.to_string());
-                    self.accessor_use(&what, a.value(), &allowed(semantic), true);
+                    let allowed = match quantized {
+                        true => allowed_quantized(semantic).unwrap_or_else(|| allowed(semantic)),
+                        false => allowed(semantic),
+                    };
+                    self.accessor_use(&what, a.value(), &allowed, true);
                 }
                 if let Some(a) = p.indices {
                     self.accessor_use(&format!("{at}.indices"), a.value(), &INDICES, false);

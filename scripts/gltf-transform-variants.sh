@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Variants of shared models made by a peer's encoders, for
+# crates/gpu/tests/peer_variants.rs: glTF-Transform's quantize, meshopt,
+# webp and draco (npm @gltf-transform/cli; `gltf-transform` on PATH).
+# Usage: scripts/gltf-transform-variants.sh OUT_DIR [ASSETS_DIR]
+set -euo pipefail
+out="$1"
+assets="${2:-${MEDIANCUT_ASSETS:-$(dirname "$0")/../../shared/assets}}"
+command -v gltf-transform >/dev/null || {
+    echo "gltf-transform is not on PATH: npm install @gltf-transform/cli" >&2
+    exit 1
+}
+mkdir -p "$out"
+for name in CesiumMilkTruck WaterBottle; do
+    model="$assets/models/$name/$name.glb"
+    [ -e "$model" ] || model="$assets/models/$name/$name.gltf"
+    for op in quantize meshopt webp draco; do
+        gltf-transform "$op" "$model" "$out/$name-$op.glb" >/dev/null
+    done
+    # Lossless twins, to judge the decoders bit for bit: meshopt without
+    # its (lossy) filters holds exactly what quantize writes; lossless
+    # WebP holds the PNG's texels.
+    gltf-transform meshopt --level medium "$model" "$out/$name-meshopt-medium.glb" >/dev/null
+    gltf-transform webp --lossless true "$model" "$out/$name-webp-lossless.glb" >/dev/null
+done
+echo "peer variants in $out: $(ls "$out" | tr '\n' ' ')"
