@@ -729,3 +729,51 @@ fn lights_sun_gltf_carries_the_cube_map_and_the_sh() {
         }
     }
 }
+
+/// A full disk: outputs are written under a temporary name and renamed, so
+/// a render onto a 64 KiB tmpfs fails with an error naming the file, leaves
+/// no partial file, and the file it would have replaced is unchanged. It
+/// needs root, to mount the tmpfs (CI runs as root and sets
+/// MEDIANCUT_REQUIRE_TMPFS=1, so that it cannot skip there).
+#[test]
+fn a_full_disk_leaves_no_partial_output_and_the_old_file_intact() {
+    let dir = scratch("full-disk");
+    let disk = dir.join("disk");
+    std::fs::create_dir_all(&disk).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(&disk)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        assert!(
+            std::env::var_os("MEDIANCUT_REQUIRE_TMPFS").is_none(),
+            "MEDIANCUT_REQUIRE_TMPFS is set but a tmpfs could not be mounted (not root?)"
+        );
+        println!("SKIPPED: mounting a small tmpfs needs root");
+        return;
+    }
+    struct Unmount(PathBuf);
+    impl Drop for Unmount {
+        fn drop(&mut self) {
+            let _ = Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let _unmount = Unmount(disk.clone());
+    let old = b"the render that was here before";
+    std::fs::write(disk.join("render.png"), old).unwrap();
+    let out = mediancut(&disk, &["render", "--size", "800x600", "--spp", "1"]);
+    let message = stderr(&out);
+    assert!(!out.status.success(), "{message}");
+    assert!(
+        message.contains("render.png") && message.contains("No space left"),
+        "{message}"
+    );
+    assert!(!message.contains("panicked"), "{message}");
+    assert_eq!(std::fs::read(disk.join("render.png")).unwrap(), old);
+    let left: Vec<String> = std::fs::read_dir(&disk)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["render.png"], "partial files left behind");
+}

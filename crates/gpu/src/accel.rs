@@ -46,16 +46,17 @@ impl SceneAccel {
             encoder.build_acceleration_structures([], [&tlas]);
             (None, None)
         } else {
-            use wgpu::util::DeviceExt;
             let positions: Vec<[f32; 3]> = triangles
                 .iter()
                 .flat_map(|t| t.map(|p| p.to_array()))
                 .collect();
-            let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene vertices"),
-                contents: bytemuck::cast_slice(&positions),
-                usage: wgpu::BufferUsages::BLAS_INPUT,
-            });
+            let vertices = crate::resources::filled_buffer(
+                device,
+                queue,
+                "scene vertices",
+                bytemuck::cast_slice(&positions),
+                wgpu::BufferUsages::BLAS_INPUT,
+            );
             let size = wgpu::BlasTriangleGeometrySizeDescriptor {
                 vertex_format: wgpu::VertexFormat::Float32x3,
                 vertex_count: positions.len() as u32,

@@ -16,6 +16,10 @@ pub enum RenderError {
     #[error("the GPU reported an error: {0}")]
     Gpu(String),
     #[error(
+        "the GPU device was lost ({0}): a driver reset, a GPU removed or out of memory; nothing more can be rendered on it (start again)"
+    )]
+    DeviceLost(String),
+    #[error(
         "this device allows {available} {what} per shader stage; the renderer binds {needed} (request the adapter's own limit, as mediancut_gpu::device::required_limits does)"
     )]
     TooFewBindings {

@@ -5,7 +5,6 @@
 use std::borrow::Cow;
 
 use mediancut_core::envmap::EnvMap;
-use wgpu::util::DeviceExt;
 
 use crate::abi::bindings::{
     ACCEL, ACCUMULATOR, ENGINE, ENV_TABLES, ENV_TEXELS, LIGHT_CDF, LIGHTS, MATERIALS, NODES,
@@ -142,6 +141,7 @@ impl SceneBuffers {
 /// [`RenderError::BufferTooLarge`] above the device's binding limit.
 pub(crate) fn storage_buffer(
     device: &wgpu::Device,
+    queue: &wgpu::Queue,
     what: &str,
     bytes: &[u8],
 ) -> Result<wgpu::Buffer, RenderError> {
@@ -161,13 +161,42 @@ pub(crate) fn storage_buffer(
     } else {
         Cow::Borrowed(bytes)
     };
-    Ok(
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(what),
-            contents: &contents,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        }),
-    )
+    Ok(filled_buffer(
+        device,
+        queue,
+        what,
+        &contents,
+        wgpu::BufferUsages::STORAGE,
+    ))
+}
+
+/// A buffer of `usage` holding `contents` (padded to whole words), filled
+/// through the queue. Not wgpu's `create_buffer_init`: that maps the
+/// buffer at creation and panics when the device is lost, where a queue
+/// write on a lost device is an error the next poll reports.
+pub(crate) fn filled_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let size =
+        (contents.len() as u64).div_ceil(wgpu::COPY_BUFFER_ALIGNMENT) * wgpu::COPY_BUFFER_ALIGNMENT;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(wgpu::COPY_BUFFER_ALIGNMENT),
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let whole = contents.len() - contents.len() % 4;
+    queue.write_buffer(&buffer, 0, &contents[..whole]);
+    if whole < contents.len() {
+        let mut tail = [0u8; 4];
+        tail[..contents.len() - whole].copy_from_slice(&contents[whole..]);
+        queue.write_buffer(&buffer, whole as u64, &tail);
+    }
+    buffer
 }
 
 /// A read-only storage texture of RGBA32Uint texels, filled: `rows` is

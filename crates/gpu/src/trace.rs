@@ -2,7 +2,6 @@
 //! renderer uses, exposed so that tests can compare it with the CPU's.
 
 use mediancut_core::bvh::Bvh;
-use wgpu::util::DeviceExt;
 
 use crate::abi::bindings::{ACCEL, HITS, NODES, RAYS, TRACE_PARAMS, TRIANGLES};
 use crate::abi::{
@@ -51,11 +50,7 @@ pub fn trace_rays(
             cache: None,
         });
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage,
-            })
+            crate::resources::filled_buffer(device, queue, label, contents, usage)
         };
         let params = GpuTraceParams {
             ray_count: rays.len() as u32,

@@ -175,6 +175,7 @@ impl Renderer {
         samples: u32,
         progress: &mut dyn FnMut(usize, usize),
     ) -> Result<(), RenderError> {
+        self.check_lost()?;
         let settings = self.settings()?;
         let base = self.base_params(&settings)?;
         // Finish a progressive sample in flight first, so that counts stay exact.
@@ -205,6 +206,7 @@ impl Renderer {
     /// samples. Returns the rays submitted at most (camera rays and every
     /// shadow ray the plan counts: Dispatch::rays).
     pub fn step(&mut self, ray_budget: u64) -> Result<u64, RenderError> {
+        self.check_lost()?;
         let settings = self.settings()?;
         let base = self.base_params(&settings)?;
         if self.frame.progress.pending.is_empty() {

@@ -3,8 +3,6 @@
 //! the prefilter kernel, one dispatch a mip, straight into the buffer the
 //! lighting kernel reads.
 
-use wgpu::util::DeviceExt;
-
 use super::Renderer;
 use crate::abi::bindings::{CUBE_OUT, ENV_TEXELS, PREFILTER_PARAMS};
 use crate::abi::{GpuPrefilterParams, WORKGROUP_SIZE};
@@ -77,13 +75,13 @@ impl Renderer {
                     _pad0: 0,
                     _pad1: 0,
                 };
-                let uniform = self
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("prefilter params"),
-                        contents: bytemuck::bytes_of(&params),
-                        usage: wgpu::BufferUsages::UNIFORM,
-                    });
+                let uniform = crate::resources::filled_buffer(
+                    &self.device,
+                    &self.queue,
+                    "prefilter params",
+                    bytemuck::bytes_of(&params),
+                    wgpu::BufferUsages::UNIFORM,
+                );
                 let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("prefilter"),
                     layout: bind_layout,

@@ -161,6 +161,8 @@ pub struct Renderer {
     uploaded: Uploaded,
     frame: Frame,
     counter: RayCounter,
+    /// Why the device was lost, once wgpu says it was.
+    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl Renderer {
@@ -229,7 +231,20 @@ impl Renderer {
             uploaded: Uploaded::default(),
             frame: Frame::default(),
             counter: RayCounter::new(device),
+            lost: Default::default(),
         };
+        // A lost device (a driver reset, a GPU removed, Device::destroy)
+        // makes every later call an error that says so, not a silent
+        // no-op or an opaque mapping failure.
+        let lost = renderer.lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = lost.lock() {
+                *slot = Some(match message.is_empty() {
+                    true => format!("{reason:?}"),
+                    false => format!("{reason:?}: {message}"),
+                });
+            }
+        });
         renderer.warm_up()?;
         Ok(renderer)
     }
@@ -253,10 +268,21 @@ impl Renderer {
     }
 
     fn wait(&self) -> Result<(), RenderError> {
-        self.device
+        let polled = self
+            .device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| RenderError::Gpu(e.to_string()))
+            .map_err(|e| RenderError::Gpu(e.to_string()));
+        self.check_lost()?;
+        polled
+    }
+
+    /// [`RenderError::DeviceLost`] once the device is gone.
+    pub(crate) fn check_lost(&self) -> Result<(), RenderError> {
+        match self.lost.lock().ok().and_then(|l| l.clone()) {
+            Some(reason) => Err(RenderError::DeviceLost(reason)),
+            None => Ok(()),
+        }
     }
 
     /// After any buffer changed: a new bind group, and the frame starts over.
@@ -295,6 +321,7 @@ impl Renderer {
 
     /// Start a new frame: clears the accumulator.
     pub fn begin(&mut self, settings: RenderSettings) -> Result<(), RenderError> {
+        self.check_lost()?;
         let (w, h) = (settings.width, settings.height);
         if !(1..=MAX_IMAGE_SIDE).contains(&w) || !(1..=MAX_IMAGE_SIDE).contains(&h) {
             return Err(RenderError::BadSize {

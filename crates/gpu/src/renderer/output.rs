@@ -90,8 +90,9 @@ impl Renderer {
     pub fn read(&self) -> Result<RenderOutput, RenderError> {
         let settings = self.settings()?;
         let accumulator = &self.buffers.accumulator;
+        self.check_lost()?;
         let bytes = read_buffer(&self.device, &self.queue, accumulator, accumulator.size())
-            .map_err(RenderError::Gpu)?;
+            .map_err(|e| self.check_lost().err().unwrap_or(RenderError::Gpu(e)))?;
         let (header, body) = bytes.split_at(ACCUMULATOR_HEADER_BYTES as usize);
         let sums: &[[f32; 4]] = bytemuck::cast_slice(body);
         let samples = self.frame.samples_done;

@@ -22,6 +22,7 @@ impl Renderer {
     /// Send a scene (and its BVH) to the GPU; with ray queries, build its
     /// acceleration structure from the BVH's triangle order.
     pub fn upload_scene(&mut self, scene: &Scene, bvh: &Bvh) -> Result<(), RenderError> {
+        self.check_lost()?;
         // The kernels' traversal ends because the BVH is a tree
         // (shaders::Kernel::module): a BVH built elsewhere is checked here.
         bvh.validate_tree()?;
@@ -46,6 +47,7 @@ impl Renderer {
         }
         let texture_set = storage_buffer(
             &self.device,
+            &self.queue,
             "texture set",
             bytemuck::cast_slice(&prepared.textures),
         )?;
@@ -88,6 +90,7 @@ impl Renderer {
         map: &EnvMap,
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
+        self.check_lost()?;
         // The compensated distribution's tables beside the plain ones,
         // unless the two together pass the binding limit (a map near the
         // largest sampling grid): MIS then draws from the plain ones.
@@ -106,6 +109,7 @@ impl Renderer {
         }
         self.buffers.env = storage_buffer(
             &self.device,
+            &self.queue,
             "environment map's sampling tables",
             bytemuck::cast_slice(&packed.data),
         )?;
@@ -131,6 +135,7 @@ impl Renderer {
 
     /// Send the median cut lights (those that carry energy) to the GPU.
     pub fn upload_lights(&mut self, set: &LightSet) -> Result<(), RenderError> {
+        self.check_lost()?;
         self.send_lights(&pack_lights(set), &[], false)
     }
 
@@ -152,10 +157,21 @@ impl Renderer {
         tables: &[f32],
         has_strata: bool,
     ) -> Result<(), RenderError> {
-        let light_list = storage_buffer(&self.device, "light list", bytemuck::cast_slice(lights))?;
-        let strata = storage_buffer(&self.device, "strata", bytemuck::cast_slice(tables))?;
+        let light_list = storage_buffer(
+            &self.device,
+            &self.queue,
+            "light list",
+            bytemuck::cast_slice(lights),
+        )?;
+        let strata = storage_buffer(
+            &self.device,
+            &self.queue,
+            "strata",
+            bytemuck::cast_slice(tables),
+        )?;
         let cdf = storage_buffer(
             &self.device,
+            &self.queue,
             "light cdf",
             bytemuck::cast_slice(&light_cdf(lights)),
         )?;
