@@ -116,12 +116,18 @@ def hdr_flat(w, h):
 
 
 def hdr_rle(w, h):
-    # New-style run-length rows: each channel as one run.
+    # New-style run-length rows (8 to 32767 wide): each channel as runs of
+    # at most 127 texels, the longest a run byte holds.
+    assert 8 <= w < 32768
     out = f"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n".encode()
     for _ in range(h):
         out += bytes([2, 2, w >> 8, w & 255])
         for value in (128, 90, 60, 130):
-            out += bytes([128 + w, value]) if w <= 127 else b""
+            left = w
+            while left:
+                run = min(left, 127)
+                out += bytes([128 + run, value])
+                left -= run
     return out
 
 

@@ -33,12 +33,11 @@ fn engine_sh_irradiance(n: vec3f) -> vec3f {
 // Texel (x, y) of cube face `face` at mip `mip`.
 fn engine_cube_texel(mip: u32, face: u32, x: u32, y: u32) -> vec3f {
     let size = u32(engine[1].w);
-    var offset = u32(engine[2].z);
-    for (var m = 0u; m < mip; m++) {
-        let s = size >> m;
-        offset += 6u * s * s;
-    }
     let s = size >> mip;
+    // The mips before this one: sum over m < mip of 6 (size >> m)^2, which
+    // is 8 (size^2 - s^2) for a power-of-two size (pack/engine.rs's
+    // CubeLayout::offset).
+    let offset = u32(engine[2].z) + 8u * (size * size - s * s);
     return engine[offset + (face * s + y) * s + x].rgb;
 }
 

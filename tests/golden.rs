@@ -86,19 +86,9 @@ fn golden_with(
     r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
     r.upload_lights(&lights).unwrap();
     r.begin(RenderSettings {
-        mode,
-        camera: scene.cameras[0],
-        width: 160,
-        height: 120,
         env_transform: transform,
         seed: 0,
-        light_interleave: 1,
-        light_draws: 0,
-        mis: false,
-        specular_from_map: false,
-        lights_in_environment: false,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(mode, scene.cameras[0], 160, 120)
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

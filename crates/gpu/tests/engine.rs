@@ -169,19 +169,9 @@ fn render_engine(
 
 fn settings(mode: Mode, camera: Camera, mis: bool) -> RenderSettings {
     RenderSettings {
-        mode,
-        camera,
-        width: 48,
-        height: 48,
-        env_transform: EnvTransform::default(),
         seed: 3,
-        light_interleave: 1,
-        light_draws: 0,
         mis,
-        specular_from_map: false,
-        lights_in_environment: false,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(mode, camera, 48, 48)
     }
 }
 

@@ -28,21 +28,12 @@ fn a_lost_device_is_an_error_not_a_hang_or_a_panic() {
         r.upload_scene(&scene, &bvh).unwrap();
         r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
         r.upload_lights(&lights).unwrap();
-        r.begin(RenderSettings {
-            mode: Mode::MedianCut,
-            camera: scene.cameras[0],
-            width: 64,
-            height: 48,
-            env_transform: EnvTransform::default(),
-            seed: 1,
-            light_interleave: 1,
-            light_draws: 0,
-            mis: false,
-            specular_from_map: false,
-            lights_in_environment: false,
-            mis_compensation: true,
-            dispatch_rays: RenderSettings::DISPATCH_RAYS,
-        })
+        r.begin(RenderSettings::new(
+            Mode::MedianCut,
+            scene.cameras[0],
+            64,
+            48,
+        ))
         .unwrap();
         // One pass on a live device, then the device goes.
         r.render(1, &mut |_, _| {}).unwrap();

@@ -11,7 +11,7 @@ use common::{context, look_at, white_scene};
 use glam::Vec3;
 use mediancut_core::EnvMap;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::envmap::{EnvSampler, EnvTransform};
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
 use mediancut_core::lights::LightSet;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
@@ -46,19 +46,10 @@ fn render_with(
         .unwrap();
     r.upload_lights(frame.lights).unwrap();
     r.begin(RenderSettings {
-        mode: Mode::MedianCut,
-        camera: frame.camera,
-        width: frame.size.0,
-        height: frame.size.1,
-        env_transform: EnvTransform::default(),
         seed,
         light_interleave,
         light_draws,
-        mis: false,
-        specular_from_map: false,
-        lights_in_environment: false,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(Mode::MedianCut, frame.camera, frame.size.0, frame.size.1)
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

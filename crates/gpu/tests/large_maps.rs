@@ -10,7 +10,7 @@ use common::{context, lights, look_at, mean_over_covered, white_scene};
 use glam::Vec3;
 use mediancut_core::EnvMap;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::envmap::{EnvSampler, EnvTransform};
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
 use mediancut_core::scene::{Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
@@ -41,19 +41,9 @@ impl<'a> Bench<'a> {
     fn render(&mut self, mode: Mode, spp: u32, camera: mediancut_core::scene::Camera) -> Image {
         let r = &mut self.renderer;
         r.begin(RenderSettings {
-            mode,
-            camera,
-            width: 64,
-            height: 48,
-            env_transform: EnvTransform::default(),
             seed: 5,
             light_interleave: interleave_for(spp, r.light_count()),
-            light_draws: 0,
-            mis: false,
-            specular_from_map: false,
-            lights_in_environment: false,
-            mis_compensation: true,
-            dispatch_rays: RenderSettings::DISPATCH_RAYS,
+            ..RenderSettings::new(mode, camera, 64, 48)
         })
         .unwrap();
         r.render(spp, &mut |_, _| {}).unwrap();

@@ -6,7 +6,6 @@ mod common;
 
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvSampler;
-use mediancut_core::envmap::EnvTransform;
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::{Mode, RenderSettings, Renderer, Tracer};
@@ -63,19 +62,8 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
     let (w, h) = (40u32, 30u32);
     for mode in [Mode::MedianCut, Mode::Environment] {
         let settings = RenderSettings {
-            mode,
-            camera: scene.cameras[0],
-            width: w,
-            height: h,
-            env_transform: EnvTransform::default(),
             seed: 3,
-            light_interleave: 1,
-            light_draws: 0,
-            mis: false,
-            specular_from_map: false,
-            lights_in_environment: false,
-            mis_compensation: true,
-            dispatch_rays: RenderSettings::DISPATCH_RAYS,
+            ..RenderSettings::new(mode, scene.cameras[0], w, h)
         };
         let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))

@@ -74,19 +74,12 @@ fn render_run(
     r.upload_strata(&lights(frame.map, regions), frame.map, &sampler)
         .unwrap();
     r.begin(RenderSettings {
-        mode,
-        camera: frame.camera,
-        width: frame.size.0,
-        height: frame.size.1,
-        env_transform: EnvTransform::default(),
         seed,
         light_interleave: interleave_for(spp, r.light_count()),
-        light_draws: 0,
         mis,
         specular_from_map,
-        lights_in_environment: false,
         mis_compensation,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(mode, frame.camera, frame.size.0, frame.size.1)
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();
@@ -245,19 +238,10 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
         .unwrap();
     r.upload_lights(&split.lights).unwrap();
     r.begin(RenderSettings {
-        mode: Mode::Environment,
-        camera,
-        width: 48,
-        height: 36,
-        env_transform: EnvTransform::default(),
         seed: 4,
         light_interleave: interleave_for(64, r.light_count()),
-        light_draws: 0,
-        mis: false,
-        specular_from_map: false,
         lights_in_environment: true,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(Mode::Environment, camera, 48, 36)
     })
     .unwrap();
     r.render(64, &mut |_, _| {}).unwrap();

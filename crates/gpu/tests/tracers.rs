@@ -8,7 +8,7 @@ mod common;
 use common::{context, lights};
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
-use mediancut_core::envmap::{EnvSampler, EnvTransform};
+use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
 use mediancut_core::scene::{CameraRequest, default_scene};
 use mediancut_core::sky::default_sky;
@@ -27,21 +27,17 @@ fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
     r.upload_strata(&lights(&map, 32), &map, &sampler).unwrap();
     let spp = 4;
     r.begin(RenderSettings {
-        mode,
-        camera: scene
-            .camera(&CameraRequest::default(), 96.0 / 72.0)
-            .unwrap(),
-        width: 96,
-        height: 72,
-        env_transform: EnvTransform::default(),
         seed: 3,
         light_interleave: interleave_for(spp, r.light_count()),
-        light_draws: 0,
         mis,
-        specular_from_map: false,
-        lights_in_environment: false,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(
+            mode,
+            scene
+                .camera(&CameraRequest::default(), 96.0 / 72.0)
+                .unwrap(),
+            96,
+            72,
+        )
     })
     .unwrap();
     r.render(spp, &mut |_, _| {}).unwrap();

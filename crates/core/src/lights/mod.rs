@@ -27,6 +27,31 @@ use crate::envmap::{
 use crate::partition::{Method, PartitionError, Region, partition_map};
 
 pub use figure::{auto_exposure, regions_figure};
+
+/// The mean radiance of the texels at `positions` (black for none): the
+/// ring around a region that a sun is taken from, which fills it.
+pub(crate) fn ring_mean(map: &EnvMap, positions: impl IntoIterator<Item = (u32, u32)>) -> [f64; 3] {
+    let (mut sum, mut count) = ([0.0f64; 3], 0usize);
+    for (x, y) in positions {
+        let t = map.texel(x, y);
+        for c in 0..3 {
+            sum[c] += t[c] as f64;
+        }
+        count += 1;
+    }
+    match count {
+        0 => [0.0; 3],
+        n => sum.map(|c| c / n as f64),
+    }
+}
+
+/// A texel split into what stays in the residual, `min(L, fill)`, and
+/// what is taken into a sun: `L - kept`, so that the two add up to `L`.
+pub(crate) fn take_above(texel: [f32; 3], fill: [f64; 3]) -> ([f32; 3], [f64; 3]) {
+    let kept = [0, 1, 2].map(|c| (texel[c] as f64).min(fill[c]) as f32);
+    let taken = [0, 1, 2].map(|c| texel[c] as f64 - kept[c] as f64);
+    (kept, taken)
+}
 pub use files::LightsError;
 pub use split::{SunSplit, split_sun};
 pub use sun::{Sun, SunError, SunFound, SunOptions, find_sun};

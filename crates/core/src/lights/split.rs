@@ -91,34 +91,15 @@ pub fn split_sun(
     let mut lights = Vec::new();
     for r in &chosen {
         // The ring: the texels just outside the region, longitude wrapping.
-        let mut ring = [0.0f64; 3];
-        let mut count = 0usize;
-        let mut add = |x: i64, y: i64| {
-            if y < 0 || y >= h as i64 {
-                return;
-            }
-            let (x, y) = (x.rem_euclid(w as i64) as u32, y as u32);
-            if !inside(x, y) {
-                let t = map.texel(x, y);
-                for c in 0..3 {
-                    ring[c] += t[c] as f64;
-                }
-                count += 1;
-            }
-        };
-        for x in r.x0 as i64 - 1..=r.x1 as i64 {
-            add(x, r.y0 as i64 - 1);
-            add(x, r.y1 as i64);
-        }
-        for y in r.y0 as i64..r.y1 as i64 {
-            add(r.x0 as i64 - 1, y);
-            add(r.x1 as i64, y);
-        }
-        let fill = if count > 0 {
-            ring.map(|c| c / count as f64)
-        } else {
-            [0.0; 3]
-        };
+        let (x0, x1, y0, y1) = (r.x0 as i64, r.x1 as i64, r.y0 as i64, r.y1 as i64);
+        let rows = (x0 - 1..=x1).flat_map(|x| [(x, y0 - 1), (x, y1)]);
+        let columns = (y0..y1).flat_map(|y| [(x0 - 1, y), (x1, y)]);
+        let ring = rows
+            .chain(columns)
+            .filter(|&(_, y)| (0..h as i64).contains(&y))
+            .map(|(x, y)| (x.rem_euclid(w as i64) as u32, y as u32))
+            .filter(|&(x, y)| !inside(x, y));
+        let fill = super::ring_mean(map, ring);
         let mut irradiance = [0.0f64; 3];
         let mut centroid = DVec3::ZERO;
         let mut solid_angle = 0.0;
@@ -126,9 +107,7 @@ pub fn split_sun(
             let omega = row_solid_angle(w, h, y);
             solid_angle += omega * r.width() as f64;
             for x in r.x0..r.x1 {
-                let t = map.texel(x, y);
-                let kept = [0, 1, 2].map(|c| (t[c] as f64).min(fill[c]) as f32);
-                let taken = [0, 1, 2].map(|c| t[c] as f64 - kept[c] as f64);
+                let (kept, taken) = super::take_above(map.texel(x, y), fill);
                 *residual.texel_mut(x, y) = kept;
                 for c in 0..3 {
                     irradiance[c] += taken[c] * omega;

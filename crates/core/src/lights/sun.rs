@@ -205,25 +205,13 @@ pub fn find_sun(
 
     // The ring around the patch fills it.
     let inside: std::collections::HashSet<usize> = patch.iter().copied().collect();
-    let mut ring = [0.0f64; 3];
-    let mut ring_count = 0usize;
     let mut seen = std::collections::HashSet::new();
-    for &i in &patch {
-        for n in neighbours(i, w, h) {
-            if !inside.contains(&n) && seen.insert(n) {
-                let t = map.texels()[n];
-                for c in 0..3 {
-                    ring[c] += t[c] as f64;
-                }
-                ring_count += 1;
-            }
-        }
-    }
-    let fill = if ring_count > 0 {
-        ring.map(|c| c / ring_count as f64)
-    } else {
-        [0.0; 3]
-    };
+    let ring = patch
+        .iter()
+        .flat_map(|&i| neighbours(i, w, h))
+        .filter(|n| !inside.contains(n) && seen.insert(*n))
+        .map(|n| ((n % w as usize) as u32, (n / w as usize) as u32));
+    let fill = super::ring_mean(map, ring);
     let mut residual = map.clone();
     residual.name = format!("{} without its sun", map.name);
     residual.warnings.clear();
@@ -232,9 +220,7 @@ pub fn find_sun(
     let mut taken_texels = Vec::with_capacity(patch.len());
     for &i in &patch {
         let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
-        let t = map.texel(x, y);
-        let kept = [0, 1, 2].map(|c| (t[c] as f64).min(fill[c]) as f32);
-        let taken = [0, 1, 2].map(|c| t[c] as f64 - kept[c] as f64);
+        let (kept, taken) = super::take_above(map.texel(x, y), fill);
         *residual.texel_mut(x, y) = kept;
         let o = omega[y as usize];
         for c in 0..3 {

@@ -66,9 +66,12 @@ impl CubeLayout {
         self.size >> mip
     }
 
-    /// Where mip `mip` starts among the cube's texels.
+    /// Where mip `mip` starts among the cube's texels: the sum over the
+    /// mips before it of 6 sides squared, `8 (size^2 - side^2)` for a
+    /// power-of-two size, as engine.wgsl computes it.
     pub fn offset(&self, mip: u32) -> u64 {
-        (0..mip).map(|m| 6 * (self.side(m) as u64).pow(2)).sum()
+        let (size, side) = (self.size as u64, self.side(mip) as u64);
+        8 * (size * size - side * side)
     }
 
     /// All the cube's texels.
@@ -134,15 +137,21 @@ impl PackedEngine {
             header,
             cube_offset,
             dfg_offset,
-            dfg: dfg_table(),
+            dfg: dfg_table().to_vec(),
             texels: dfg_offset + (DFG_SIZE * DFG_SIZE) as u64,
         }
     }
 }
 
 /// The split sum's (A, B) at the centres of a DFG_SIZE x DFG_SIZE grid:
-/// rows by perceptual roughness, columns by n . v.
-pub fn dfg_table() -> Vec<[f32; 4]> {
+/// rows by perceptual roughness, columns by n . v. Computed once (about
+/// 10 ms): the viewer re-uploads the rig on every rotation.
+pub fn dfg_table() -> &'static [[f32; 4]] {
+    static TABLE: std::sync::OnceLock<Vec<[f32; 4]>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(compute_dfg_table)
+}
+
+fn compute_dfg_table() -> Vec<[f32; 4]> {
     let n = DFG_SIZE;
     let mut table = Vec::with_capacity((n * n) as usize);
     for row in 0..n {
@@ -155,4 +164,23 @@ pub fn dfg_table() -> Vec<[f32; 4]> {
         }
     }
     table
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CubeLayout;
+
+    #[test]
+    fn mip_offsets_are_the_sum_of_the_faces_before_them() {
+        for size in [4u32, 8, 64, 256, 1024] {
+            let layout = CubeLayout::new(size).unwrap();
+            let mut summed = 0u64;
+            for mip in 0..=layout.mips {
+                assert_eq!(layout.offset(mip), summed, "size {size}, mip {mip}");
+                if mip < layout.mips {
+                    summed += 6 * (layout.side(mip) as u64).pow(2);
+                }
+            }
+        }
+    }
 }

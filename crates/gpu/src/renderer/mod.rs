@@ -77,6 +77,31 @@ pub struct RenderSettings {
 impl RenderSettings {
     /// The default of [`RenderSettings::dispatch_rays`].
     pub const DISPATCH_RAYS: u64 = RAYS_PER_DISPATCH;
+
+    /// A frame of `mode` through `camera` at `width` x `height` with every
+    /// option at its plainest: the map unrotated at scale 1, seed 1, every
+    /// light at every sample, no MIS (the compensated distribution chosen
+    /// for when `mis` is set), the specular lobe from the lights, no delta
+    /// lights in environment mode, dispatches of [`Self::DISPATCH_RAYS`].
+    /// The command line's defaults differ (interleaved lights with draws,
+    /// MIS in environment mode): set the fields, as `render` does.
+    pub fn new(mode: Mode, camera: Camera, width: u32, height: u32) -> Self {
+        RenderSettings {
+            mode,
+            camera,
+            width,
+            height,
+            env_transform: EnvTransform::default(),
+            seed: 1,
+            light_interleave: 1,
+            light_draws: 0,
+            mis: false,
+            mis_compensation: true,
+            specular_from_map: false,
+            lights_in_environment: false,
+            dispatch_rays: Self::DISPATCH_RAYS,
+        }
+    }
 }
 
 /// A finished (or partial) frame read back from the GPU.

@@ -70,19 +70,8 @@ pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput 
     };
     r.upload_lights(lights).unwrap();
     r.begin(RenderSettings {
-        mode: job.mode,
-        camera: job.camera,
-        width: job.size.0,
-        height: job.size.1,
         env_transform: job.transform,
-        seed: 1,
-        light_interleave: 1,
-        light_draws: 0,
-        mis: false,
-        specular_from_map: false,
-        lights_in_environment: false,
-        mis_compensation: true,
-        dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        ..RenderSettings::new(job.mode, job.camera, job.size.0, job.size.1)
     })
     .unwrap();
     r.render(job.spp, &mut |_, _| {}).unwrap();
