@@ -318,6 +318,39 @@ fn render_errors_are_clear() {
     );
     let out = mediancut(&dir, &["render", "--size", "0x8"]);
     assert!(!out.status.success());
+    // --max-memory: a size, at least 1 MiB, and a scene above its budgets refused.
+    for bad in ["lots", "12Q", "512K", "0"] {
+        let out = mediancut(&dir, &["render", "--max-memory", bad, "--size", "8x8"]);
+        assert!(
+            !out.status.success() && stderr(&out).contains("--max-memory"),
+            "{bad}: {}",
+            stderr(&out)
+        );
+    }
+    let mut big = String::from(
+        r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"#,
+    );
+    big.push_str(r#""accessors":[{"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},{"componentType":5125,"count":900000,"type":"SCALAR"}]}"#);
+    std::fs::write(dir.join("big.gltf"), big).unwrap();
+    let out = mediancut(
+        &dir,
+        &[
+            "render",
+            "big.gltf",
+            "--max-memory",
+            "64M",
+            "--size",
+            "8x8",
+            "-o",
+            "big.png",
+        ],
+    );
+    let err = stderr(&out);
+    assert!(
+        !out.status.success() && err.contains("big.gltf") && err.contains("64 MiB of memory"),
+        "{err}"
+    );
+    assert!(!dir.join("big.png").exists());
     let out = mediancut(&dir, &["render", "--camera", "3", "--size", "8x8"]);
     assert!(
         !out.status.success() && stderr(&out).contains("camera 3"),

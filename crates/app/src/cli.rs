@@ -47,6 +47,8 @@ pub struct ViewArgs {
     /// Render resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_view_size)]
     pub size: (u32, u32),
+    #[command(flatten)]
+    pub memory: crate::inputs::MemoryArgs,
 }
 
 /// The viewer's sizes: its textures are limited to [`MAX_TEXTURE_SIDE`].
@@ -74,6 +76,7 @@ pub fn run() -> Result<()> {
             tracer: args.tracer,
             prefer_cpu: false,
             size: Some(args.size),
+            budgets: args.memory.budgets(),
         }),
     }
 }

@@ -40,14 +40,15 @@ impl Inputs {
         Self::timed(scene, 0.0, map, 0.0).0
     }
 
-    /// Read the scene (the built-in one without a path; `--clay` applied)
-    /// and the map (the built-in sky without one), warnings printed once.
+    /// Read the scene within `budgets` (the built-in one without a path;
+    /// `--clay` applied) and the map (the built-in sky without one), warnings printed once.
     pub fn load(
         scene: Option<&Path>,
         clay: Option<f32>,
         map: Option<&Path>,
+        budgets: &mediancut_core::scene::Budgets,
     ) -> Result<(Self, InputTimes)> {
-        let (scene, load_scene) = timed(|| load_scene_as(scene, clay));
+        let (scene, load_scene) = timed(|| load_scene_as(scene, clay, budgets));
         let scene = scene?;
         let (map, load_map) = timed(|| load_map(map));
         Ok(Self::timed(scene, load_scene, map?, load_map))

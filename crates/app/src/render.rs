@@ -11,7 +11,7 @@ use mediancut_gpu::{Mode, RenderSettings};
 use crate::engine::EngineInputs;
 use crate::error::{Result, usage};
 use crate::inputs::{
-    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource,
+    CameraArgs, CutArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, MemoryArgs, SpecularSource,
     check_outputs, ms, parse_size, timed, write_json,
 };
 use crate::prepared::{Inputs, Prepared};
@@ -110,6 +110,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub look: LookArgs,
     #[command(flatten)]
+    pub memory: MemoryArgs,
+    #[command(flatten)]
     pub env_args: EnvArgs,
     /// The tone-mapped sRGB image (.png or .jpg).
     #[arg(short = 'o', long, default_value = "render.png")]
@@ -175,7 +177,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         .map(mediancut_core::lights::LightSet::read_json)
         .transpose()?;
 
-    let inputs = Inputs::load(args.scene.as_deref(), args.look.clay, args.env.as_deref())?;
+    let inputs = Inputs::load(
+        args.scene.as_deref(),
+        args.look.clay,
+        args.env.as_deref(),
+        &args.memory.budgets(),
+    )?;
     let (lights, median_cut_ms) = timed(|| args.cut.cut(&inputs.0.map, &transform));
     let lights = lights?;
     let (width, height) = args.size;

@@ -1,9 +1,11 @@
 //! glTF as compressors write it, on files this test makes: integer
 //! attributes (KHR_mesh_quantization), meshopt-compressed views
 //! (EXT_meshopt_compression, encoded here by meshoptimizer's own
-//! encoders), WebP textures (EXT_texture_webp, encoded by the image crate)
-//! and KTX2 textures we do not decode; and each damaged: refused with the
-//! file and the JSON path, never a panic or a silently different scene.
+//! encoders), WebP textures (EXT_texture_webp, encoded by the image crate),
+//! KTX2 headers (KHR_texture_basisu; real KTX2 files, made by Basis
+//! Universal's own encoder, are peer_variants' in the GPU tests) and DDS
+//! textures we do not decode; and each damaged: refused with the file and
+//! the JSON path, never a panic or a silently different scene.
 
 use std::path::PathBuf;
 
@@ -355,10 +357,21 @@ fn encoded(format: image::ImageFormat) -> (image::RgbaImage, Vec<u8>) {
     (texels, bytes)
 }
 
-const KTX2: &[u8] = b"\xABKTX 20\xBB\r\n\x1A\n(the rest of a KTX2 file)";
+const KTX2_HEADER: &[u8] = b"\xABKTX 20\xBB\r\n\x1A\n";
+const DDS: &[u8] = b"DDS |(the rest of a DDS file)";
+
+/// A KTX2 file's header with the given size and nothing a transcoder can read.
+fn ktx2_of(width: u32, height: u32) -> Vec<u8> {
+    let mut bytes = KTX2_HEADER.to_vec();
+    bytes.extend([0u8; 8]); // vkFormat 0 (Basis), typeSize
+    bytes.extend(width.to_le_bytes());
+    bytes.extend(height.to_le_bytes());
+    bytes.extend([0u8; 40]);
+    bytes
+}
 
 #[test]
-fn webp_textures_decode_and_ktx2_ones_fall_back_or_are_left_out() {
+fn webp_textures_decode_and_dds_ones_fall_back_or_are_left_out() {
     let (texels, webp) = encoded(image::ImageFormat::WebP);
     let (_, png) = encoded(image::ImageFormat::Png);
     let packed: Vec<u32> = texels.pixels().map(|p| u32::from_le_bytes(p.0)).collect();
@@ -376,34 +389,63 @@ fn webp_textures_decode_and_ktx2_ones_fall_back_or_are_left_out() {
     );
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
 
-    // KTX2 with a PNG fallback: the fallback, and a word that KTX2 is not decoded.
+    // DDS with a PNG fallback: the fallback, and a word that DDS is not decoded.
     let doc = textured_quad(
-        &[("image/ktx2", KTX2.to_vec()), ("image/png", png)],
-        json!({"source": 1, "extensions": {"KHR_texture_basisu": {"source": 0}}}),
-        &["KHR_texture_basisu"],
+        &[("image/vnd-ms.dds", DDS.to_vec()), ("image/png", png)],
+        json!({"source": 1, "extensions": {"MSFT_texture_dds": {"source": 0}}}),
+        &["MSFT_texture_dds"],
     );
-    let scene = Scene::load_gltf(&write("ktx2.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
+    let scene = Scene::load_gltf(&write("dds.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scene.textures[0].texels, packed);
     assert!(
         scene
             .warnings
             .iter()
-            .any(|w| w.contains("KHR_texture_basisu")),
+            .any(|w| w.contains("MSFT_texture_dds")),
         "{:?}",
         scene.warnings
     );
-    // KTX2 alone: the texture left out, said so.
+    // DDS alone: the texture left out, said so.
     let doc = textured_quad(
-        &[("image/ktx2", KTX2.to_vec())],
-        json!({"extensions": {"KHR_texture_basisu": {"source": 0}}}),
-        &["KHR_texture_basisu"],
+        &[("image/vnd-ms.dds", DDS.to_vec())],
+        json!({"extensions": {"MSFT_texture_dds": {"source": 0}}}),
+        &["MSFT_texture_dds"],
     );
-    let scene = Scene::load_gltf(&write("ktx2-only.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
+    let scene = Scene::load_gltf(&write("dds-only.gltf", &doc)).unwrap_or_else(|e| panic!("{e}"));
     assert!(scene.textures.is_empty());
     assert!(
         scene.warnings.iter().any(|w| w.contains("left out")),
         "{:?}",
         scene.warnings
+    );
+}
+
+#[test]
+fn damaged_ktx2_images_are_refused_with_their_path() {
+    let texture = json!({"extensions": {"KHR_texture_basisu": {"source": 0}}});
+    // A header with nothing behind it, one cut short, one far too large.
+    for (bytes, words) in [
+        (ktx2_of(64, 64), "KTX2"),
+        (KTX2_HEADER[..].to_vec(), "cut short"),
+        (ktx2_of(1 << 20, 4), "above the limit"),
+    ] {
+        let doc = textured_quad(
+            &[("image/ktx2", bytes)],
+            texture.clone(),
+            &["KHR_texture_basisu"],
+        );
+        refused("damaged-ktx2.gltf", &doc, "images[0]", words);
+    }
+    let doc = textured_quad(
+        &[("image/ktx2", ktx2_of(4, 4))],
+        json!({"extensions": {"KHR_texture_basisu": {"source": 7}}}),
+        &["KHR_texture_basisu"],
+    );
+    refused(
+        "damaged-ktx2.gltf",
+        &doc,
+        "textures[0].extensions.KHR_texture_basisu.source",
+        "out of range",
     );
 }
 

@@ -169,7 +169,6 @@ fn unsupported_and_broken_files_are_clear_errors() {
     // Each with the command that converts it, where one exists.
     for (extension, hint) in [
         ("KHR_draco_mesh_compression", "gltf-transform/cli copy"),
-        ("KHR_texture_basisu", "ktxdecompress"),
         ("EXT_texture_avif", "gltf-transform/cli png"),
         ("MSFT_unknown_future", "re-export the model without it"),
     ] {

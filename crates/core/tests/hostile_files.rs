@@ -313,3 +313,46 @@ fn a_document_of_too_many_nodes_is_refused() {
     gltf["nodes"][0] = json!({ "mesh": 0 });
     refused(&write(&dir, &gltf), "a million and one nodes", "budget");
 }
+
+#[test]
+fn every_budget_follows_the_memory_ceiling() {
+    use mediancut_core::scene::Budgets;
+    // The default ceiling gives the budgets docs/scenes.md states.
+    let default = Budgets::default();
+    assert_eq!(default, Budgets::for_memory(8 << 30));
+    assert_eq!(default.triangles, 16 << 20);
+    assert_eq!(default.texture_bytes, 4 << 30);
+    assert_eq!(default.external_buffer_bytes, 4 << 30);
+    assert_eq!(default.decoded_bytes, 2 << 30);
+    assert_eq!(default.unbacked_accessor_bytes, 256 << 20);
+
+    // 300 K triangles (3.6 MB of zero indices in a file): fine by
+    // default, above the 131072 triangles of a 64 MiB ceiling, refused
+    // there by name.
+    let dir = scratch("ceiling");
+    let mut gltf = triangle_gltf(&dir);
+    std::fs::write(dir.join("indices.bin"), vec![0u8; 3_600_000]).unwrap();
+    gltf["buffers"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "uri": "indices.bin", "byteLength": 3_600_000 }));
+    gltf["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "buffer": 1, "byteLength": 3_600_000 }));
+    gltf["accessors"].as_array_mut().unwrap().push(
+        json!({ "bufferView": 1, "componentType": 5125, "count": 900_000, "type": "SCALAR" }),
+    );
+    gltf["meshes"][0]["primitives"][0]["indices"] = json!(1);
+    let path = write(&dir, &gltf);
+    Scene::load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+    let small = Budgets::for_memory(64 << 20);
+    let message = Scene::load_gltf_within(&path, &small)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("300000 triangles")
+            && message.contains("above the budget of 131072 (for 64 MiB of memory: --max-memory)"),
+        "{message}"
+    );
+}

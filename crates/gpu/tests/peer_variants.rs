@@ -1,7 +1,8 @@
 //! Our decoders judged by a peer's encoders: shared models put through
 //! glTF-Transform's `quantize` (KHR_mesh_quantization), `meshopt`
 //! (EXT_meshopt_compression with quantization and its filters) and `webp`
-//! (EXT_texture_webp) by `scripts/gltf-transform-variants.sh` render as
+//! (EXT_texture_webp), and Basis Universal's KTX2 encoder (ETC1S and
+//! UASTC, KHR_texture_basisu), by `scripts/gltf-transform-variants.sh`, render as
 //! the originals do, with the same seed; their lossless twins (`meshopt
 //! --level medium`, without filters, against `quantize`; `webp --lossless`
 //! against the PNGs) decode bit for bit to the same triangles and texels;
@@ -21,13 +22,54 @@ use mediancut_core::scene::{Camera, Scene, SceneError, Triangle};
 use mediancut_gpu::Mode;
 
 const MODELS: [&str; 2] = ["CesiumMilkTruck", "WaterBottle"];
-/// Each lossy variant and the relative L1 difference its render may have
-/// from the original's. Measured on lavapipe (2026-12-22): the truck
-/// 0.18 %, 0.26 % and 0.21 %; the bottle 0.22 %, 1.3 % (meshopt's 8-bit
-/// octahedral normals and tangents under its normal map) and 2.5 % (WebP
-/// at quality 80 on its normal and metallic-roughness maps). A texture or
-/// an attribute lost or misread moves a render by tens of percent.
-const VARIANTS: [(&str, f64); 3] = [("quantize", 0.01), ("meshopt", 0.025), ("webp", 0.04)];
+/// Each lossy variant (model, file) and the relative L1 difference its
+/// render may have from the original's. Measured on lavapipe (2026-12-22):
+/// the truck 0.18 %, 0.26 % and 0.21 %; the bottle 0.22 %, 1.3 % (meshopt's
+/// 8-bit octahedral normals and tangents under its normal map), 2.5 % (WebP
+/// at quality 80 on its normal and metallic-roughness maps), and KTX2_ETC1S
+/// and KTX2_UASTC below. A texture or an attribute lost or misread moves a
+/// render by tens of percent.
+fn variants() -> Vec<(&'static str, String, f64)> {
+    let mut all = Vec::new();
+    for name in MODELS {
+        for (variant, tolerance) in [("quantize", 0.01), ("meshopt", 0.025), ("webp", 0.04)] {
+            all.push((name, format!("{name}-{variant}.glb"), tolerance));
+        }
+    }
+    // Basis Universal's encoder on the bottle's PNGs (scripts/ktx2-variant.py).
+    all.push((
+        "WaterBottle",
+        "WaterBottle-ktx2-etc1s.gltf".into(),
+        KTX2_ETC1S,
+    ));
+    all.push((
+        "WaterBottle",
+        "WaterBottle-ktx2-uastc.gltf".into(),
+        KTX2_UASTC,
+    ));
+    all
+}
+
+/// The KTX2 variants' tolerances. Measured on lavapipe (2026-12-22):
+/// ETC1S (Basis' small, lossy codec) 3.6 %, UASTC 0.27 %.
+const KTX2_ETC1S: f64 = 0.06;
+const KTX2_UASTC: f64 = 0.01;
+/// Their textures' mean texel error bounds, in 8-bit steps a channel
+/// (alpha included). Measured: UASTC 0.06 to 0.20, ETC1S 0 to 1.56; a
+/// swapped channel or a texture from the wrong slot is tens of steps.
+const KTX2_UASTC_TEXELS: f64 = 0.5;
+const KTX2_ETC1S_TEXELS: f64 = 3.0;
+
+/// The mean absolute difference of two textures' texels, in 8-bit steps
+/// over every channel.
+fn texel_error(a: &mediancut_core::scene::Texture, b: &mediancut_core::scene::Texture) -> f64 {
+    let bytes = |t: &mediancut_core::scene::Texture| -> Vec<u8> {
+        t.texels.iter().flat_map(|p| p.to_le_bytes()).collect()
+    };
+    let (a, b) = (bytes(a), bytes(b));
+    let sum: u64 = a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y) as u64).sum();
+    sum as f64 / a.len().max(1) as f64
+}
 
 fn variants_dir() -> Option<PathBuf> {
     match std::env::var_os("MEDIANCUT_PEER_VARIANTS") {
@@ -101,47 +143,74 @@ fn peer_encoded_variants_render_as_the_originals() {
     let map =
         EnvMap::load(assets().join("env/studio_small_03_1k.hdr")).unwrap_or_else(|e| panic!("{e}"));
     let ctx = context();
-    for name in MODELS {
-        let reference = original(name);
-        let camera = camera(&reference);
-        let expected = render(&ctx, &job(&reference, &map, camera)).image;
+    let mut last: Option<(&str, Scene, Camera, Image)> = None;
+    for (name, file, tolerance) in variants() {
+        // The original's render, once per model.
+        if last.as_ref().is_none_or(|(n, ..)| *n != name) {
+            let reference = original(name);
+            let camera = camera(&reference);
+            let expected = render(&ctx, &job(&reference, &map, camera)).image;
+            last = Some((name, reference, camera, expected));
+        }
+        let Some((_, reference, camera, expected)) = &last else {
+            unreachable!("set above")
+        };
         let (min, max) = reference.bounds();
         let diagonal = (max - min).length();
-        for (variant, tolerance) in VARIANTS {
-            let file = dir.join(format!("{name}-{variant}.glb"));
-            let scene = Scene::load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
-            assert!(
-                scene.warnings.iter().all(|w| !w.contains(variant)),
-                "{}: {:?}",
-                file.display(),
-                scene.warnings
-            );
-            assert_eq!(
-                scene.triangles.len(),
-                reference.triangles.len(),
-                "{}",
-                file.display()
-            );
-            // Quantized positions: within a few 2^-14 of the box (glTF-Transform's default 14 bits).
-            let (vmin, vmax) = scene.bounds();
-            let moved = (vmin - min).length().max((vmax - max).length()) / diagonal;
-            assert!(moved < 1e-3, "{}: bounds moved {moved}", file.display());
-            let sizes = |s: &Scene| {
-                s.textures
-                    .iter()
-                    .map(|t| (t.width, t.height))
-                    .collect::<Vec<_>>()
-            };
-            assert_eq!(sizes(&scene), sizes(&reference), "{}", file.display());
-            let image = render(&ctx, &job(&scene, &map, camera)).image;
-            let l1 = relative_l1(&expected, &image);
-            println!("{name} {variant}: relative L1 difference {l1:.5}");
-            assert!(
-                l1 < tolerance,
-                "{}: relative L1 difference {l1}, above {tolerance}",
-                file.display()
-            );
+        let file = dir.join(file);
+        let scene = Scene::load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+        // No word of the encoding: only what the original is warned about.
+        let new: Vec<&String> = scene
+            .warnings
+            .iter()
+            .filter(|w| !reference.warnings.contains(w))
+            .collect();
+        assert!(new.is_empty(), "{}: {new:?}", file.display());
+        assert_eq!(
+            scene.triangles.len(),
+            reference.triangles.len(),
+            "{}",
+            file.display()
+        );
+        // Quantized positions: within a few 2^-14 of the box (glTF-Transform's default 14 bits).
+        let (vmin, vmax) = scene.bounds();
+        let moved = (vmin - min).length().max((vmax - max).length()) / diagonal;
+        assert!(moved < 1e-3, "{}: bounds moved {moved}", file.display());
+        let sizes = |s: &Scene| {
+            s.textures
+                .iter()
+                .map(|t| (t.width, t.height))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(sizes(&scene), sizes(reference), "{}", file.display());
+        // KTX2: each texture transcoded near its PNG (UASTC within a
+        // step or two; ETC1S coarser), in the texture's own slot.
+        if let Some(bound) = match file.to_string_lossy() {
+            f if f.contains("ktx2-uastc") => Some(KTX2_UASTC_TEXELS),
+            f if f.contains("ktx2-etc1s") => Some(KTX2_ETC1S_TEXELS),
+            _ => None,
+        } {
+            for (i, (t, u)) in reference.textures.iter().zip(&scene.textures).enumerate() {
+                let error = texel_error(t, u);
+                println!(
+                    "{}: texture {i}: {error:.2} steps a channel",
+                    file.display()
+                );
+                assert!(
+                    error < bound,
+                    "{}: texture {i}: {error} steps a channel",
+                    file.display()
+                );
+            }
         }
+        let image = render(&ctx, &job(&scene, &map, *camera)).image;
+        let l1 = relative_l1(expected, &image);
+        println!("{}: relative L1 difference {l1:.5}", file.display());
+        assert!(
+            l1 < tolerance,
+            "{}: relative L1 difference {l1}, above {tolerance}",
+            file.display()
+        );
     }
 }
 

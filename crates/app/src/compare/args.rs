@@ -7,7 +7,7 @@ use mediancut_core::lights::Placement;
 use mediancut_core::partition::Method;
 
 use crate::inputs::{
-    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, SpecularSource, parse_size,
+    CameraArgs, EnvArgs, GpuArgs, LightsPerSample, LookArgs, MemoryArgs, SpecularSource, parse_size,
 };
 
 #[derive(Debug, Args)]
@@ -71,6 +71,8 @@ pub struct CompareArgs {
     pub view: CameraArgs,
     #[command(flatten)]
     pub look: LookArgs,
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     #[command(flatten)]
     pub env_args: EnvArgs,
     /// The report folder (created; finished renders in it are reused).

@@ -81,7 +81,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&runs_dir)
         .map_err(io(&args.output, "cannot create the report folder"))?;
 
-    let inputs = Inputs::load(args.scene.as_deref(), args.look.clay, args.env.as_deref())?;
+    let inputs = Inputs::load(
+        args.scene.as_deref(),
+        args.look.clay,
+        args.env.as_deref(),
+        &args.memory.budgets(),
+    )?;
     let mut prepared = Prepared::new(inputs, &args.view, args.size, &args.gpu)?;
     let (map, sampler) = (&prepared.inputs.map, &prepared.inputs.sampler);
     let (camera, tracer) = (prepared.camera, prepared.tracer);

@@ -6,7 +6,7 @@ use glam::Vec3;
 use mediancut_core::envmap::{EnvMap, EnvTransform};
 use mediancut_core::lights::{CutOptions, LightSet, Placement};
 use mediancut_core::partition::Method;
-use mediancut_core::scene::{Camera, CameraRequest, Scene};
+use mediancut_core::scene::{Budgets, Camera, CameraRequest, Scene};
 use mediancut_gpu::abi::MAX_IMAGE_SIDE;
 use mediancut_gpu::{Tracer, TracerChoice, wgpu};
 
@@ -203,6 +203,50 @@ pub struct GpuArgs {
     /// Seed of the random numbers (compare's reference uses another, independent one).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+}
+
+/// The memory a scene may take while it loads (`render`, `view`, `compare`).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct MemoryArgs {
+    /// The memory one scene may take while it loads: its triangles,
+    /// buffers and textures, each budget derived from this (docs/scenes.md).
+    /// A file that declares more is refused before anything is allocated
+    /// from it. SIZE is bytes or a number with K, M, G or T (binary units:
+    /// 8G = 8GiB = 8 x 2^30 bytes).
+    #[arg(long, value_name = "SIZE", value_parser = parse_bytes, default_value = "8GiB")]
+    pub max_memory: u64,
+}
+
+impl MemoryArgs {
+    pub fn budgets(&self) -> Budgets {
+        Budgets::for_memory(self.max_memory)
+    }
+}
+
+/// `--max-memory`'s SIZE: bytes, or a number (a fraction allowed) with a
+/// binary unit, K, M, G or T, optionally followed by `iB` or `B`; at least
+/// 1 MiB.
+pub fn parse_bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let digits = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(digits);
+    let bad = || format!("'{s}' is not a size (bytes, or a number with K, M, G or T)");
+    let number: f64 = number.parse().map_err(|_| bad())?;
+    let shift = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 0,
+        "K" | "KB" | "KIB" => 10,
+        "M" | "MB" | "MIB" => 20,
+        "G" | "GB" | "GIB" => 30,
+        "T" | "TB" | "TIB" => 40,
+        _ => return Err(bad()),
+    };
+    let bytes = number * (1u64 << shift) as f64;
+    if !bytes.is_finite() || bytes < (1u64 << 20) as f64 || bytes >= u64::MAX as f64 {
+        return Err(format!("'{s}': the memory must be at least 1 MiB"));
+    }
+    Ok(bytes as u64)
 }
 
 /// The scene's look (`render` and `compare`): clay and exposure.

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use mediancut_core::envmap::{EnvMap, EnvMapError, EnvTransform};
 use mediancut_core::lights::{CutOptions, LightSet, cut_lights};
-use mediancut_core::scene::{Scene, SceneError, default_scene};
+use mediancut_core::scene::{Budgets, Scene, SceneError, default_scene};
 use mediancut_core::sky::default_sky;
 
 use crate::error::{AppError, Result};
@@ -13,10 +13,10 @@ use crate::error::{AppError, Result};
 /// Width of the built-in sky when no map is given.
 pub const DEFAULT_SKY_WIDTH: u32 = 1024;
 
-/// The scene at `path`, or the built-in scene.
-pub fn read_scene(path: Option<&Path>) -> Result<Scene, SceneError> {
+/// The scene at `path` within `budgets`, or the built-in scene.
+pub fn read_scene(path: Option<&Path>, budgets: &Budgets) -> Result<Scene, SceneError> {
     match path {
-        Some(p) => Scene::load_gltf(p),
+        Some(p) => Scene::load_gltf_within(p, budgets),
         None => Ok(default_scene()),
     }
 }
@@ -30,8 +30,8 @@ pub fn read_map(path: Option<&Path>) -> Result<EnvMap, EnvMapError> {
 }
 
 /// [`read_scene`], its warnings printed once.
-pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
-    let scene = read_scene(path)?;
+pub fn load_scene(path: Option<&Path>, budgets: &Budgets) -> Result<Scene> {
+    let scene = read_scene(path, budgets)?;
     for w in &scene.warnings {
         eprintln!("warning: {}: {w}", scene.name);
     }
@@ -48,8 +48,8 @@ pub fn load_map(path: Option<&Path>) -> Result<EnvMap> {
 }
 
 /// Read the scene and apply `--clay` (checked by [`LookArgs::check`]).
-pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>) -> Result<Scene> {
-    let mut scene = load_scene(path)?;
+pub fn load_scene_as(path: Option<&Path>, clay: Option<f32>, budgets: &Budgets) -> Result<Scene> {
+    let mut scene = load_scene(path, budgets)?;
     if let Some(albedo) = clay {
         scene.make_clay(albedo);
     }

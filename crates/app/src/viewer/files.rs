@@ -94,7 +94,7 @@ impl ViewerApp {
             .unwrap_or("")
             .to_ascii_lowercase();
         match ext.as_str() {
-            "gltf" | "glb" => match read_scene(Some(path)) {
+            "gltf" | "glb" => match read_scene(Some(path), &self.budgets) {
                 Ok(scene) => {
                     self.panels.log.extend(
                         scene

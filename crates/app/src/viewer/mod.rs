@@ -82,6 +82,8 @@ pub struct ViewerApp {
     pub view: View,
     pub pace: Pace,
     pub panels: Panels,
+    /// What a scene opened or dropped may take (`--max-memory`).
+    budgets: mediancut_core::scene::Budgets,
 }
 
 impl ViewerApp {
@@ -102,7 +104,7 @@ impl ViewerApp {
         // Start from the files given, falling back to the built-ins with
         // every error shown: the app always opens.
         let mut errors = Vec::new();
-        let scene = read_scene(options.scene.as_deref()).unwrap_or_else(|e| {
+        let scene = read_scene(options.scene.as_deref(), &options.budgets).unwrap_or_else(|e| {
             errors.push(format!("{e}; showing the built-in scene"));
             default_scene()
         });
@@ -190,6 +192,7 @@ impl ViewerApp {
                 figure: None,
                 dialog: None,
             },
+            budgets: options.budgets,
         };
         // The lights were cut above, once; the scene follows on the first frame.
         app.lanes

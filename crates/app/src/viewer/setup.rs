@@ -22,6 +22,8 @@ pub struct ViewerOptions {
     pub prefer_cpu: bool,
     /// Render resolution.
     pub size: Option<(u32, u32)>,
+    /// What a scene opened may take (`--max-memory`).
+    pub budgets: mediancut_core::scene::Budgets,
 }
 
 /// The wgpu setup the app asks eframe for: Vulkan (or `WGPU_BACKEND`), the

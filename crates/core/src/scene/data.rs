@@ -3,8 +3,9 @@
 //! URIs and regular files only (read with the bound of [`crate::files`]);
 //! `EXT_meshopt_compression` views decoded into their fallback buffers by
 //! meshoptimizer's own decoders; images decoded by the `image` crate
-//! (PNG, JPEG and, for `EXT_texture_webp`, WebP) within the limits the
-//! validator checked in their headers.
+//! (PNG, JPEG and, for `EXT_texture_webp`, WebP) or, for
+//! `KHR_texture_basisu`, transcoded from KTX2 by the `basisu` crate,
+//! within the limits the validator checked in their headers.
 //!
 //! Everything here runs after [`super::validate`]: indices are in range
 //! and views lie within their buffers, so what remains to check is what
@@ -18,9 +19,10 @@ use serde::Deserialize;
 
 use super::validate::{MAX_IMAGE_SIDE, Problem, resolve_uri};
 
-/// The image formats we do not decode; their textures fall back to the
-/// texture's `source` or are left out with a warning.
+/// KTX2's identifier: `KHR_texture_basisu` images, transcoded by `basisu`.
 const KTX2_MAGIC: &[u8] = b"\xABKTX 20\xBB\r\n\x1A\n";
+/// DDS (`MSFT_texture_dds`), which we do not decode: its textures fall
+/// back to their `source` or are left out with a warning.
 const DDS_MAGIC: &[u8] = b"DDS ";
 
 /// A glTF document's buffers, each exactly as long as it declares (or
@@ -273,19 +275,56 @@ fn decode(m: &Meshopt, source: &[u8]) -> Result<Vec<u8>, i32> {
     Ok(bytes)
 }
 
-/// Whether an image is in a format we do not decode (KTX2, DDS), by its
-/// MIME type or its bytes.
+/// Whether an image is in a format we do not decode (DDS), by its MIME
+/// type or its bytes.
 pub fn undecoded_format(im: &json::Image, bytes: &[u8]) -> bool {
-    im.mime_type
-        .as_ref()
-        .is_some_and(|m| m.0 == "image/ktx2" || m.0 == "image/vnd-ms.dds")
-        || bytes.starts_with(KTX2_MAGIC)
-        || bytes.starts_with(DDS_MAGIC)
+    !is_ktx2(bytes)
+        && (im
+            .mime_type
+            .as_ref()
+            .is_some_and(|m| m.0 == "image/vnd-ms.dds")
+            || bytes.starts_with(DDS_MAGIC))
 }
 
-/// Each image of the document decoded; `None` for a format we do not
-/// decode (KTX2, DDS), which the caller warns about where a texture would
-/// have used it.
+/// Whether `bytes` are a KTX2 file (by its identifier).
+pub fn is_ktx2(bytes: &[u8]) -> bool {
+    bytes.starts_with(KTX2_MAGIC)
+}
+
+/// A KTX2 file's base width and height, from its header (`pixelWidth`
+/// and `pixelHeight`, after the identifier, vkFormat and typeSize).
+pub fn ktx2_dimensions(bytes: &[u8]) -> Option<(u32, u32)> {
+    let word = |at: usize| Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?));
+    is_ktx2(bytes).then_some(())?;
+    Some((word(20)?, word(24)?))
+}
+
+/// A KTX2 image's base level transcoded to RGBA8 by the `basisu` crate
+/// (Basis Universal's ETC1S and UASTC payloads, as KHR_texture_basisu
+/// requires), after its header's size was checked against our limit.
+fn transcode_ktx2(bytes: &[u8]) -> Result<::image::DynamicImage, String> {
+    let (w, h) = ktx2_dimensions(bytes).ok_or("a KTX2 file cut short in its header")?;
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        return Err(format!(
+            "a KTX2 image of {w}x{h} texels (each side from 1 to {MAX_IMAGE_SIDE})"
+        ));
+    }
+    let transcoder = basisu::Transcoder::new(bytes)
+        .map_err(|e| format!("a KTX2 image Basis Universal cannot read ({e:?})"))?;
+    if transcoder.base_dimensions() != (w, h) {
+        return Err("a KTX2 image whose header disagrees with itself".into());
+    }
+    let rgba = transcoder
+        .transcode(0, basisu::TargetFormat::Rgba32, basisu::DecodeFlags::NONE)
+        .map_err(|e| format!("a KTX2 image that does not transcode ({e:?})"))?;
+    ::image::RgbaImage::from_raw(w, h, rgba)
+        .map(::image::DynamicImage::ImageRgba8)
+        .ok_or_else(|| "a KTX2 image that transcodes to the wrong size".into())
+}
+
+/// Each image of the document decoded (PNG, JPEG, WebP, KTX2); `None`
+/// for a format we do not decode (DDS), which the caller warns about where
+/// a texture would have used it.
 pub fn images(
     root: &json::Root,
     buffers: &[Vec<u8>],
@@ -323,6 +362,10 @@ pub fn images(
         };
         if undecoded_format(im, &bytes) {
             images.push(None);
+            continue;
+        }
+        if is_ktx2(&bytes) {
+            images.push(Some(transcode_ktx2(&bytes).map_err(problem)?));
             continue;
         }
         let mut reader = ::image::ImageReader::new(std::io::Cursor::new(&bytes))

@@ -11,13 +11,13 @@
 //! accessors included, quantized (KHR_mesh_quantization) or compressed
 //! (EXT_meshopt_compression) ones too; normals (flat shading when absent),
 //! tangents, TEXCOORD_0 and COLOR_0; glTF's metallic-roughness material
-//! with its textures (PNG, JPEG, WebP), normal maps, emission, ior and
+//! with its textures (PNG, JPEG, WebP, KTX2), normal maps, emission, ior and
 //! specular; perspective cameras. Buffers and images are read by
 //! [`super::data`], after [`super::validate`].
 //!
 //! What is not: points and lines are skipped with a warning; orthographic
 //! cameras are skipped with a warning; files that require an extension we
-//! do not implement (Draco, KTX2, ...) are refused with an error that says
+//! do not implement (Draco, AVIF, ...) are refused with an error that says
 //! so and names the command that converts them (docs/scenes.md).
 
 use std::path::{Path, PathBuf};
@@ -40,6 +40,7 @@ const KNOWN_EXTENSIONS: &[&str] = &[
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
     "EXT_texture_webp",
+    "KHR_texture_basisu",
 ];
 
 /// For an extension we cannot honour, what turns the file into one we read.
@@ -50,7 +51,6 @@ fn conversion_hint(extension: &str) -> String {
         "KHR_draco_mesh_compression" => {
             format!("decode it with glTF-Transform (`{copy}`), or compress with meshopt instead, which mediancut reads")
         }
-        "KHR_texture_basisu" => "decompress its KTX2 textures (`npx @gltf-transform/cli ktxdecompress IN.glb OUT.glb`, which needs KTX-Software) or export PNG, JPEG or WebP textures".into(),
         "EXT_texture_avif" => "convert its textures (`npx @gltf-transform/cli png IN.glb OUT.glb`) or export PNG, JPEG or WebP textures".into(),
         _ => "re-export the model without it".into(),
     }
@@ -61,15 +61,29 @@ impl Scene {
     /// ([`super::validate`]); a panic anywhere inside (the glTF crate's, or
     /// a bug of ours) becomes an error naming the file.
     pub fn load_gltf(path: &Path) -> Result<Self, SceneError> {
-        crate::guard::catch_panic(|| Self::load_gltf_checked(path)).unwrap_or_else(|message| {
-            Err(SceneError::ImporterPanic {
-                path: path.to_owned(),
-                message,
-            })
-        })
+        Self::load_gltf_within(path, &super::validate::Budgets::default())
     }
 
-    fn load_gltf_checked(path: &Path) -> Result<Self, SceneError> {
+    /// [`Scene::load_gltf`] within `budgets` (the default's are for 8 GiB
+    /// of memory).
+    pub fn load_gltf_within(
+        path: &Path,
+        budgets: &super::validate::Budgets,
+    ) -> Result<Self, SceneError> {
+        crate::guard::catch_panic(|| Self::load_gltf_checked(path, budgets)).unwrap_or_else(
+            |message| {
+                Err(SceneError::ImporterPanic {
+                    path: path.to_owned(),
+                    message,
+                })
+            },
+        )
+    }
+
+    fn load_gltf_checked(
+        path: &Path,
+        budgets: &super::validate::Budgets,
+    ) -> Result<Self, SceneError> {
         let gltf_error = |e: gltf::Error| SceneError::Gltf {
             path: path.to_owned(),
             message: e.to_string(),
@@ -106,6 +120,7 @@ impl Scene {
                 blob: header.blob.as_deref(),
                 dir,
             },
+            budgets,
         )
         .map_err(|problem| super::validate::error(path, problem))?;
         // The glTF crate's own checks (required fields, enumerations), but
@@ -148,10 +163,11 @@ impl Scene {
                 | "KHR_materials_specular"
                 | "KHR_mesh_quantization"
                 | "EXT_meshopt_compression"
-                | "EXT_texture_webp" => {}
+                | "EXT_texture_webp"
+                | "KHR_texture_basisu" => {}
                 // Only ever optional here (a required one was refused):
                 // the textures' PNG or JPEG fallbacks are used.
-                "KHR_texture_basisu" | "EXT_texture_avif" | "MSFT_texture_dds" => scene.warnings.push(format!(
+                "EXT_texture_avif" | "MSFT_texture_dds" => scene.warnings.push(format!(
                     "{extension} images are not decoded: textures use their fallback image where they have one"
                 )),
                 other => scene.warnings.push(format!(
@@ -376,18 +392,23 @@ fn push_texture(
         gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
         gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
     };
-    // EXT_texture_webp's image first, then the texture's own source (the
-    // fallback of a KTX2 or other texture we do not decode).
+    // EXT_texture_webp's or KHR_texture_basisu's image first, then the
+    // texture's own source (the fallback of a texture we do not decode).
     let decoded = |i: usize| images.get(i).and_then(Option::as_ref);
-    let webp = tex
-        .extensions()
-        .and_then(|e| e.get("EXT_texture_webp"))
-        .and_then(|w| w.get("source"))
-        .and_then(serde_json::Value::as_u64)
-        .and_then(|i| decoded(i as usize));
-    let Some(image) = webp.or_else(|| tex.source().and_then(|s| decoded(s.index()))) else {
+    let from = |extension: &str| {
+        tex.extensions()
+            .and_then(|e| e.get(extension))
+            .and_then(|w| w.get("source"))
+            .and_then(serde_json::Value::as_u64)
+            .and_then(|i| decoded(i as usize))
+    };
+    let image = super::validate::IMAGE_EXTENSIONS
+        .iter()
+        .find_map(|e| from(e))
+        .or_else(|| tex.source().and_then(|s| decoded(s.index())));
+    let Some(image) = image else {
         scene.warnings.push(format!(
-            "texture {} ({what}) has no image in a format mediancut decodes (PNG, JPEG, WebP): it is left out",
+            "texture {} ({what}) has no image in a format mediancut decodes (PNG, JPEG, WebP, KTX2): it is left out",
             tex.index()
         ));
         return None;

@@ -465,6 +465,7 @@ impl Scene {
 pub use camera::{Camera, CameraError, CameraRequest};
 pub use import::{generate_tangents, referenced_files};
 pub use shapes::default_scene;
+pub use validate::Budgets;
 
 #[cfg(test)]
 mod tests {

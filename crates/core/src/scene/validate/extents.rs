@@ -7,9 +7,6 @@ use super::images::{data_uri_length, resolve_uri};
 use super::{BufferSources, Validator};
 use crate::scene::data::Meshopt;
 
-/// The most bytes `EXT_meshopt_compression` may decode into: 2 GiB.
-pub const MAX_DECODED_BYTES: u64 = 2 << 30;
-
 impl Validator<'_> {
     /// Accessors within their views, views within their buffers, buffers
     /// within the bytes behind them: all in u64, before anything is read.
@@ -51,20 +48,22 @@ impl Validator<'_> {
                 _ => {}
             }
         }
-        if external > crate::files::MAX_FILE_BYTES {
+        let budgets = self.budgets;
+        if external > budgets.external_buffer_bytes {
             self.problem(
                 "buffers",
                 format!(
-                    "its external buffers' files hold {external} bytes together, above the budget of {}",
-                    crate::files::MAX_FILE_BYTES
+                    "its external buffers' files hold {external} bytes together, {}",
+                    budgets.above(budgets.external_buffer_bytes)
                 ),
             );
         }
-        if fallback > MAX_DECODED_BYTES {
+        if fallback > budgets.decoded_bytes {
             self.problem(
                 "buffers",
                 format!(
-                    "its EXT_meshopt_compression fallback buffers hold {fallback} bytes together, above the budget of {MAX_DECODED_BYTES}"
+                    "its EXT_meshopt_compression fallback buffers hold {fallback} bytes together, {}",
+                    budgets.above(budgets.decoded_bytes)
                 ),
             );
         }

@@ -5,11 +5,6 @@ use std::path::{Path, PathBuf};
 
 use super::{BufferSources, MAX_IMAGE_SIDE, Validator};
 
-/// The most bytes the textures may decode to: 4 GiB (three 8K textures
-/// take 1.8 GiB; the GPU's own limit, one storage binding for all the
-/// packed texels, is lower on most adapters).
-pub const MAX_TEXTURE_BYTES: u64 = 4 << 30;
-
 impl Validator<'_> {
     /// Each image's dimensions from its header, before anything decodes it.
     pub(super) fn images(&mut self, sources: &BufferSources) {
@@ -49,8 +44,18 @@ impl Validator<'_> {
             };
             let Some(bytes) = bytes else { continue };
             let at = format!("images[{i}]");
-            // KTX2 and DDS are not decoded: their textures fall back or go.
+            // DDS is not decoded: its textures fall back or go.
             if crate::scene::data::undecoded_format(im, &bytes) {
+                continue;
+            }
+            if crate::scene::data::is_ktx2(&bytes) {
+                match crate::scene::data::ktx2_dimensions(&bytes) {
+                    Some((w, h)) => {
+                        self.image_size(&at, w, h);
+                        sizes[i] = Some((w, h));
+                    }
+                    None => self.problem(at, "a KTX2 file cut short in its header"),
+                }
                 continue;
             }
             let reader =
@@ -70,7 +75,9 @@ impl Validator<'_> {
     /// The bytes the importer decodes the images to (RGBA, 4 bytes a texel
     /// for 8-bit images), plus the packed RGBA8 mip chain (4/3 of the
     /// texels) that each material's use of a texture gets, within
-    /// [`MAX_TEXTURE_BYTES`]: a small file may name one huge image from a
+    /// the texture budget ([`super::Budgets`]; three 8K textures take 1.8
+    /// GiB, and the GPU's own limit, one storage binding for all the packed
+    /// texels, is lower on most adapters): a small file may name one huge image from a
     /// thousand materials.
     fn texture_budget(&mut self, sizes: &[Option<(u32, u32)>]) {
         let r = self.root;
@@ -97,11 +104,12 @@ impl Validator<'_> {
                 bytes = bytes.saturating_add(image.map_or(0, |i| 4 * texels(i) * 4 / 3));
             }
         }
-        if bytes > MAX_TEXTURE_BYTES {
+        if bytes > self.budgets.texture_bytes {
             self.problem(
                 "images",
                 format!(
-                    "the textures decode to {bytes} bytes (each image, and each material's use of one), above the budget of {MAX_TEXTURE_BYTES}"
+                    "the textures decode to {bytes} bytes (each image, and each material's use of one), {}",
+                    self.budgets.above(self.budgets.texture_bytes)
                 ),
             );
         }
@@ -115,6 +123,19 @@ impl Validator<'_> {
         if let Err(e) = crate::files::regular_file_len(path) {
             self.problem(at, format!("{}: {e}", path.display()));
             return None;
+        }
+        // A KTX2 file's size is in its header; any other's the image crate reads.
+        let mut head = [0u8; 28];
+        let head_len = std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
+            .unwrap_or(0);
+        if crate::scene::data::is_ktx2(&head[..head_len]) {
+            let size = crate::scene::data::ktx2_dimensions(&head[..head_len]);
+            match size {
+                Some((w, h)) => self.image_size(&at, w, h),
+                None => self.problem(at, "a KTX2 file cut short in its header"),
+            }
+            return size;
         }
         let reader = ::image::ImageReader::open(path).and_then(|r| r.with_guessed_format());
         match reader.map(|r| r.into_dimensions()) {

@@ -202,22 +202,14 @@ impl Validator<'_> {
         }
         for (i, t) in r.textures.iter().enumerate() {
             // A texture may lack `source` only where an extension gives one.
-            let webp = t
-                .extensions
-                .as_ref()
-                .and_then(|e| e.others.get("EXT_texture_webp"));
-            if let Some(w) = webp {
-                match w.get("source").and_then(serde_json::Value::as_u64) {
-                    Some(s) => self.index(
-                        format!("textures[{i}].extensions.EXT_texture_webp.source"),
-                        s as usize,
-                        "images",
-                        r.images.len(),
-                    ),
-                    None => self.problem(
-                        format!("textures[{i}].extensions.EXT_texture_webp.source"),
-                        "is missing or not an index",
-                    ),
+            for extension in super::IMAGE_EXTENSIONS {
+                let Some(e) = t.extensions.as_ref().and_then(|e| e.others.get(extension)) else {
+                    continue;
+                };
+                let at = format!("textures[{i}].extensions.{extension}.source");
+                match e.get("source").and_then(serde_json::Value::as_u64) {
+                    Some(s) => self.index(at, s as usize, "images", r.images.len()),
+                    None => self.problem(at, "is missing or not an index"),
                 }
             }
             let others = t.extensions.as_ref().map_or(0, |e| e.others.len());

@@ -23,8 +23,8 @@ mod indices;
 mod nodes;
 mod types;
 
-pub use budgets::{MAX_NODES, MAX_SCENE_TRIANGLES, MAX_UNBACKED_ACCESSOR_BYTES};
-pub use images::{MAX_TEXTURE_BYTES, data_uri_bytes, resolve_uri};
+pub use budgets::{Budgets, MAX_NODES, human_bytes};
+pub use images::{data_uri_bytes, resolve_uri};
 
 /// The largest image side we decode (its header is read first).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -50,10 +50,16 @@ pub struct BufferSources<'a> {
     pub dir: &'a Path,
 }
 
-/// Check `root` (from the file at `dir`); the first problem found.
-pub fn validate(root: &json::Root, sources: &BufferSources) -> Result<(), Problem> {
+/// Check `root` (from the file at `dir`) within `budgets`; the first
+/// problem found.
+pub fn validate(
+    root: &json::Root,
+    sources: &BufferSources,
+    budgets: &Budgets,
+) -> Result<(), Problem> {
     let mut v = Validator {
         root,
+        budgets: *budgets,
         problems: Vec::new(),
     };
     v.indices();
@@ -79,6 +85,7 @@ pub fn validate(root: &json::Root, sources: &BufferSources) -> Result<(), Proble
 
 struct Validator<'a> {
     root: &'a json::Root,
+    budgets: Budgets,
     problems: Vec<Problem>,
 }
 
@@ -107,21 +114,28 @@ impl Validator<'_> {
     }
 }
 
-/// The image a texture shows: `EXT_texture_webp`'s source where it has
-/// one (we decode WebP), else its own `source` (absent only where an
-/// extension gives one).
+/// The image a texture shows: `EXT_texture_webp`'s or
+/// `KHR_texture_basisu`'s source where it has one (we decode WebP and
+/// KTX2), else its own `source` (absent only where an extension gives one).
 pub fn texture_image(t: &json::Texture) -> Option<usize> {
-    let webp = t
-        .extensions
-        .as_ref()
-        .and_then(|e| e.others.get("EXT_texture_webp"))
-        .and_then(|w| w.get("source"))
-        .and_then(serde_json::Value::as_u64);
-    webp.map(|w| w as usize).or_else(|| {
-        let source = t.source.value();
-        (source != u32::MAX as usize).then_some(source)
-    })
+    let from = |extension: &str| {
+        t.extensions
+            .as_ref()
+            .and_then(|e| e.others.get(extension))
+            .and_then(|w| w.get("source"))
+            .and_then(serde_json::Value::as_u64)
+            .map(|s| s as usize)
+    };
+    from("EXT_texture_webp")
+        .or_else(|| from("KHR_texture_basisu"))
+        .or_else(|| {
+            let source = t.source.value();
+            (source != u32::MAX as usize).then_some(source)
+        })
 }
+
+/// The texture extensions that give a texture its image (we decode both).
+pub const IMAGE_EXTENSIONS: [&str; 2] = ["EXT_texture_webp", "KHR_texture_basisu"];
 
 /// The error for a problem in the file at `path`.
 pub fn error(path: &Path, problem: Problem) -> super::SceneError {
