@@ -13,7 +13,6 @@ MEDIANCUT_FUZZ_DIR.)
 """
 import base64
 import json
-import os
 import shutil
 import struct
 import subprocess
@@ -164,11 +163,6 @@ def main():
             # Small enough to mutate at speed.
             if f.suffix in (".hdr", ".exr") and f.stat().st_size < 4_000_000:
                 shutil.copy(f, m / f.name)
-    # glTF-Transform's variants (.ci/run makes them): quantized, meshopt and WebP files.
-    variants = os.environ.get("MEDIANCUT_PEER_VARIANTS")
-    if variants and Path(variants).is_dir():
-        for f in sorted(Path(variants).glob("*.glb")):
-            shutil.copy(f, g / f.name)
     print(f"seeds: {sum(1 for _ in corpus.rglob('*') if _.is_file())} files in {corpus}")
 
 

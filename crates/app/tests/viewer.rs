@@ -484,3 +484,33 @@ fn a_hostile_file_dropped_is_refused_and_the_scene_kept() {
         h.get_by_label_contains("error:");
     }
 }
+
+#[test]
+fn a_lost_device_keeps_the_window_and_says_so() {
+    let mut h = harness((64, 48));
+    run_until_samples(&mut h, 2);
+    h.state().lose_device_for_tests();
+    // wgpu reports the loss once the work in flight is done: within a few
+    // frames. Then frames go on, no panic, no hang, and every one says the
+    // device was lost, not what failed after it.
+    let said = |h: &Harness<'_, ViewerApp>| {
+        h.state()
+            .panels
+            .error
+            .as_ref()
+            .is_some_and(|e| e.contains("device was lost"))
+    };
+    for _ in 0..50 {
+        h.step();
+        if said(&h) {
+            break;
+        }
+    }
+    for _ in 0..5 {
+        assert!(said(&h), "{:?}", h.state().panels.error);
+        h.step();
+    }
+    h.get_by_label_contains("device was lost");
+    // The scene and the map are still there, to save or reopen elsewhere.
+    assert_eq!(h.state().inputs.scene.name, "built-in scene");
+}

@@ -18,6 +18,13 @@ use super::{
 };
 
 impl ViewerApp {
+    /// Lose the GPU device, as a driver reset or a removed GPU would (for
+    /// the fault tests: wgpu's `Device::destroy`).
+    #[doc(hidden)]
+    pub fn lose_device_for_tests(&self) {
+        self.gpu.device.destroy();
+    }
+
     /// Samples per pixel accumulated so far (0 once a change has asked for a restart).
     pub fn samples(&self) -> u32 {
         if self.pace.restart || self.pace.scene_dirty {

@@ -187,7 +187,41 @@ pub struct Renderer {
     frame: Frame,
     counter: RayCounter,
     /// Why the device was lost, once wgpu says it was.
-    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    lost: LostFlag,
+}
+
+/// Why a device was lost, once wgpu says so.
+type LostFlag = std::sync::Arc<std::sync::Mutex<Option<String>>>;
+
+/// The lost-flag of `device`, one a device and shared by every renderer on
+/// it: wgpu keeps a single device-lost callback a device, so a callback
+/// for each renderer would leave all but the last one deaf (the viewer has
+/// a renderer for each lane).
+fn lost_flag(device: &wgpu::Device) -> LostFlag {
+    use std::sync::{Arc, Mutex, PoisonError};
+    static FLAGS: Mutex<Vec<(wgpu::Device, LostFlag)>> = Mutex::new(Vec::new());
+    let mut flags = FLAGS.lock().unwrap_or_else(PoisonError::into_inner);
+    // Devices no renderer uses any more: only the entry and the callback
+    // hold their flag. Dropping the entry lets the device go.
+    flags.retain(|(_, flag)| Arc::strong_count(flag) > 2);
+    if let Some((_, flag)) = flags.iter().find(|(d, _)| d == device) {
+        return flag.clone();
+    }
+    let flag = LostFlag::default();
+    let reported = flag.clone();
+    // A lost device (a driver reset, a GPU removed, Device::destroy) makes
+    // every later call an error that says so, not a silent no-op or an
+    // opaque mapping failure.
+    device.set_device_lost_callback(move |reason, message| {
+        if let Ok(mut slot) = reported.lock() {
+            *slot = Some(match message.is_empty() {
+                true => format!("{reason:?}"),
+                false => format!("{reason:?}: {message}"),
+            });
+        }
+    });
+    flags.push((device.clone(), flag.clone()));
+    flag
 }
 
 impl Renderer {
@@ -256,20 +290,8 @@ impl Renderer {
             uploaded: Uploaded::default(),
             frame: Frame::default(),
             counter: RayCounter::new(device),
-            lost: Default::default(),
+            lost: lost_flag(device),
         };
-        // A lost device (a driver reset, a GPU removed, Device::destroy)
-        // makes every later call an error that says so, not a silent
-        // no-op or an opaque mapping failure.
-        let lost = renderer.lost.clone();
-        device.set_device_lost_callback(move |reason, message| {
-            if let Ok(mut slot) = lost.lock() {
-                *slot = Some(match message.is_empty() {
-                    true => format!("{reason:?}"),
-                    false => format!("{reason:?}: {message}"),
-                });
-            }
-        });
         renderer.warm_up()?;
         Ok(renderer)
     }
@@ -302,8 +324,11 @@ impl Renderer {
         polled
     }
 
-    /// [`RenderError::DeviceLost`] once the device is gone.
+    /// [`RenderError::DeviceLost`] once the device is gone. wgpu reports a
+    /// loss while it maintains the device, so this polls it (without
+    /// waiting) first.
     pub(crate) fn check_lost(&self) -> Result<(), RenderError> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
         match self.lost.lock().ok().and_then(|l| l.clone()) {
             Some(reason) => Err(RenderError::DeviceLost(reason)),
             None => Ok(()),

@@ -71,6 +71,8 @@ impl Renderer {
     /// rays), without waiting: each call returns the count read back by an
     /// earlier call (None until one has arrived) and asks for a fresh one.
     pub fn poll_ray_count(&mut self) -> Option<u64> {
+        // Nothing to count on a lost device (its buffers are gone).
+        self.check_lost().ok()?;
         let settings = self.frame.settings?;
         let shadow = self
             .counter
