@@ -80,7 +80,7 @@ fn golden_with(
         },
     )
     .unwrap();
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, tracer).unwrap();
     r.upload_scene(scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();

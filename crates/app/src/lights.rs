@@ -411,8 +411,12 @@ fn write_gltf_ibl(
     // The map's own frame and units: the glTF light turns and scales them.
     let sh = Sh9::of_map(residual, &EnvTransform::default()).irradiance();
     let context = mediancut_gpu::GpuContext::new(args.adapter.as_deref())?;
-    let mut renderer =
-        mediancut_gpu::Renderer::new(&context.device, &context.queue, mediancut_gpu::Tracer::Bvh)?;
+    let mut renderer = mediancut_gpu::Renderer::new(
+        &context.device,
+        &context.queue,
+        &context.lost,
+        mediancut_gpu::Tracer::Bvh,
+    )?;
     renderer.upload_engine(&GpuRig {
         sun: engine.sun.as_ref().map(|s| EngineSun {
             direction: s.direction,

@@ -155,7 +155,7 @@ fn new_renderer(context: &GpuContext, tracer: Tracer) -> Result<Renderer> {
     let compiling = indicatif::ProgressBar::new_spinner();
     compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
     compiling.enable_steady_tick(std::time::Duration::from_millis(250));
-    let renderer = Renderer::new(&context.device, &context.queue, tracer);
+    let renderer = Renderer::new(&context.device, &context.queue, &context.lost, tracer);
     compiling.finish_and_clear();
     Ok(renderer?)
 }

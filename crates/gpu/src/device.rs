@@ -42,13 +42,46 @@ impl ErrorLog {
     }
 }
 
-/// An instance, adapter, device and queue made for headless work.
+/// Why a device was lost, once wgpu says so (a driver reset, a GPU
+/// removed, `Device::destroy`). Install it once, where the device is made,
+/// and hand it to every renderer on that device: wgpu keeps one lost
+/// callback a device, and a device cannot be told from another made by a
+/// second instance (wgpu compares them by an id each instance counts
+/// afresh), so the watch is passed along rather than looked up.
+#[derive(Debug, Clone, Default)]
+pub struct LostWatch(Arc<Mutex<Option<String>>>);
+
+impl LostWatch {
+    /// Watch `device` for its loss (replacing any earlier watch on it).
+    pub fn install(device: &wgpu::Device) -> Self {
+        let watch = LostWatch::default();
+        let slot = watch.0.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = slot.lock() {
+                *slot = Some(match message.is_empty() {
+                    true => format!("{reason:?}"),
+                    false => format!("{reason:?}: {message}"),
+                });
+            }
+        });
+        watch
+    }
+
+    /// Why the device was lost; `None` while it is not.
+    pub fn reason(&self) -> Option<String> {
+        self.0.lock().ok().and_then(|r| r.clone())
+    }
+}
+
+/// An instance, adapter, device and queue made for headless work, with the
+/// device's watches.
 pub struct GpuContext {
     pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub errors: ErrorLog,
+    pub lost: LostWatch,
 }
 
 impl GpuContext {
@@ -65,12 +98,14 @@ impl GpuContext {
     fn on_adapter(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self, ContextError> {
         let (device, queue) = request_device(&adapter)?;
         let errors = ErrorLog::install(&device);
+        let lost = LostWatch::install(&device);
         Ok(GpuContext {
             instance,
             adapter,
             device,
             queue,
             errors,
+            lost,
         })
     }
 

@@ -89,7 +89,7 @@ fn structured_map() -> EnvMap {
 }
 
 fn engine_renderer(ctx: &GpuContext, rig: &EngineRig) -> Renderer {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     r.upload_engine(rig).unwrap();
     r
 }
@@ -177,7 +177,7 @@ fn settings(mode: Mode, camera: Camera, mis: bool) -> RenderSettings {
 
 /// The ground truth of the same frame (environment mode with MIS).
 fn render_truth(ctx: &GpuContext, scene: &Scene, camera: Camera, map: &EnvMap, spp: u32) -> Image {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     r.upload_scene(scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(map, &EnvSampler::new(map)).unwrap();
@@ -277,7 +277,7 @@ fn cube_sizes_out_of_range_are_refused() {
     let ctx = context();
     let map = EnvMap::uniform(64, 32, [1.0; 3]);
     for size in [0, 3, 48, 2048] {
-        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+        let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
         let error = r
             .upload_engine(&EngineRig {
                 sun: None,

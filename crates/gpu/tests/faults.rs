@@ -1,7 +1,7 @@
 //! Faults mid-render: a device lost between passes (wgpu's
 //! `Device::destroy`) ends the render, the read-back and the next upload
-//! in an error, never in a hang or a panic. Each step runs on a thread
-//! that must answer within a minute.
+//! in an error, never in a hang or a panic, and only on that device. Each
+//! step runs on a thread that must answer within a minute.
 
 mod common;
 
@@ -13,7 +13,7 @@ use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler, EnvTransform};
 use mediancut_core::lights::{CutOptions, cut_lights};
 use mediancut_core::scene::shapes;
-use mediancut_gpu::{Mode, RenderSettings, Renderer, Tracer};
+use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 #[test]
 fn a_lost_device_is_an_error_not_a_hang_or_a_panic() {
@@ -24,7 +24,7 @@ fn a_lost_device_is_an_error_not_a_hang_or_a_panic() {
         let bvh = Bvh::build(&scene.triangles);
         let map = EnvMap::uniform(64, 32, [1.0; 3]);
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default()).unwrap();
-        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+        let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
         r.upload_scene(&scene, &bvh).unwrap();
         r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
         r.upload_lights(&lights).unwrap();
@@ -58,4 +58,54 @@ fn a_lost_device_is_an_error_not_a_hang_or_a_panic() {
             "{what}: the error does not say the device was lost: {message}"
         );
     }
+}
+
+#[test]
+fn a_lost_device_leaves_a_device_of_another_instance_alone() {
+    // Two instances count their devices afresh, so their first devices
+    // compare equal in wgpu: a loss looked up by device would be seen on
+    // both (a viewer test lost its device under a second one that way).
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let lost = context();
+        let kept = context();
+        let scene = shapes::default_scene();
+        let bvh = Bvh::build(&scene.triangles);
+        let map = EnvMap::uniform(64, 32, [1.0; 3]);
+        let renderer = |ctx: &GpuContext| {
+            let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
+            r.upload_scene(&scene, &bvh).unwrap();
+            r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();
+            r.begin(RenderSettings::new(
+                Mode::Environment,
+                scene.cameras[0],
+                32,
+                24,
+            ))
+            .unwrap();
+            r
+        };
+        let mut on_lost = renderer(&lost);
+        let mut on_kept = renderer(&kept);
+        lost.device.destroy();
+        let gone = on_lost
+            .render(1, &mut |_, _| {})
+            .err()
+            .map(|e| e.to_string());
+        let alive = on_kept
+            .render(1, &mut |_, _| {})
+            .and_then(|()| on_kept.read())
+            .map(|out| out.image.width())
+            .map_err(|e| e.to_string());
+        let _ = tx.send((gone, alive));
+    });
+    let (gone, alive) = rx
+        .recv_timeout(Duration::from_secs(60))
+        .expect("a renderer hung (or panicked)");
+    assert!(
+        gone.as_deref()
+            .is_some_and(|m| m.contains("device was lost")),
+        "the destroyed device: {gone:?}"
+    );
+    assert_eq!(alive, Ok(32), "the other instance's device must render on");
 }

@@ -39,7 +39,7 @@ fn render_with(
     light_draws: u32,
     seed: u32,
 ) -> (Image, u64) {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
     r.upload_environment(frame.map, &EnvSampler::new(frame.map))

@@ -27,7 +27,7 @@ struct Bench<'a> {
 impl<'a> Bench<'a> {
     fn new(ctx: &'a GpuContext, scene: &'a Scene, map: &EnvMap, regions: usize) -> Self {
         let sampler = EnvSampler::new(map);
-        let mut renderer = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+        let mut renderer = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
         renderer
             .upload_scene(scene, &Bvh::build(&scene.triangles))
             .unwrap();

@@ -5,6 +5,7 @@
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::scene::{IDENTITY_UV, Material, Scene, Texture, Wrap, shapes};
+use mediancut_gpu::device::LostWatch;
 use mediancut_gpu::{RenderError, Renderer, Tracer};
 
 /// A device on the CPU adapter with the renderer's limits, changed by `change`.
@@ -22,7 +23,7 @@ fn device_with(label: &str, change: impl FnOnce(&mut wgpu::Limits)) -> (wgpu::De
 
 /// The error of a renderer on `device`, which must refuse it.
 fn refusal(device: &wgpu::Device, queue: &wgpu::Queue) -> RenderError {
-    match Renderer::new(device, queue, Tracer::Bvh) {
+    match Renderer::new(device, queue, &LostWatch::install(device), Tracer::Bvh) {
         Ok(_) => panic!("a renderer on a device it should refuse"),
         Err(e) => e,
     }
@@ -54,7 +55,7 @@ fn a_scene_above_the_binding_limit_is_a_clear_error() {
         }],
         ..Default::default()
     };
-    let mut r = Renderer::new(&device, &queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&device, &queue, &LostWatch::install(&device), Tracer::Bvh).unwrap();
     let err = r
         .upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap_err();
@@ -116,7 +117,7 @@ fn a_bvh_that_is_not_a_tree_is_refused_before_upload() {
         .find(|&i| bvh.nodes[i].count == 0)
         .unwrap();
     bvh.nodes[inner].first = 0;
-    let mut r = Renderer::new(&context.device, &context.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&context.device, &context.queue, &context.lost, Tracer::Bvh).unwrap();
     let err = r.upload_scene(&scene, &bvh).unwrap_err();
     assert!(matches!(err, RenderError::InvalidBvh(_)), "{err}");
     assert!(err.to_string().contains("reached twice"), "{err}");

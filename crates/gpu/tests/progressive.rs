@@ -65,7 +65,7 @@ fn stepping_equals_rendering_and_display_equals_tone_mapping() {
             seed: 3,
             ..RenderSettings::new(mode, scene.cameras[0], w, h)
         };
-        let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+        let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
         r.upload_scene(&scene, &Bvh::build(&scene.triangles))
             .unwrap();
         r.upload_environment(&map, &EnvSampler::new(&map)).unwrap();

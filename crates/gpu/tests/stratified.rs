@@ -66,7 +66,7 @@ fn render_run(
     specular_from_map: bool,
     mis_compensation: bool,
 ) -> (Image, u64) {
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
@@ -231,7 +231,7 @@ fn a_sun_split_from_its_map_renders_like_the_map() {
     };
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 1024, false, 1234);
     // The residual map, importance-sampled, plus the sun as delta lights.
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, Tracer::Bvh).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     r.upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap();
     r.upload_environment(&split.residual, &EnvSampler::new(&split.residual))

@@ -12,6 +12,7 @@ use mediancut_core::envmap::EnvSampler;
 use mediancut_core::image::Image;
 use mediancut_core::scene::{CameraRequest, default_scene};
 use mediancut_core::sky::default_sky;
+use mediancut_gpu::device::LostWatch;
 use mediancut_gpu::frame::plan::interleave_for;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer, TracerChoice};
 
@@ -19,7 +20,7 @@ fn render(ctx: &GpuContext, tracer: Tracer, mode: Mode, mis: bool) -> Image {
     let scene = default_scene();
     let map = default_sky(128);
     let sampler = EnvSampler::new(&map);
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, tracer).unwrap();
     assert_eq!(r.tracer(), tracer);
     r.upload_scene(&scene, &Bvh::build(&scene.triangles))
         .unwrap();
@@ -117,7 +118,15 @@ fn ray_queries_on_a_device_without_them_are_a_clear_error() {
             && message.contains(&info.name),
         "{message}"
     );
-    assert!(Renderer::new(&device, &queue, Tracer::RayQuery).is_err());
+    assert!(
+        Renderer::new(
+            &device,
+            &queue,
+            &LostWatch::install(&device),
+            Tracer::RayQuery
+        )
+        .is_err()
+    );
     // Auto and bvh fall back to the BVH there.
     assert_eq!(
         TracerChoice::Auto.resolve(&device, &info).unwrap(),

@@ -90,6 +90,7 @@ impl ViewerApp {
         let lane = Lane::new(
             &self.gpu.device,
             &self.gpu.queue,
+            &self.gpu.lost,
             &self.gpu.egui_renderer,
             self.view.size,
             self.lanes.main.renderer.tracer(),

@@ -10,6 +10,7 @@ use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::lights::LightSet;
 use mediancut_core::scene::Scene;
+use mediancut_gpu::device::LostWatch;
 use mediancut_gpu::wgpu;
 use mediancut_gpu::{RenderError, RenderSettings, Renderer, Tracer};
 
@@ -38,11 +39,12 @@ impl Lane {
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
+        lost: &LostWatch,
         egui_renderer: &EguiRenderer,
         size: (u32, u32),
         tracer: Tracer,
     ) -> Result<Self, RenderError> {
-        let renderer = Renderer::new(device, queue, tracer)?;
+        let renderer = Renderer::new(device, queue, lost, tracer)?;
         let (texture, view) = make_texture(device, size);
         let texture_id =
             egui_renderer

@@ -121,12 +121,13 @@ impl ViewerApp {
         );
         log.extend(map.warnings.iter().map(|w| format!("{}: {w}", map.name)));
         let gpu_errors = mediancut_gpu::device::ErrorLog::install(&device);
+        let lost = mediancut_gpu::device::LostWatch::install(&device);
         // Within the device's texture limit (see `wgpu_setup`).
         let size = options.size.map_or((640, 480), |(w, h)| {
             (w.clamp(1, MAX_TEXTURE_SIDE), h.clamp(1, MAX_TEXTURE_SIDE))
         });
-        let main =
-            Lane::new(&device, &queue, &state.renderer, size, tracer).map_err(|e| e.to_string())?;
+        let main = Lane::new(&device, &queue, &lost, &state.renderer, size, tracer)
+            .map_err(|e| e.to_string())?;
         let home = home_orbit(&scene, size);
         let t = Instant::now();
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())
@@ -139,6 +140,7 @@ impl ViewerApp {
                 egui_renderer: state.renderer.clone(),
                 adapter,
                 errors: gpu_errors,
+                lost,
             },
             lanes: Lanes {
                 main,

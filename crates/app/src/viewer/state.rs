@@ -22,6 +22,8 @@ pub struct Gpu {
     pub adapter: String,
     /// GPU errors that escaped every error scope, shown instead of panicking.
     pub(super) errors: mediancut_gpu::device::ErrorLog,
+    /// Why the device was lost, once it is: every lane's renderer watches it.
+    pub(super) lost: mediancut_gpu::device::LostWatch,
 }
 
 /// The A/B split: the other lighting's lane shown right of a draggable

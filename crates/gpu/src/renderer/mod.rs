@@ -16,7 +16,7 @@ use mediancut_core::scene::Camera;
 
 use crate::abi::{ACCUMULATOR_HEADER_BYTES, GpuEnvLayout, GpuParams, MAX_IMAGE_SIDE};
 use crate::abi::{WIDEST_ROW_TEXELS, bindings};
-use crate::device::check_device;
+use crate::device::{LostWatch, check_device};
 use crate::error::{RenderError, validated};
 use crate::frame::display::DisplayKernels;
 use crate::frame::plan::{Dispatch, RAYS_PER_DISPATCH};
@@ -187,41 +187,7 @@ pub struct Renderer {
     frame: Frame,
     counter: RayCounter,
     /// Why the device was lost, once wgpu says it was.
-    lost: LostFlag,
-}
-
-/// Why a device was lost, once wgpu says so.
-type LostFlag = std::sync::Arc<std::sync::Mutex<Option<String>>>;
-
-/// The lost-flag of `device`, one a device and shared by every renderer on
-/// it: wgpu keeps a single device-lost callback a device, so a callback
-/// for each renderer would leave all but the last one deaf (the viewer has
-/// a renderer for each lane).
-fn lost_flag(device: &wgpu::Device) -> LostFlag {
-    use std::sync::{Arc, Mutex, PoisonError};
-    static FLAGS: Mutex<Vec<(wgpu::Device, LostFlag)>> = Mutex::new(Vec::new());
-    let mut flags = FLAGS.lock().unwrap_or_else(PoisonError::into_inner);
-    // Devices no renderer uses any more: only the entry and the callback
-    // hold their flag. Dropping the entry lets the device go.
-    flags.retain(|(_, flag)| Arc::strong_count(flag) > 2);
-    if let Some((_, flag)) = flags.iter().find(|(d, _)| d == device) {
-        return flag.clone();
-    }
-    let flag = LostFlag::default();
-    let reported = flag.clone();
-    // A lost device (a driver reset, a GPU removed, Device::destroy) makes
-    // every later call an error that says so, not a silent no-op or an
-    // opaque mapping failure.
-    device.set_device_lost_callback(move |reason, message| {
-        if let Ok(mut slot) = reported.lock() {
-            *slot = Some(match message.is_empty() {
-                true => format!("{reason:?}"),
-                false => format!("{reason:?}: {message}"),
-            });
-        }
-    });
-    flags.push((device.clone(), flag.clone()));
-    flag
+    lost: LostWatch,
 }
 
 impl Renderer {
@@ -229,10 +195,12 @@ impl Renderer {
     /// that the driver's pipeline compilation is not counted in render
     /// times. Ray queries need a device created with them
     /// ([`crate::device::device_descriptor`]; see also
-    /// [`crate::TracerChoice::resolve`]).
+    /// [`crate::TracerChoice::resolve`]). `lost` is the device's watch
+    /// ([`LostWatch::install`], done once where the device is made).
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
+        lost: &LostWatch,
         tracer: Tracer,
     ) -> Result<Self, RenderError> {
         check_device(device, tracer == Tracer::RayQuery)?;
@@ -290,7 +258,7 @@ impl Renderer {
             uploaded: Uploaded::default(),
             frame: Frame::default(),
             counter: RayCounter::new(device),
-            lost: lost_flag(device),
+            lost: lost.clone(),
         };
         renderer.warm_up()?;
         Ok(renderer)
@@ -329,7 +297,7 @@ impl Renderer {
     /// waiting) first.
     pub(crate) fn check_lost(&self) -> Result<(), RenderError> {
         let _ = self.device.poll(wgpu::PollType::Poll);
-        match self.lost.lock().ok().and_then(|l| l.clone()) {
+        match self.lost.reason() {
             Some(reason) => Err(RenderError::DeviceLost(reason)),
             None => Ok(()),
         }

@@ -47,7 +47,7 @@ pub fn render(ctx: &GpuContext, job: &Job) -> RenderOutput {
 pub fn render_with(ctx: &GpuContext, job: &Job, tracer: Tracer) -> RenderOutput {
     let bvh = Bvh::build(&job.scene.triangles);
     bvh.validate().unwrap();
-    let mut r = Renderer::new(&ctx.device, &ctx.queue, tracer).unwrap();
+    let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, tracer).unwrap();
     r.upload_scene(job.scene, &bvh).unwrap();
     r.upload_environment(job.map, &EnvSampler::new(job.map))
         .unwrap();
