@@ -13,15 +13,57 @@
 // (lighting.wgsl calls it); with the energy allocation the loop runs over
 // draw slots, each a region drawn by its mass (then the estimate is the
 // map's own importance sample, stratified by the regions).
+//
+// With params.mis, each camera sample also draws one BRDF sample with its
+// shadow ray (first chunk only), and the two strategies are combined by
+// the power heuristic over a cycle of I = stride samples (Veach's
+// multi-sample MIS): there the BRDF strategy takes I samples, density
+// I pdf_brdf, and the strata's draws land at a direction w with density
+// strata_density(w): pdf_map(w) / mass of w's region's light (a copy's
+// mass: the draws of all copies of the region), or D pdf_map(w) for D
+// draw slots of the energy allocation. The regions alone find almost
+// nothing of a mirror's or a polished lobe; the BRDF's samples do. Where
+// the lobe is broad the regions already sample it well, and a BRDF sample
+// only adds a shadow ray, so the BRDF strategy is used at a point only if
+// its specular lobe is narrow (roughness below STRATIFIED_BRDF_ROUGHNESS):
+// the strategies' counts may depend on the shading point, and both
+// weights at a point use the same counts, so the sum stays unbiased.
+// Measured 2026-12-22 on spheres at 32 spp, equal shadow rays plus camera
+// rays (docs/lighting.md): BRDF samples paid on metal at roughness 0.05 to
+// 0.5 on a sunny map (0.39-0.91 of the error) and up to 0.35 under a
+// studio, and cost 10-28 % more error at equal rays on rougher lobes and
+// on matte surfaces.
+const STRATIFIED_BRDF_ROUGHNESS: f32 = 0.4;
+
+// Whether stratified mode adds a BRDF sample at `surface` (with MIS).
+fn stratified_brdf_pays(surface: Surface) -> bool {
+    return surface.model != MODEL_LAMBERTIAN && surface.roughness < STRATIFIED_BRDF_ROUGHNESS;
+}
+
+// The strata's draw density at `d` (a world direction) over a cycle of
+// samples: the map's own density times the cell's factor from the strata
+// table (mediancut_gpu::pack::PackedStrata, before the regions' tables).
+fn strata_density(d: vec3f) -> f32 {
+    let p = environment_pdf(d, env_tables(false));
+    if (params.light_draws > 0u) {
+        return f32(params.light_draws) * p;
+    }
+    let t = map_texel(d);
+    let columns = params.env_width / params.env_cell;
+    return p * strata[(t.y / params.env_cell) * columns + t.x / params.env_cell];
+}
 
 fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
     let surface = at.surface;
+    let mis = params.mis != 0u && stratified_brdf_pays(surface);
+    // The BRDF's samples in a cycle: one a sample.
+    let brdf_draws = f32(at.stride);
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
         // With the energy allocation, a region drawn by its mass (lights.wgsl).
         let drawn = light_of_slot(k, at.jitter);
         let light = lights[drawn.index];
-        if (light.mass <= 0.0) {
+        if (light.mass <= 0.0 || drawn.weight <= 0.0) {
             continue;
         }
         // Random numbers of their own per region, the same whichever
@@ -35,8 +77,40 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
         }
         *shadow_rays += 1u;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
-            radiance += drawn.weight * brdf(surface, d.direction) * d.radiance * (cos_theta / d.pdf);
+            var weight = drawn.weight;
+            if (mis) {
+                // This draw's density among the cycle's draws: d.pdf for
+                // one draw of its region a cycle, d.pdf D p for D slots.
+                weight *= power_heuristic(d.pdf / drawn.weight, brdf_draws * brdf_pdf(surface, d.direction));
+            }
+            radiance += weight * brdf(surface, d.direction) * d.radiance * (cos_theta / d.pdf);
         }
     }
-    return f32(at.stride) * radiance;
+    radiance *= f32(at.stride);
+    if (mis && at.first_chunk) {
+        radiance += stratified_brdf_sample(at, brdf_draws, shadow_rays);
+    }
+    return radiance;
+}
+
+// One BRDF sample of the map (stratified mode with MIS), weighted against
+// the strata's draws.
+fn stratified_brdf_sample(at: ShadePoint, brdf_draws: f32, shadow_rays: ptr<function, u32>) -> vec3f {
+    let surface = at.surface;
+    // Numbers of its own: the regions' are hashed from their index.
+    var rng = pcg_hash(at.rng ^ 0x5bd1e995u);
+    let uc = vec2f(rng_next(&rng), rng_next(&rng));
+    let lobe = rng_next(&rng);
+    let d = sample_brdf(surface, uc, lobe);
+    let cos_d = dot(surface.normal, d);
+    let pdf = brdf_pdf(surface, d);
+    if (cos_d <= 0.0 || pdf <= 0.0) {
+        return vec3f(0.0);
+    }
+    *shadow_rays += 1u;
+    if (occluded(surface.origin, d, 0.0, T_INF)) {
+        return vec3f(0.0);
+    }
+    let weight = power_heuristic(brdf_draws * pdf, strata_density(d));
+    return brdf(surface, d) * background(d) * (weight * cos_d / pdf);
 }

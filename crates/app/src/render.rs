@@ -58,11 +58,13 @@ pub struct RenderArgs {
     /// Samples per pixel (camera rays; in environment mode each also draws one map sample).
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
-    /// Environment mode: take the map sample alone. By default each camera
-    /// sample adds a BRDF sample to its map sample, combined by multiple
-    /// importance sampling (as Mitsuba's `direct` does: right on mirrors as
-    /// on matte, two shadow rays a sample); map sampling alone finds almost
-    /// nothing of a polished material's lobe.
+    /// Environment and stratified mode: take the map's samples alone. By
+    /// default each camera sample adds a BRDF sample to its map sample,
+    /// combined by multiple importance sampling (as Mitsuba's `direct`
+    /// does: right on mirrors as on matte, two shadow rays a sample); map
+    /// sampling alone finds almost nothing of a polished material's lobe.
+    /// Stratified mode adds it only where the specular lobe is narrow
+    /// (roughness below 0.4), where its regions alone fall short.
     #[arg(long = "no-mis")]
     pub no_mis: bool,
     /// Environment mode with MIS: draw the map's samples from its plain
@@ -127,10 +129,10 @@ pub struct RenderArgs {
 }
 
 impl RenderArgs {
-    /// Whether the frame combines map and BRDF samples: environment mode,
-    /// unless `--no-mis`.
+    /// Whether the frame combines map and BRDF samples: environment and
+    /// stratified mode, unless `--no-mis`.
     pub fn uses_mis(&self, mode: Mode) -> bool {
-        mode == Mode::Environment && !self.no_mis
+        matches!(mode, Mode::Environment | Mode::Stratified) && !self.no_mis
     }
 }
 

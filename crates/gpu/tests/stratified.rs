@@ -48,41 +48,69 @@ fn render_seeded(
     mis: bool,
     seed: u32,
 ) -> (Image, u64) {
-    render_run(ctx, frame, mode, regions, spp, mis, seed, false, true)
+    render_run(
+        ctx,
+        frame,
+        Run {
+            seed,
+            ..Run::new(mode, regions, spp, mis)
+        },
+    )
 }
 
-/// The one place a frame is rendered here; `specular_from_map` is median
-/// cut's `--specular environment`, `mis_compensation` environment mode's
-/// compensated distribution under MIS.
-#[allow(clippy::too_many_arguments)]
-fn render_run(
-    ctx: &GpuContext,
-    frame: &Frame,
+/// Everything a render here can set.
+#[derive(Debug, Clone, Copy)]
+struct Run {
     mode: Mode,
+    /// Median cut regions (lights, strata).
     regions: usize,
     spp: u32,
     mis: bool,
     seed: u32,
+    /// Median cut's `--specular environment`.
     specular_from_map: bool,
+    /// Environment mode's compensated distribution under MIS.
     mis_compensation: bool,
-) -> (Image, u64) {
+    /// Shadow rays in proportion to energy (a draw slot a region), else
+    /// interleaved.
+    energy: bool,
+}
+
+impl Run {
+    fn new(mode: Mode, regions: usize, spp: u32, mis: bool) -> Self {
+        Run {
+            mode,
+            regions,
+            spp,
+            mis,
+            seed: 9,
+            specular_from_map: false,
+            mis_compensation: true,
+            energy: false,
+        }
+    }
+}
+
+/// The one place a frame is rendered here.
+fn render_run(ctx: &GpuContext, frame: &Frame, run: Run) -> (Image, u64) {
     let mut r = Renderer::new(&ctx.device, &ctx.queue, &ctx.lost, Tracer::Bvh).unwrap();
     let sampler = EnvSampler::new(frame.map);
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
     r.upload_environment(frame.map, &sampler).unwrap();
-    r.upload_strata(&lights(frame.map, regions), frame.map, &sampler)
+    r.upload_strata(&lights(frame.map, run.regions), frame.map, &sampler)
         .unwrap();
     r.begin(RenderSettings {
-        seed,
-        light_interleave: interleave_for(spp, r.light_count()),
-        mis,
-        specular_from_map,
-        mis_compensation,
-        ..RenderSettings::new(mode, frame.camera, frame.size.0, frame.size.1)
+        seed: run.seed,
+        light_interleave: interleave_for(run.spp, r.light_count()),
+        light_draws: if run.energy { r.light_count() } else { 0 },
+        mis: run.mis,
+        specular_from_map: run.specular_from_map,
+        mis_compensation: run.mis_compensation,
+        ..RenderSettings::new(run.mode, frame.camera, frame.size.0, frame.size.1)
     })
     .unwrap();
-    r.render(spp, &mut |_, _| {}).unwrap();
+    r.render(run.spp, &mut |_, _| {}).unwrap();
     let out = r.read().unwrap();
     let errors = ctx.errors.take();
     assert!(errors.is_empty(), "wgpu errors: {errors:?}");
@@ -298,6 +326,7 @@ fn every_lighting_converges_on_a_rough_metallic_material() {
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, false, 1234);
     for (name, mode, regions, spp, mis, tolerance) in [
         ("stratified", Mode::Stratified, 64, 256, false, 0.01),
+        ("stratified with MIS", Mode::Stratified, 64, 256, true, 0.01),
         (
             "environment with MIS",
             Mode::Environment,
@@ -384,7 +413,14 @@ fn median_cut_takes_the_specular_lobe_from_the_map_when_asked() {
     let frame = sphere_view(&scene, &map);
     let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, true, 1234);
     let (from_lights, _) = render(&ctx, &frame, Mode::MedianCut, 64, 64, false);
-    let (split, _) = render_run(&ctx, &frame, Mode::MedianCut, 64, 64, false, 9, true, true);
+    let (split, _) = render_run(
+        &ctx,
+        &frame,
+        Run {
+            specular_from_map: true,
+            ..Run::new(Mode::MedianCut, 64, 64, false)
+        },
+    );
     let (e_lights, e_split) = (
         relative_rmse(&from_lights, &reference),
         relative_rmse(&split, &reference),
@@ -419,13 +455,11 @@ fn mis_compensation_keeps_the_mean_and_lowers_the_noise_under_a_sun() {
             let (image, _) = render_run(
                 &ctx,
                 &frame,
-                Mode::Environment,
-                1,
-                32,
-                true,
-                seed,
-                false,
-                compensated,
+                Run {
+                    seed,
+                    mis_compensation: compensated,
+                    ..Run::new(Mode::Environment, 1, 32, true)
+                },
             );
             assert_mean_near(
                 &image,
@@ -489,4 +523,39 @@ fn where_point_lights_stop_approximating_a_glossy_lobe() {
     assert!(errors[0].1 < 0.07 && errors[1].1 < 0.07, "{errors:?}");
     assert!(errors[2].1 > 2.0 * errors[0].1, "{errors:?}");
     assert!(errors[3].1 > 10.0 * errors[0].1, "{errors:?}");
+}
+
+#[test]
+fn stratified_mode_with_mis_converges_and_finds_a_mirror() {
+    // A near-mirror under the banded sky: the regions alone almost never
+    // land in the lobe, so each pixel is dark or a firefly; with BRDF
+    // samples weighed against the strata's draws (interleaved, or drawn
+    // by energy) it converges as environment mode with MIS does.
+    let ctx = context();
+    let scene = sphere_of(1.0, 0.03);
+    let map = banded_sky();
+    let frame = sphere_view(&scene, &map);
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 4096, true, 1234);
+    let (regions_alone, rays_alone) = render(&ctx, &frame, Mode::Stratified, 64, 64, false);
+    let e_alone = relative_rmse(&regions_alone, &reference);
+    for energy in [false, true] {
+        let (image, rays) = render_run(
+            &ctx,
+            &frame,
+            Run {
+                energy,
+                ..Run::new(Mode::Stratified, 64, 64, true)
+            },
+        );
+        assert_mean_near(&image, &reference, 0.01, &format!("MIS, energy {energy}"));
+        // At equal shadow rays (error falls as 1 / sqrt(rays)).
+        let e = relative_rmse(&image, &reference) * (rays as f64 / rays_alone as f64).sqrt();
+        println!(
+            "mirror, stratified 64 spp: with MIS (energy {energy}) {e:.4} at equal rays, regions alone {e_alone:.4}"
+        );
+        assert!(
+            e < 0.25 * e_alone,
+            "with MIS {e} (energy {energy}) is not far below the regions alone {e_alone}"
+        );
+    }
 }

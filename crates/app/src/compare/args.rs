@@ -50,8 +50,9 @@ pub struct CompareArgs {
     /// SH9 and prefiltered ambient) at each --spp.
     #[arg(long)]
     pub engine: bool,
-    /// Environment renders (and the reference) take the map sample alone;
-    /// by default they add a BRDF sample, combined by MIS, as `render` does.
+    /// Environment and stratified renders (and the reference) take the map
+    /// samples alone; by default they add a BRDF sample, combined by MIS,
+    /// as `render` does.
     #[arg(long = "no-mis")]
     pub no_mis: bool,
     /// MIS, the default (kept for scripts that ask for it).

@@ -32,7 +32,7 @@ pub struct ImageSettings {
     pub placement: Option<String>,
     pub lights: Option<usize>,
     pub lights_per_sample: Option<LightsPerSample>,
-    /// Environment jobs: BRDF sampling added, by MIS.
+    /// Environment and stratified jobs: BRDF sampling added, by MIS.
     #[serde(default)]
     pub mis: bool,
     /// Median cut jobs: the specular lobe from the map (`--specular environment`).
@@ -65,8 +65,9 @@ pub enum JobKind {
     },
     /// The map, importance-sampled (with BRDF sampling and MIS when `mis`).
     Environment { mis: bool },
-    /// The regions of a cut as strata of the map, interleaved over samples.
-    Stratified { cut: CutOptions },
+    /// The regions of a cut as strata of the map, interleaved over samples
+    /// (with BRDF sampling and MIS when `mis`).
+    Stratified { cut: CutOptions, mis: bool },
     /// The engine rig as a real-time engine draws it.
     Engine,
 }
@@ -91,7 +92,7 @@ impl Job {
     /// How the job cuts the map (median cut and stratified jobs).
     pub fn cut(&self) -> Option<CutOptions> {
         match self.kind {
-            JobKind::MedianCut { cut, .. } | JobKind::Stratified { cut } => Some(cut),
+            JobKind::MedianCut { cut, .. } | JobKind::Stratified { cut, .. } => Some(cut),
             JobKind::Environment { .. } | JobKind::Engine => None,
         }
     }
@@ -113,7 +114,10 @@ impl Job {
         )
     }
     pub fn mis(&self) -> bool {
-        matches!(self.kind, JobKind::Environment { mis: true })
+        matches!(
+            self.kind,
+            JobKind::Environment { mis: true } | JobKind::Stratified { mis: true, .. }
+        )
     }
     pub fn method(&self) -> Option<Method> {
         self.cut().map(|c| c.method)
@@ -195,13 +199,18 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
         for &n in &args.strata {
             for &spp in &args.spp {
                 jobs.push(Job {
-                    id: format!("strat-{}-{n}-{spp}spp-{w}x{h}", method.name()),
+                    id: format!(
+                        "strat-{}-{n}-{spp}spp{}-{w}x{h}",
+                        method.name(),
+                        if args.no_mis { "-map" } else { "" }
+                    ),
                     kind: JobKind::Stratified {
                         cut: CutOptions {
                             lights: n,
                             placement: Placement::default(),
                             method,
                         },
+                        mis: !args.no_mis,
                     },
                     spp,
                 });

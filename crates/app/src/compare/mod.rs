@@ -222,7 +222,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                         renderer.upload_lights(&cut(map, &transform, &options)?)?;
                         (renderer.light_count(), ms(t))
                     }
-                    JobKind::Stratified { cut: options } => {
+                    JobKind::Stratified { cut: options, .. } => {
                         let set = cut(map, &transform, &options)?;
                         renderer.upload_strata(&set, map, sampler)?;
                         (renderer.light_count(), ms(t))

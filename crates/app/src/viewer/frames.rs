@@ -178,7 +178,7 @@ impl ViewerApp {
                 Mode::Environment | Mode::Engine => 1,
             },
             light_draws: 0,
-            mis: mode == Mode::Environment && self.lighting.mis,
+            mis: matches!(mode, Mode::Environment | Mode::Stratified) && self.lighting.mis,
             specular_from_map: self.lighting.specular_from_map,
             lights_in_environment: false,
             mis_compensation: true,

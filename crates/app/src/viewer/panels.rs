@@ -96,10 +96,11 @@ impl ViewerApp {
             let specular = ui
                 .checkbox(&mut self.lighting.specular_from_map, "specular from map")
                 .on_hover_text("median cut: glossy surfaces reflect the map (one GGX sample a camera sample) instead of n highlights; the lights keep the diffuse lobe");
-            // MIS is part of the environment frame's settings: a change
-            // restarts that frame by itself. The split is the renderer's state.
+            // MIS is part of the environment and stratified frames'
+            // settings: a change restarts them by itself. The split is the
+            // renderer's state.
             ui.checkbox(&mut self.lighting.mis, "MIS")
-                .on_hover_text("environment lighting: a BRDF sample beside each map sample, combined by the power heuristic");
+                .on_hover_text("environment lighting: a BRDF sample beside each map sample, combined by the power heuristic; stratified: the same on narrow specular lobes (roughness below 0.4)");
             if specular.changed() {
                 self.pace.restart = true;
             }

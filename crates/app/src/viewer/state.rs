@@ -70,7 +70,8 @@ pub struct Lighting {
     pub env_scale: f32,
     pub clay: bool,
     pub clay_albedo: f32,
-    /// Environment lighting adds BRDF samples, combined by MIS (`render --mis`).
+    /// Environment lighting adds BRDF samples, combined by MIS, and
+    /// stratified lighting on narrow lobes (`render`'s default; `--no-mis`).
     pub mis: bool,
     /// Median cut takes glossy surfaces' specular lobe from the map
     /// (`render --specular environment`).

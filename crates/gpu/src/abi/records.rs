@@ -161,7 +161,7 @@ pub struct GpuParams {
     pub light_interleave: u32,
     /// A struct member of a uniform block: 16-byte aligned.
     pub env_layout: GpuEnvLayout,
-    /// Environment mode: 1 adds BRDF sampling, combined by MIS.
+    /// Environment and stratified mode: 1 adds BRDF sampling, combined by MIS.
     pub mis: u32,
     /// The side of the map's sampling cells, in texels.
     pub env_cell: u32,

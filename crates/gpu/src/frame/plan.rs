@@ -105,7 +105,8 @@ pub struct FrameShape {
     /// Whether the frame goes through the lights: median cut and
     /// stratified always, environment when delta lights are added to it.
     pub uses_lights: bool,
-    /// Environment mode: a BRDF sample (and shadow ray) beside each map sample.
+    /// Environment and stratified mode: a BRDF sample (and shadow ray)
+    /// beside each map sample (each sample's regions).
     pub mis: bool,
     /// Median cut with the specular lobe from the map: one more shadow ray
     /// a sample (in the first chunk of lights).
@@ -140,7 +141,7 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     };
     let rays_per_sample = 1 + match shape.mode {
         Mode::MedianCut => lights.max(1) + shape.specular_map as u64,
-        Mode::Stratified => lights.max(1),
+        Mode::Stratified => lights.max(1) + shape.mis as u64,
         Mode::Environment => 1 + shape.mis as u64 + lights,
         // The sun's shadow ray.
         Mode::Engine => 1,

@@ -108,7 +108,12 @@ fn push_alias(data: &mut Vec<f32>, weights: &[f32]) {
 /// distribution (stratified mode), and each region's alias tables.
 pub struct PackedStrata {
     pub lights: Vec<GpuLight>,
-    /// Per region, from its light's `tables`: the alias table over its rows
+    /// First, one f32 a sampling cell (row-major): the density of the
+    /// strata's draws at the cell relative to the map's own, `1 / mass` of
+    /// the light of the region that holds the cell (a copy's mass, so `m /
+    /// share` for a region listed m times), 0 where no region with mass
+    /// does. Stratified mode's MIS weighs a BRDF sample with it
+    /// (stratified.wgsl). Then, per region, from its light's `tables`: the alias table over its rows
     /// (`rows` entries of two f32), then for each row the alias table over
     /// the region's columns (`columns` entries each). Alias tables keep each
     /// piece's own odds, where a CDF's running sums in f32 would lose a dim
@@ -146,7 +151,8 @@ impl PackedStrata {
             .map(|&f| f as f64)
             .sum();
         let mut lights = Vec::new();
-        let mut tables = Vec::new();
+        let columns_all = dist.conditionals().first().map_or(0, |c| c.func().len());
+        let mut tables = vec![0.0f32; dist.conditionals().len() * columns_all];
         let regions: Vec<&DirectionalLight> =
             set.lights.iter().filter(|l| carries_energy(l)).collect();
         let n = regions.len() as f64;
@@ -195,6 +201,12 @@ impl PackedStrata {
             let part = 1.0 / copies as f32;
             light.mass *= part;
             light.irradiance = light.irradiance.map(|c| c * part);
+            if light.mass > 0.0 {
+                for y in r.y0..r.y1 {
+                    let row = y as usize * columns_all;
+                    tables[row + r.x0 as usize..row + r.x1 as usize].fill(1.0 / light.mass);
+                }
+            }
             lights.extend(std::iter::repeat_n(light, copies as usize));
         }
         PackedStrata { lights, tables }
@@ -377,10 +389,30 @@ mod tests {
             for y in y0..y1 {
                 for x in x0..x1 {
                     cover[(y * 16 + x) as usize] += 1;
+                    // The cell's draw density over the map's: the
+                    // region's copies over its share.
+                    let copies = strata
+                        .lights
+                        .iter()
+                        .filter(|c| c.region == l.region)
+                        .count();
+                    let share: f32 = copies as f32 * l.mass;
+                    let density = strata.tables[(y * 16 + x) as usize];
+                    assert!(
+                        (density * share / copies as f32 - 1.0).abs() < 1e-6,
+                        "cell ({x}, {y}): density {density}, {copies} copies of share {share}"
+                    );
                 }
             }
         }
         assert!(cover.iter().all(|&c| c == 1), "{cover:?}");
+        // The regions' tables follow the cells' densities.
+        assert!(
+            strata
+                .lights
+                .iter()
+                .all(|l| l.mass == 0.0 || l.tables >= 16 * 8)
+        );
         // 64 regions on 128 cells: some round to nothing.
         assert!(empty > 0);
     }

@@ -50,7 +50,7 @@ impl Renderer {
                 draws => draws,
             },
             uses_lights: self.uses_lights(settings),
-            mis: settings.mis && settings.mode == Mode::Environment,
+            mis: settings.mis && matches!(settings.mode, Mode::Environment | Mode::Stratified),
             specular_map: settings.specular_from_map && settings.mode == Mode::MedianCut,
             light_interleave: settings.light_interleave,
             dispatch_rays: settings.dispatch_rays.max(1),
@@ -110,7 +110,8 @@ impl Renderer {
             light_end: 0,
             light_interleave: settings.light_interleave.max(1),
             env_layout: env.layout,
-            mis: settings.mis as u32,
+            mis: (settings.mis && matches!(settings.mode, Mode::Environment | Mode::Stratified))
+                as u32,
             env_cell: env.cell,
             surface_tests: uploaded.surface_tests,
             specular_map: (settings.specular_from_map && settings.mode == Mode::MedianCut) as u32,

@@ -50,8 +50,9 @@ pub struct RenderSettings {
     /// or fewer, with the expectation of every light at every sample. 0
     /// for one light a slot (interleaved, or all).
     pub light_draws: u32,
-    /// Environment mode: add a BRDF sample (and shadow ray) to
-    /// each map sample, combined by multiple importance sampling.
+    /// Environment and stratified mode: add a BRDF sample (and shadow ray)
+    /// to each camera sample's map samples (stratified: its regions'),
+    /// combined by multiple importance sampling.
     pub mis: bool,
     /// Environment mode with MIS: draw the map's samples from the
     /// compensated distribution (`EnvSampler::compensated`: only where the
