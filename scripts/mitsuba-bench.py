@@ -2,7 +2,10 @@
 """The same render in mediancut and in Mitsuba 3 (pip mitsuba, variant
 llvm_ad_rgb: its vectorised CPU backend), on the same cores: a clay scene
 (grey Lambertian, albedo 0.8) lit by an environment map, direct light only,
-one map sample per camera sample, box-filtered pixels (mitsuba_scene.py).
+one map sample per camera sample, box-filtered pixels (mitsuba_scene.py);
+with --mis, one map and one BSDF sample per camera sample combined by MIS
+on both sides (the map's from its compensated distribution), as our
+environment mode does by default.
 
 Prints each renderer's render time, the median of REPEATS renders
 (mediancut: `ms.render` of --stats, its pipelines compiled beforehand;
@@ -11,7 +14,7 @@ ratio, and how the images agree
 (mean radiance over the image and relative RMSE over 4x4 blocks).
 
 Usage: scripts/mitsuba-bench.py [--scene SCENE.gltf] [--env MAP] [--spp 64]
-       [--size 320x240] [--tracer bvh] [--mode environment]
+       [--size 320x240] [--tracer bvh] [--mode environment] [--mis]
 (the built-in scene without --scene; the shared studio map without --env).
 """
 import argparse
@@ -52,6 +55,8 @@ def main():
     p.add_argument("--size", default="320x240")
     p.add_argument("--tracer", default="bvh")
     p.add_argument("--mode", default="environment")
+    p.add_argument("--mis", action="store_true",
+                   help="environment mode: map and BSDF samples by MIS on both sides")
     a = p.parse_args()
     w, h = map(int, a.size.split("x"))
     tmp = Path(tempfile.mkdtemp(prefix="mitsuba-bench-"))
@@ -63,8 +68,9 @@ def main():
     for _ in range(REPEATS):
         run(["target/release/mediancut", "render", *scene_arg, "--env", a.env, "--clay",
              "--mode", a.mode, "--spp", str(a.spp), "--size", a.size, "--tracer", a.tracer,
-             # The same estimator as Mitsuba's below: the map sample alone.
-             *(["--no-mis"] if a.mode == "environment" else []),
+             # The same estimator as Mitsuba's below: the map sample alone,
+             # or with --mis map and BSDF samples.
+             *(["--no-mis"] if a.mode == "environment" and not a.mis else []),
              "-o", tmp / "ours.png", "--exr", tmp / "ours.exr", "--stats", tmp / "ours.json"])
         renders.append(json.loads((tmp / "ours.json").read_text()))
     stats = sorted(renders, key=lambda s: s["ms"]["render"])[REPEATS // 2]
@@ -75,7 +81,7 @@ def main():
     use_toolchain_llvm()
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
-    scene = clay_scene(mi, stats["camera"], w, h, a.spp, a.env, ply)
+    scene = clay_scene(mi, stats["camera"], w, h, a.spp, a.env, ply, mis=a.mis)
     mitsuba_ms, image = timed_render(mi, scene, a.spp)
     mi.Bitmap(image).write(str(tmp / "mitsuba.exr"))
 
@@ -87,7 +93,9 @@ def main():
 
     ours_ms = stats["ms"]["render"]
     rays = stats["rays"]
-    print(f"scene {stats['scene']}, map {Path(a.env).name}, {w}x{h}, {a.spp} spp, {a.mode}, "
+    estimator = "map and BSDF by MIS" if a.mis else "map sample alone"
+    print(f"scene {stats['scene']}, map {Path(a.env).name}, {w}x{h}, {a.spp} spp, {a.mode} "
+          f"({estimator}), "
           f"{os.cpu_count()} cores")
     print(f"mediancut ({stats['adapter']}, {stats['tracer']}): {ours_ms:.0f} ms, "
           f"{rays['per_second'] / 1e6:.2f} M rays/s")
