@@ -28,11 +28,12 @@
 // its specular lobe is narrow (roughness below STRATIFIED_BRDF_ROUGHNESS):
 // the strategies' counts may depend on the shading point, and both
 // weights at a point use the same counts, so the sum stays unbiased.
-// Measured 2026-12-22 on spheres at 32 spp, equal shadow rays plus camera
-// rays (docs/lighting.md): BRDF samples paid on metal at roughness 0.05 to
-// 0.5 on a sunny map (0.39-0.91 of the error) and up to 0.35 under a
-// studio, and cost 10-28 % more error at equal rays on rougher lobes and
-// on matte surfaces.
+// Measured 2026-12-22 on spheres at 32 spp, at equal shadow rays plus
+// camera rays (docs/lighting.md): BRDF samples paid on metal from roughness
+// 0.05 to 0.5 under a sunny map (0.39-0.91 of the error), on its
+// dielectric at 0.2 (0.56) and on a metal mirror (0.05) under a studio
+// (0.30); elsewhere they cost up to 29 % more error (6 % on the studio's
+// metal at 0.35). The threshold is the compromise between those.
 const STRATIFIED_BRDF_ROUGHNESS: f32 = 0.4;
 
 // Whether stratified mode adds a BRDF sample at `surface` (with MIS).

@@ -394,18 +394,8 @@ fn push_texture(
     };
     // EXT_texture_webp's or KHR_texture_basisu's image first, then the
     // texture's own source (the fallback of a texture we do not decode).
-    let decoded = |i: usize| images.get(i).and_then(Option::as_ref);
-    let from = |extension: &str| {
-        tex.extensions()
-            .and_then(|e| e.get(extension))
-            .and_then(|w| w.get("source"))
-            .and_then(serde_json::Value::as_u64)
-            .and_then(|i| decoded(i as usize))
-    };
-    let image = super::validate::IMAGE_EXTENSIONS
-        .iter()
-        .find_map(|e| from(e))
-        .or_else(|| tex.source().and_then(|s| decoded(s.index())));
+    let image = super::validate::texture_images(tex.extensions(), tex.source().map(|s| s.index()))
+        .find_map(|i| images.get(i).and_then(Option::as_ref));
     let Some(image) = image else {
         scene.warnings.push(format!(
             "texture {} ({what}) has no image in a format mediancut decodes (PNG, JPEG, WebP, KTX2): it is left out",

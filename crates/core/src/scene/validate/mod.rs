@@ -118,20 +118,26 @@ impl Validator<'_> {
 /// `KHR_texture_basisu`'s source where it has one (we decode WebP and
 /// KTX2), else its own `source` (absent only where an extension gives one).
 pub fn texture_image(t: &json::Texture) -> Option<usize> {
-    let from = |extension: &str| {
-        t.extensions
-            .as_ref()
-            .and_then(|e| e.others.get(extension))
-            .and_then(|w| w.get("source"))
-            .and_then(serde_json::Value::as_u64)
-            .map(|s| s as usize)
-    };
-    from("EXT_texture_webp")
-        .or_else(|| from("KHR_texture_basisu"))
-        .or_else(|| {
-            let source = t.source.value();
-            (source != u32::MAX as usize).then_some(source)
-        })
+    let source = t.source.value();
+    texture_images(
+        t.extensions.as_ref().map(|e| &e.others),
+        (source != u32::MAX as usize).then_some(source),
+    )
+    .next()
+}
+
+/// Every image a texture may show, in order of preference: its image
+/// extensions' sources ([`IMAGE_EXTENSIONS`]), then its own `source`. The
+/// importer takes the first it has decoded.
+pub fn texture_images<'a>(
+    extensions: Option<&'a serde_json::Map<String, serde_json::Value>>,
+    source: Option<usize>,
+) -> impl Iterator<Item = usize> + 'a {
+    IMAGE_EXTENSIONS
+        .iter()
+        .filter_map(move |e| extensions?.get(*e)?.get("source")?.as_u64())
+        .map(|s| s as usize)
+        .chain(source)
 }
 
 /// The texture extensions that give a texture its image (we decode both).
