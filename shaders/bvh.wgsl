@@ -110,31 +110,6 @@ fn children_in_order(n: Node, origin: vec3f, inv: vec3f, t_min: f32, t_max: f32)
     return Children(select(b, a, a_first), select(a, b, a_first), min(ta, tb), max(ta, tb));
 }
 
-// Moller-Trumbore: vec4(t, b1, b2, 1) on a hit in (t_min, t_max), w = 0 otherwise.
-fn intersect_triangle(tri: Triangle, origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> vec4f {
-    let p = cross(direction, tri.e2);
-    let det = dot(tri.e1, p);
-    if (det == 0.0) {
-        return vec4f(0.0);
-    }
-    let inv_det = 1.0 / det;
-    let s = origin - tri.v0;
-    let b1 = dot(s, p) * inv_det;
-    if (b1 < 0.0 || b1 > 1.0) {
-        return vec4f(0.0);
-    }
-    let q = cross(s, tri.e1);
-    let b2 = dot(direction, q) * inv_det;
-    if (b2 < 0.0 || b1 + b2 > 1.0) {
-        return vec4f(0.0);
-    }
-    let t = dot(tri.e2, q) * inv_det;
-    if (t > t_min && t < t_max) {
-        return vec4f(t, b1, b2, 1.0);
-    }
-    return vec4f(0.0);
-}
-
 fn trace_closest(origin: vec3f, direction: vec3f, t_min: f32, t_max: f32) -> Hit {
     var hit = Hit(t_max, NO_HIT, 0.0, 0.0);
     // No test of the root's own box (a node holds its children's): a ray

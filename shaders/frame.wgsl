@@ -66,6 +66,12 @@ struct Params {
     // the integral of its weights.
     mis_integral: f32,
     mis_layout: EnvLayout,
+    // Camera rays by rasterization (raster.wgsl, trace_camera below): the
+    // block's offset of the sample points within their cells, and the
+    // cells along a pixel's side; raster_side 0 traces the camera rays.
+    raster_jitter: vec2f,
+    raster_side: u32,
+    _pad_raster: u32,
 }
 
 // rays: [0] and [1] are the low and high words of the shadow ray count.
@@ -95,12 +101,10 @@ struct CameraRay {
     direction: vec3f,
 }
 
-// A camera ray through pixel (x, y), jittered uniformly within it (box filter).
-fn camera_ray(x: u32, y: u32, rng: ptr<function, u32>) -> CameraRay {
-    let jx = rng_next(rng);
-    let jy = rng_next(rng);
-    let ndc_x = 2.0 * (f32(x) + jx) / f32(params.width) - 1.0;
-    let ndc_y = 1.0 - 2.0 * (f32(y) + jy) / f32(params.height);
+// The camera ray through raster position (x, y) + sub, sub in [0, 1)^2.
+fn camera_ray(x: u32, y: u32, sub: vec2f) -> CameraRay {
+    let ndc_x = 2.0 * (f32(x) + sub.x) / f32(params.width) - 1.0;
+    let ndc_y = 1.0 - 2.0 * (f32(y) + sub.y) / f32(params.height);
     let d = normalize(params.forward + ndc_x * params.right + ndc_y * params.up);
     return CameraRay(params.eye, d);
 }
@@ -113,14 +117,72 @@ struct CameraSample {
     rng: u32,
 }
 
-// Trace camera sample `sample` of this invocation's pixel (jittered within
-// it: a box filter). Its random numbers depend only on pixel and sample,
+// Point i of the first 4^b points of the (0, 2)-sequence in base 2 (the
+// first two dimensions of Sobol's), as a cell of the 2^b x 2^b grid: every
+// such point set holds one point a cell, and so does every aligned run of
+// 4^a of its points (a <= b), a coarser grid.
+fn sobol_cell(i: u32, bits: u32) -> vec2u {
+    if (bits == 0u) {
+        return vec2u(0u);
+    }
+    var x = 0u;
+    var y = 0u;
+    var v = 1u << 31u;
+    var w = 1u << 31u;
+    for (var j = i; j != 0u; j >>= 1u) {
+        if ((j & 1u) != 0u) {
+            x ^= v;
+            y ^= w;
+        }
+        v >>= 1u;
+        w ^= w >> 1u;
+    }
+    return vec2u(x, y) >> vec2u(32u - bits);
+}
+
+// Trace camera sample `sample` of this invocation's pixel, uniform within
+// it (a box filter). Its random numbers depend only on pixel and sample,
 // so a dispatch over another chunk of lights retraces the same ray.
+//
+// With the camera raster (params.raster_side = k > 0), the samples of a
+// pixel come in blocks of k^2, one a cell of a k x k grid over the pixel
+// at the block's offset (params.raster_jitter) within its cell; the
+// rasterizer has found what each cell's point sees (raster.wgsl). Sample s
+// takes cell sobol_cell(s mod k^2 xor r), with r drawn per pixel and
+// block: each sample is then uniform over the pixel, as with a jitter of
+// its own, while a pixel's samples of a block cover the cells evenly
+// (stratified, every power-of-four run of them too). The ray is
+// intersected with the triangle the rasterizer saw, exactly as the
+// tracers intersect it, and traced only where they disagree (a sample
+// point on the triangle's very edge).
 fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
     var rng = rng_seed(pixel, sample, params.seed);
     opacity_salt = pcg_hash(rng ^ 0x5bd1e995u);
-    let ray = camera_ray(pixel % params.width, pixel / params.width, &rng);
-    let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+    let x = pixel % params.width;
+    let y = pixel / params.width;
+    // Drawn in both cases, so that the lighting's random numbers are the same.
+    let jitter = vec2f(rng_next(&rng), rng_next(&rng));
+    let k = params.raster_side;
+    if (k == 0u) {
+        let ray = camera_ray(x, y, jitter);
+        let hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+        return CameraSample(ray.direction, hit, rng);
+    }
+    let bits = firstTrailingBit(k);
+    let block = k * k;
+    let scramble = pcg_hash(pixel ^ pcg_hash((sample / block) ^ pcg_hash(params.seed ^ 0x68e31da4u)));
+    let cell = sobol_cell((sample % block) ^ (scramble & (block - 1u)), bits);
+    let ray = camera_ray(x, y, (vec2f(cell) + params.raster_jitter) / f32(k));
+    let seen = textureLoad(visibility, vec2u(x * k + cell.x, y * k + cell.y)).x;
+    var hit = Hit(T_INF, NO_HIT, 0.0, 0.0);
+    if (seen != NO_HIT) {
+        let exact = intersect_triangle(triangle_at(seen), ray.origin, ray.direction, 0.0, T_INF);
+        if (exact.w > 0.0) {
+            hit = Hit(exact.x, seen, exact.y, exact.z);
+        } else {
+            hit = trace_closest(ray.origin, ray.direction, 0.0, T_INF);
+        }
+    }
     return CameraSample(ray.direction, hit, rng);
 }
 

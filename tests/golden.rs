@@ -10,7 +10,7 @@ use mediancut_core::envmap::EnvTransform;
 use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::scene::default_scene;
 use mediancut_core::sky::default_sky;
-use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
+use mediancut_gpu::{CameraRays, GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
 /// The tolerance, in one place: mean absolute difference of 8-bit sRGB
 /// values, and the fraction of values allowed to differ by more than `LARGE`.
@@ -88,6 +88,10 @@ fn golden_with(
     r.begin(RenderSettings {
         env_transform: transform,
         seed: 0,
+        // The goldens hold the traced camera rays' sub-pixel positions (at 4
+        // spp their edges differ from the raster's by noise alone);
+        // crates/gpu/tests/camera_raster.rs holds the two to each other.
+        camera_rays: CameraRays::Trace,
         ..RenderSettings::new(mode, scene.cameras[0], 160, 120)
     })
     .unwrap();

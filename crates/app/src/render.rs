@@ -260,6 +260,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         lights_in_environment: rig.is_some(),
         mis_compensation: !args.no_mis_compensation,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        camera_rays: args.gpu.camera_rays.choice(),
     })?;
     renderer.render(args.spp, &mut |done, total| {
         bar.set_length(total as u64);
@@ -285,6 +286,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         let stats = serde_json::json!({
             "adapter": adapter,
             "tracer": tracer.name(),
+            // Where rasterized: the cells a pixel has along each side.
+            "camera_rays": match renderer.camera_raster_side() {
+                0 => serde_json::json!("trace"),
+                k => serde_json::json!({ "raster": k }),
+            },
             "mode": mode.name(),
             "lights": if mode.uses_lights() { renderer.light_count() as usize } else { 0 },
             "lights_requested": args.cut.lights,

@@ -30,7 +30,7 @@ pub mod trace;
 
 pub use device::{ContextError, GpuContext};
 pub use error::RenderError;
-pub use pipelines::{Mode, Tracer, TracerChoice};
+pub use pipelines::{CameraRays, Mode, Tracer, TracerChoice};
 pub use renderer::{RenderSettings, Renderer};
 /// The one wgpu of the workspace, re-exported for callers.
 pub use wgpu;

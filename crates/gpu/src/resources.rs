@@ -8,7 +8,7 @@ use mediancut_core::envmap::EnvMap;
 
 use crate::abi::bindings::{
     ACCEL, ACCUMULATOR, ENGINE, ENV_TABLES, ENV_TEXELS, LIGHT_CDF, LIGHTS, MATERIALS, NODES,
-    PARAMS, SHADING, STRATA, TEXTURES, TRIANGLES,
+    PARAMS, SHADING, STRATA, TEXTURES, TRIANGLES, VISIBILITY,
 };
 use crate::abi::{GpuParams, material_texels, node_texels, shading_texels, triangle_texels};
 use crate::accel::SceneAccel;
@@ -42,6 +42,8 @@ pub(crate) struct SceneBuffers {
     pub engine: wgpu::Buffer,
     /// The ray-query tracer's acceleration structure.
     pub accel: Option<SceneAccel>,
+    /// What the camera raster saw (`renderer::raster`).
+    pub visibility: wgpu::TextureView,
 }
 
 impl SceneBuffers {
@@ -78,6 +80,7 @@ impl SceneBuffers {
                 Tracer::RayQuery => Some(SceneAccel::build(device, queue, &[], false)?),
                 Tracer::Bvh => None,
             },
+            visibility: crate::renderer::placeholder_visibility(device),
         })
     }
 
@@ -122,6 +125,7 @@ impl SceneBuffers {
             buffer(LIGHT_CDF.index, &self.light_cdf),
             buffer(ENGINE.index, &self.engine),
             texture(ENV_TEXELS.index, &self.env_texels),
+            texture(VISIBILITY.index, &self.visibility),
         ];
         if let Some(accel) = &self.accel {
             entries.push(wgpu::BindGroupEntry {

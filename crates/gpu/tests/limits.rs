@@ -88,7 +88,7 @@ fn a_device_with_too_narrow_textures_is_a_clear_error() {
 
 #[test]
 fn a_device_with_too_few_storage_textures_is_a_clear_error() {
-    // WebGPU's default: 4 storage textures per stage; the kernels bind 5.
+    // WebGPU's default: 4 storage textures per stage; the kernels bind 6.
     let (device, queue) = device_with("few storage textures", |l| {
         l.max_storage_textures_per_shader_stage = 4
     });
@@ -99,7 +99,7 @@ fn a_device_with_too_few_storage_textures_is_a_clear_error() {
             RenderError::TooFewBindings {
                 what: "storage textures",
                 available: 4,
-                needed: 5
+                needed: 6
             }
         ),
         "{err}"

@@ -64,6 +64,7 @@ fn every_kernel_parses_and_validates() {
                 "DisplayParams",
                 "AccumulatorView",
                 "PrefilterParams",
+                "RasterParams",
             ] {
                 source.push_str(&format!("struct {ty} {{ x: u32 }}\n"));
             }

@@ -9,7 +9,7 @@ use mediancut_core::image::Image;
 use mediancut_core::lights::{CutOptions, Placement};
 use mediancut_core::partition::Method;
 use mediancut_core::scene::Camera;
-use mediancut_gpu::{Mode, RenderSettings};
+use mediancut_gpu::{CameraRays, Mode, RenderSettings};
 use serde::{Deserialize, Serialize};
 
 use super::metrics::Errors;
@@ -40,7 +40,14 @@ pub struct ImageSettings {
     pub specular_from_map: bool,
     pub spp: u32,
     pub seed: u32,
+    /// `--camera-rays` (records from before it traced them).
+    #[serde(default = "traced")]
+    pub camera_rays: String,
     pub version: String,
+}
+
+fn traced() -> String {
+    CameraRays::Trace.name().into()
 }
 
 /// A finished render as stored beside its EXR.
@@ -253,6 +260,10 @@ pub fn settings_for(
         lights_in_environment: false,
         mis_compensation: true,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
+        camera_rays: match s.camera_rays == CameraRays::Trace.name() {
+            true => CameraRays::Trace,
+            false => CameraRays::Raster,
+        },
     }
 }
 

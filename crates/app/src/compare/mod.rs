@@ -114,6 +114,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         specular_from_map: false,
         spp: 0,
         seed: args.gpu.seed,
+        camera_rays: args.gpu.camera_rays.choice().name().into(),
         version: env!("CARGO_PKG_VERSION").into(),
     };
 

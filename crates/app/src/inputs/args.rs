@@ -8,7 +8,7 @@ use mediancut_core::lights::{CutOptions, LightSet, Placement};
 use mediancut_core::partition::Method;
 use mediancut_core::scene::{Budgets, Camera, CameraRequest, Scene};
 use mediancut_gpu::abi::MAX_IMAGE_SIDE;
-use mediancut_gpu::{Tracer, TracerChoice, wgpu};
+use mediancut_gpu::{CameraRays, Tracer, TracerChoice, wgpu};
 
 use super::load::cut;
 use crate::error::{Result, usage};
@@ -203,6 +203,30 @@ pub struct GpuArgs {
     /// Seed of the random numbers (compare's reference uses another, independent one).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+    /// How camera rays find what they see: rasterized, a pass of the
+    /// rasterizer for up to 64 samples a pixel (the faster; where a scene
+    /// has alpha-tested or blended materials, or an image is too large for
+    /// the device, they are traced), or traced. The same image either way,
+    /// but for the noise.
+    #[arg(long, value_enum, default_value_t = CameraRaysArg::Raster)]
+    pub camera_rays: CameraRaysArg,
+}
+
+/// `--camera-rays` (see [`mediancut_gpu::CameraRays`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum CameraRaysArg {
+    #[default]
+    Raster,
+    Trace,
+}
+
+impl CameraRaysArg {
+    pub fn choice(self) -> CameraRays {
+        match self {
+            CameraRaysArg::Raster => CameraRays::Raster,
+            CameraRaysArg::Trace => CameraRays::Trace,
+        }
+    }
 }
 
 /// The memory a scene may take while it loads (`render`, `view`, `compare`).

@@ -8,7 +8,7 @@ use mediancut_gpu::pack::engine::CUBE_SIZE;
 use std::time::Instant;
 
 use mediancut_gpu::frame::plan::interleave_for;
-use mediancut_gpu::{Mode, RenderSettings};
+use mediancut_gpu::{CameraRays, Mode, RenderSettings};
 
 use super::lane::{Lane, Upload};
 use super::state::Split;
@@ -184,6 +184,7 @@ impl ViewerApp {
             mis_compensation: true,
             // Small dispatches keep the viewer responsive on slow adapters.
             dispatch_rays: INITIAL_FRAME_RAYS / 4,
+            camera_rays: CameraRays::Raster,
         }
     }
 

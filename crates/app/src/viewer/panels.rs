@@ -194,6 +194,10 @@ impl ViewerApp {
         ui.heading("Statistics");
         ui.label(format!("adapter: {}", self.gpu.adapter));
         ui.label(format!("tracer: {}", self.lanes.main.renderer.tracer()));
+        ui.label(match self.lanes.main.renderer.camera_raster_side() {
+            0 => "camera rays: traced".to_string(),
+            k => format!("camera rays: rasterized, {k}x{k} a pixel"),
+        });
         ui.label(format!(
             "scene: {} ({} triangles)",
             self.inputs.scene.name,

@@ -4,7 +4,9 @@
 //! WGSL declarations ([`wgsl_declarations`], part of every kernel's
 //! generated prelude) are all made from it.
 
-use super::records::{GpuDisplayParams, GpuParams, GpuPrefilterParams, GpuTraceParams};
+use super::records::{
+    GpuDisplayParams, GpuParams, GpuPrefilterParams, GpuRasterParams, GpuTraceParams,
+};
 
 /// What is bound, as WGSL declares it and as a bind group layout describes it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,6 +26,9 @@ pub enum Kind {
     Texels,
     /// A write-only RGBA8 storage texture (the viewer's frame).
     Target,
+    /// A read-only R32Uint storage texture: the camera raster's visibility
+    /// target (raster.wgsl), one triangle index a texel.
+    Visibility,
     /// A ray-query acceleration structure.
     AccelerationStructure,
 }
@@ -34,10 +39,17 @@ pub struct Binding {
     pub index: u32,
     pub name: &'static str,
     pub kind: Kind,
+    /// The stages that see it: compute, but for the camera raster's vertex stage.
+    pub stages: wgpu::ShaderStages,
 }
 
 const fn binding(index: u32, name: &'static str, kind: Kind) -> Binding {
-    Binding { index, name, kind }
+    Binding {
+        index,
+        name,
+        kind,
+        stages: wgpu::ShaderStages::COMPUTE,
+    }
 }
 
 // -- The lighting kernel (and, for the tracer's part, the trace kernel). --
@@ -132,6 +144,10 @@ pub const ENGINE: Binding = binding(
     },
 );
 
+/// What the camera raster saw (raster.wgsl): the triangle of each camera
+/// sample of the block being rendered (`renderer::raster`).
+pub const VISIBILITY: Binding = binding(14, "visibility", Kind::Visibility);
+
 /// The lighting kernel's bindings with our BVH; [`ACCEL`] joins them for
 /// ray queries ([`with_tracer`]).
 pub const LIGHTING: &[Binding] = &[
@@ -148,7 +164,24 @@ pub const LIGHTING: &[Binding] = &[
     ENV_TEXELS,
     LIGHT_CDF,
     ENGINE,
+    VISIBILITY,
 ];
+
+// -- The camera raster (raster.wgsl): a render pipeline's vertex stage. --
+
+pub const RASTER_PARAMS: Binding = Binding {
+    stages: wgpu::ShaderStages::VERTEX,
+    ..binding(
+        0,
+        "raster",
+        Kind::Uniform {
+            ty: "RasterParams",
+            size: size_of::<GpuRasterParams>() as u64,
+            dynamic_offset: true,
+        },
+    )
+};
+pub const RASTER: &[Binding] = &[RASTER_PARAMS];
 
 // -- The prefilter kernel (prefilter.wgsl): the engine rig's cube map. --
 
@@ -253,7 +286,12 @@ pub fn storage_counts(set: &[Binding]) -> (u32, u32) {
         .count();
     let textures = set
         .iter()
-        .filter(|b| matches!(b.kind, Kind::Records | Kind::Texels | Kind::Target))
+        .filter(|b| {
+            matches!(
+                b.kind,
+                Kind::Records | Kind::Texels | Kind::Target | Kind::Visibility
+            )
+        })
         .count();
     (buffers as u32, textures as u32)
 }
@@ -274,6 +312,7 @@ impl Binding {
             Kind::Records => ("", "texture_storage_2d<rgba32uint, read>"),
             Kind::Texels => ("", "texture_storage_2d<rgba32float, read>"),
             Kind::Target => ("", "texture_storage_2d<rgba8unorm, write>"),
+            Kind::Visibility => ("", "texture_storage_2d<r32uint, read>"),
             Kind::AccelerationStructure => ("", "acceleration_structure"),
         };
         format!(
@@ -282,7 +321,7 @@ impl Binding {
         )
     }
 
-    /// The bind group layout entry (compute stage).
+    /// The bind group layout entry (for its stages).
     pub fn layout_entry(&self) -> wgpu::BindGroupLayoutEntry {
         let storage_texture = |access, format| wgpu::BindingType::StorageTexture {
             access,
@@ -316,13 +355,17 @@ impl Binding {
                 wgpu::StorageTextureAccess::WriteOnly,
                 wgpu::TextureFormat::Rgba8Unorm,
             ),
+            Kind::Visibility => storage_texture(
+                wgpu::StorageTextureAccess::ReadOnly,
+                wgpu::TextureFormat::R32Uint,
+            ),
             Kind::AccelerationStructure => wgpu::BindingType::AccelerationStructure {
                 vertex_return: false,
             },
         };
         wgpu::BindGroupLayoutEntry {
             binding: self.index,
-            visibility: wgpu::ShaderStages::COMPUTE,
+            visibility: self.stages,
             ty,
             count: None,
         }

@@ -186,6 +186,13 @@ pub struct GpuParams {
     /// Environment mode with MIS: where the tables of the distribution it
     /// draws from start (the compensated one's, or `env_layout`).
     pub mis_layout: GpuEnvLayout,
+    /// Camera rays by rasterization (raster.wgsl): the block's offset of
+    /// every sample point within its cell, in cells.
+    pub raster_jitter: [f32; 2],
+    /// Camera rays by rasterization: the cells a pixel has along each
+    /// side (the block holds its square); 0 traces the camera rays.
+    pub raster_side: u32,
+    pub _pad_raster: u32,
 }
 
 /// `PrefilterParams` in prefilter.wgsl: one mip of the engine rig's cube.
@@ -220,6 +227,22 @@ pub struct GpuEnvLayout {
     /// The cells' weights (H x W entries), the density's numerator.
     pub conditional_func: u32,
     pub _pad0: u32,
+}
+
+/// `RasterParams` in raster.wgsl: one a block of camera samples.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuRasterParams {
+    pub eye: [f32; 3],
+    pub near: f32,
+    pub right: [f32; 3],
+    pub _pad0: f32,
+    pub up: [f32; 3],
+    pub _pad1: f32,
+    pub forward: [f32; 3],
+    pub _pad2: f32,
+    pub shift: [f32; 2],
+    pub _pad3: [f32; 2],
 }
 
 /// `TraceParams` in trace.wgsl.
@@ -275,10 +298,11 @@ const _: () = {
     assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 96);
     assert!(size_of::<GpuLight>() == 48);
-    assert!(size_of::<GpuParams>() == 224);
+    assert!(size_of::<GpuParams>() == 240);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuPrefilterParams>() == 32);
     assert!(size_of::<GpuTraceParams>() == 16);
+    assert!(size_of::<GpuRasterParams>() == 80);
     assert!(size_of::<GpuRay>() == 32);
     assert!(size_of::<GpuHit>() == 16);
     assert!(size_of::<GpuDisplayParams>() == 32);
@@ -326,7 +350,13 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
                 world_from_map_x, world_from_map_y, world_from_map_z, env_width, env_height,
                 light_count, rows, env_scale, env_integral, ray_epsilon, samples, seed, light_offset,
                 light_end, light_interleave, env_layout, mis, env_cell, surface_tests, specular_map,
-                row_stride, texture_cone, light_draws, mis_integral, mis_layout),
+                row_stride, texture_cone, light_draws, mis_integral, mis_layout, raster_jitter,
+                raster_side),
+        ),
+        (
+            "RasterParams",
+            size_of::<GpuRasterParams>(),
+            fields!(GpuRasterParams; eye, near, right, up, forward, shift),
         ),
         (
             "PrefilterParams",

@@ -116,6 +116,9 @@ pub struct FrameShape {
     pub light_interleave: u32,
     /// Rays one dispatch aims for.
     pub dispatch_rays: u64,
+    /// Camera rays by rasterization: the samples of a block (one pass of
+    /// the rasterizer each), which no dispatch straddles; 0 for none.
+    pub sample_block: u32,
 }
 
 /// The dispatches that add `samples` samples per pixel, starting at sample
@@ -163,7 +166,10 @@ pub fn plan(shape: &FrameShape, first_sample: u32, samples: u32) -> Vec<Dispatch
     let mut plan = Vec::new();
     let mut s = 0;
     while s < samples {
-        let n = per_dispatch.min(samples - s);
+        let mut n = per_dispatch.min(samples - s);
+        if shape.sample_block > 0 {
+            n = n.min(shape.sample_block - (first_sample + s) % shape.sample_block);
+        }
         let mut row = 0;
         while row < h {
             for &(light_offset, light_end) in &chunks {
@@ -199,6 +205,7 @@ mod tests {
             specular_map: false,
             light_interleave: 1,
             dispatch_rays: RAYS_PER_DISPATCH,
+            sample_block: 0,
         }
     }
 
@@ -233,6 +240,32 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&c| c == 1), "{shape:?}");
+    }
+
+    #[test]
+    fn no_dispatch_straddles_a_block_of_rasterized_samples() {
+        for block in [1, 4, 16, 64] {
+            for (w, h) in [(8, 8), (320, 240), (2000, 1500)] {
+                let s = FrameShape {
+                    sample_block: block,
+                    ..shape(Mode::Environment, w, h, 0)
+                };
+                for (first, samples) in [(0, 100), (3, 61), (63, 2)] {
+                    let p = plan(&s, first, samples);
+                    for d in &p {
+                        let last = d.first_sample + d.samples - 1;
+                        assert_eq!(d.first_sample / block, last / block, "{d:?}");
+                    }
+                    assert_covers(&s, first, samples);
+                }
+            }
+        }
+        // Small frames still take whole blocks in one dispatch.
+        let s = FrameShape {
+            sample_block: 16,
+            ..shape(Mode::Environment, 8, 8, 0)
+        };
+        assert_eq!(plan(&s, 0, 64).len(), 4);
     }
 
     #[test]

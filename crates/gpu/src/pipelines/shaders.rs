@@ -47,12 +47,13 @@ pub const PREFILTER: ShaderFile = shader_file!("prefilter.wgsl");
 pub const LIGHTING: ShaderFile = shader_file!("lighting.wgsl");
 pub const TRACE: ShaderFile = shader_file!("trace.wgsl");
 pub const DISPLAY: ShaderFile = shader_file!("display.wgsl");
+pub const RASTER: ShaderFile = shader_file!("raster.wgsl");
 
 /// Every file in `shaders/` (a test checks that none is missing): the
 /// lighting kernel's, and those of no other kernel.
 pub fn all_files() -> Vec<&'static ShaderFile> {
     let mut files = LIGHTING_FILES.to_vec();
-    files.extend([&RAY_QUERY, &TRACE, &DISPLAY, &PREFILTER]);
+    files.extend([&RAY_QUERY, &TRACE, &DISPLAY, &PREFILTER, &RASTER]);
     files
 }
 
@@ -218,7 +219,17 @@ pub const DIFFERENCE_KERNEL: Kernel = Kernel {
     constants: &[],
 };
 
-pub const ALL_KERNELS: [&Kernel; 8] = [
+/// The camera raster: a render pipeline's stages, not a compute kernel
+/// (`raster_vertex`, and `raster_fragment` beside it; renderer::raster).
+pub const RASTER_KERNEL: Kernel = Kernel {
+    name: "camera raster",
+    entry_point: "raster_vertex",
+    bindings: bindings::RASTER,
+    files: &[&RASTER],
+    constants: &[],
+};
+
+pub const ALL_KERNELS: [&Kernel; 9] = [
     &MEDIAN_CUT_KERNEL,
     &ENVIRONMENT_KERNEL,
     &STRATIFIED_KERNEL,
@@ -227,4 +238,5 @@ pub const ALL_KERNELS: [&Kernel; 8] = [
     &TRACE_KERNEL,
     &DISPLAY_KERNEL,
     &DIFFERENCE_KERNEL,
+    &RASTER_KERNEL,
 ];

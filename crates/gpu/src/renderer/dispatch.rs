@@ -2,11 +2,12 @@
 //! frame into them, their encoding, and the two ways of running them:
 //! blocking (`render`) and progressive (`step`).
 
+use super::raster::block_jitter;
 use super::{Progress, RenderSettings, Renderer};
 use crate::abi::{GpuParams, WORKGROUP_SIZE};
 use crate::error::{RenderError, validated};
 use crate::frame::plan::{Dispatch, FrameShape, plan, row_stride};
-use crate::pipelines::Mode;
+use crate::pipelines::{CameraRays, Mode};
 
 /// Dispatches per submit (each has its own parameter block).
 pub(super) const DISPATCHES_PER_SUBMIT: usize = 16;
@@ -54,6 +55,17 @@ impl Renderer {
             specular_map: settings.specular_from_map && settings.mode == Mode::MedianCut,
             light_interleave: settings.light_interleave,
             dispatch_rays: settings.dispatch_rays.max(1),
+            sample_block: self.raster_side(settings).pow(2),
+        }
+    }
+
+    /// The cells along a pixel's side of the frame's camera raster; 0 where
+    /// its camera rays are traced (asked to be, or the scene or the image
+    /// does not allow the raster: `raster::CameraRaster`).
+    pub(super) fn raster_side(&self, settings: &RenderSettings) -> u32 {
+        match settings.camera_rays {
+            CameraRays::Raster => self.raster.side(),
+            CameraRays::Trace => 0,
         }
     }
 
@@ -130,6 +142,9 @@ impl Renderer {
             } else {
                 env.layout
             },
+            raster_jitter: [0.0; 2],
+            raster_side: self.raster_side(settings),
+            _pad_raster: 0,
         })
     }
 
@@ -143,7 +158,7 @@ impl Renderer {
         let pipeline = self.kernels.pipeline(settings.mode);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         for (slot, d) in dispatches.iter().enumerate() {
-            let params = GpuParams {
+            let mut params = GpuParams {
                 row_offset: d.row,
                 rows: d.rows,
                 first_sample: d.first_sample,
@@ -153,6 +168,14 @@ impl Renderer {
                 row_stride: row_stride(d.rows),
                 ..*base
             };
+            // The block's pass first, where the target does not hold it yet
+            // (the plan keeps each dispatch within one block).
+            if base.raster_side > 0 {
+                let block = d.first_sample / base.raster_side.pow(2);
+                params.raster_jitter = block_jitter(base.seed, block);
+                self.raster
+                    .draw_block(&self.queue, &mut encoder, slot, &params, block);
+            }
             self.queue.write_buffer(
                 &self.params,
                 slot as u64 * PARAMS_STRIDE,

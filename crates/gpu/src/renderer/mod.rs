@@ -7,7 +7,11 @@
 mod dispatch;
 mod engine;
 mod output;
+mod raster;
 mod upload;
+
+pub(crate) use raster::placeholder_visibility;
+pub use raster::raster_side;
 
 use bytemuck::Zeroable;
 use mediancut_core::envmap::EnvTransform;
@@ -22,7 +26,7 @@ use crate::frame::display::DisplayKernels;
 use crate::frame::plan::{Dispatch, RAYS_PER_DISPATCH};
 use crate::frame::readback::RayCounter;
 use crate::pipelines::kernels::RenderKernels;
-use crate::pipelines::{Mode, Tracer};
+use crate::pipelines::{CameraRays, Mode, Tracer};
 use crate::resources::SceneBuffers;
 use dispatch::{DISPATCHES_PER_SUBMIT, PARAMS_STRIDE};
 
@@ -73,6 +77,11 @@ pub struct RenderSettings {
     /// a million): smaller keeps an interactive app responsive on slow
     /// adapters. Only how the work is cut; the image is the same.
     pub dispatch_rays: u64,
+    /// How camera rays find what they see: rasterized in blocks of samples
+    /// (where the scene allows: [`CameraRays::Raster`]) or traced. The
+    /// same estimator (a box filter), with the pixel's samples stratified
+    /// over it when rasterized.
+    pub camera_rays: CameraRays,
 }
 
 impl RenderSettings {
@@ -83,7 +92,8 @@ impl RenderSettings {
     /// option at its plainest: the map unrotated at scale 1, seed 1, every
     /// light at every sample, no MIS (the compensated distribution chosen
     /// for when `mis` is set), the specular lobe from the lights, no delta
-    /// lights in environment mode, dispatches of [`Self::DISPATCH_RAYS`].
+    /// lights in environment mode, dispatches of [`Self::DISPATCH_RAYS`],
+    /// camera rays rasterized where the scene allows.
     /// The command line's defaults differ (interleaved lights with draws,
     /// MIS in environment mode): set the fields, as `render` does.
     pub fn new(mode: Mode, camera: Camera, width: u32, height: u32) -> Self {
@@ -101,6 +111,7 @@ impl RenderSettings {
             specular_from_map: false,
             lights_in_environment: false,
             dispatch_rays: Self::DISPATCH_RAYS,
+            camera_rays: CameraRays::Raster,
         }
     }
 }
@@ -189,6 +200,8 @@ pub struct Renderer {
     counter: RayCounter,
     /// Why the device was lost, once wgpu says it was.
     lost: LostWatch,
+    /// Camera rays by rasterization.
+    raster: raster::CameraRaster,
 }
 
 impl Renderer {
@@ -234,7 +247,7 @@ impl Renderer {
                 needed: WIDEST_ROW_TEXELS,
             });
         }
-        let (kernels, display, params, buffers) = validated(device, || {
+        let (kernels, display, params, buffers, raster) = validated(device, || {
             Ok((
                 RenderKernels::new(device, tracer),
                 DisplayKernels::new(device),
@@ -245,6 +258,7 @@ impl Renderer {
                     mapped_at_creation: false,
                 }),
                 SceneBuffers::placeholders(device, queue, tracer)?,
+                raster::CameraRaster::new(device),
             ))
         })?;
         let bind_group = buffers.bind_group(device, &kernels.layout, &params);
@@ -260,6 +274,7 @@ impl Renderer {
             frame: Frame::default(),
             counter: RayCounter::new(device),
             lost: lost.clone(),
+            raster,
         };
         renderer.warm_up()?;
         Ok(renderer)
@@ -310,6 +325,7 @@ impl Renderer {
             .buffers
             .bind_group(&self.device, &self.kernels.layout, &self.params);
         self.frame.samples_done = 0;
+        self.raster.forget();
     }
 
     /// The GPU memory the uploaded map takes (zero before one is).
@@ -368,6 +384,10 @@ impl Renderer {
             });
             self.buffers_changed();
         }
+        if let Some(view) = self.raster.begin(&self.device, w, h) {
+            self.buffers.visibility = view;
+            self.buffers_changed();
+        }
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.clear_buffer(&self.buffers.accumulator, 0, None);
         self.queue.submit([encoder.finish()]);
@@ -376,6 +396,15 @@ impl Renderer {
             ..Frame::default()
         };
         Ok(())
+    }
+
+    /// The cells along a pixel's side of the frame's camera raster (k:
+    /// blocks of k^2 samples a pass), 0 where the frame traces its camera
+    /// rays or none has begun.
+    pub fn camera_raster_side(&self) -> u32 {
+        self.frame
+            .settings
+            .map_or(0, |settings| self.raster_side(&settings))
     }
 
     fn settings(&self) -> Result<RenderSettings, RenderError> {

@@ -77,6 +77,8 @@ impl Renderer {
         if accel.is_some() {
             b.accel = accel;
         }
+        self.raster
+            .upload_scene(&self.device, &self.queue, bvh, &prepared);
         self.uploaded.ray_epsilon = prepared.ray_epsilon;
         self.uploaded.surface_tests = prepared.surface_tests;
         self.uploaded.scene = true;
