@@ -55,6 +55,8 @@ def main():
     p.add_argument("--size", default="320x240")
     p.add_argument("--tracer", default="bvh")
     p.add_argument("--mode", default="environment")
+    p.add_argument("--camera-rays", default="raster", choices=["raster", "trace"],
+                   help="ours: camera rays rasterized (the default) or traced")
     p.add_argument("--mis", action="store_true",
                    help="environment mode: map and BSDF samples by MIS on both sides")
     a = p.parse_args()
@@ -68,6 +70,7 @@ def main():
     for _ in range(REPEATS):
         run(["target/release/mediancut", "render", *scene_arg, "--env", a.env, "--clay",
              "--mode", a.mode, "--spp", str(a.spp), "--size", a.size, "--tracer", a.tracer,
+             "--camera-rays", a.camera_rays,
              # The same estimator as Mitsuba's below: the map sample alone,
              # or with --mis map and BSDF samples.
              *(["--no-mis"] if a.mode == "environment" and not a.mis else []),
@@ -97,7 +100,7 @@ def main():
     print(f"scene {stats['scene']}, map {Path(a.env).name}, {w}x{h}, {a.spp} spp, {a.mode} "
           f"({estimator}), "
           f"{os.cpu_count()} cores")
-    print(f"mediancut ({stats['adapter']}, {stats['tracer']}): {ours_ms:.0f} ms, "
+    print(f"mediancut ({stats['adapter']}, {stats['tracer']}, camera rays {a.camera_rays}): {ours_ms:.0f} ms, "
           f"{rays['per_second'] / 1e6:.2f} M rays/s")
     print(f"mitsuba {mi.__version__} llvm_ad_rgb: {mitsuba_ms:.0f} ms")
     print(f"time ratio mediancut / mitsuba: {ours_ms / mitsuba_ms:.2f}")
