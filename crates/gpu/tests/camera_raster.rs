@@ -1,7 +1,8 @@
 //! Camera rays by rasterization (the default) against traced ones: the same
 //! estimator, so the same image but for the noise, on the built-in scene,
-//! on a shared model of single-sided materials and on each side of one
-//! quad; and a scene with alpha-tested materials traces its camera rays.
+//! on a shared model of single-sided materials, on each side of one quad,
+//! and where alpha-tested and blended triangles stand in front of the
+//! opaque ones the rasterizer draws.
 
 mod common;
 
@@ -209,21 +210,68 @@ fn a_single_sided_quad_is_seen_from_its_front_only() {
 }
 
 #[test]
-fn a_scene_with_alpha_tests_traces_its_camera_rays() {
+fn alpha_tested_and_blended_triangles_are_traced_in_front_of_the_raster() {
+    // A half-transparent quad (blended: stochastic opacity) in front of an
+    // opaque one, and a cut-out quad (masked) in front of it.
+    use mediancut_core::scene::{Texture, Wrap};
     let ctx = context();
     let map = EnvMap::uniform(8, 4, [1.0; 3]);
     let camera = look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 40.0);
-    let scene = quad(Material {
-        base_color: [0.5, 0.5, 0.5, 0.5],
-        alpha: AlphaMode::Blend,
+    let at = |scene: Scene, z: f32| -> Vec<Triangle> {
+        scene
+            .triangles
+            .into_iter()
+            .map(|mut t| {
+                t.positions = t.positions.map(|p| p + Vec3::new(0.0, 0.0, z));
+                t
+            })
+            .collect()
+    };
+    let mut triangles = at(quad(Material::default()), -1.0);
+    for (material, z) in [(1, 0.0), (2, 0.5)] {
+        triangles.extend(at(quad(Material::default()), z).into_iter().map(|mut t| {
+            t.material = material;
+            t.uvs = t.positions.map(|p| glam::Vec2::new((p.x + 1.0) / 2.0, 0.5));
+            t
+        }));
+    }
+    let scene = Scene {
+        name: "alpha in front".into(),
+        triangles,
+        materials: vec![
+            Material::default(),
+            Material {
+                base_color: [0.2, 0.2, 0.2, 0.5],
+                alpha: AlphaMode::Blend,
+                double_sided: true,
+                ..Default::default()
+            },
+            Material {
+                base_color: [0.0, 0.0, 0.0, 1.0],
+                texture: Some(0),
+                alpha: AlphaMode::Mask(0.5),
+                double_sided: true,
+                ..Default::default()
+            },
+        ],
+        // Alpha 0 on the left half, 1 on the right.
+        textures: vec![Texture {
+            width: 2,
+            height: 1,
+            texels: vec![0x00ff_ffff, 0xffff_ffff],
+            wrap_s: Wrap::ClampToEdge,
+            wrap_t: Wrap::ClampToEdge,
+            srgb: true,
+            transform: mediancut_core::scene::IDENTITY_UV,
+        }],
         ..Default::default()
-    });
+    };
     let raster = render(
         &ctx,
         &scene,
         &map,
         camera,
-        (16, 1),
+        (256, 1),
         CameraRays::Raster,
         Tracer::Bvh,
     );
@@ -232,11 +280,41 @@ fn a_scene_with_alpha_tests_traces_its_camera_rays() {
         &scene,
         &map,
         camera,
-        (16, 1),
+        (256, 2),
         CameraRays::Trace,
         Tracer::Bvh,
     );
-    assert_eq!(raster.side, 0);
-    // The same path, so the same image, bit for bit.
-    assert!(raster.image.pixels() == traced.image.pixels());
+    assert_eq!((raster.side, traced.side), (8, 0));
+    // The quads cover columns 16 to 48 and rows 8 to 40. Left of the
+    // middle: through the cut-out, half the time the blended grey and half
+    // the opaque quad behind; right: the mask's black.
+    let block = |image: &Image, x0: u32| {
+        let mut sum = [0.0f64; 4];
+        for y in 18..30 {
+            for x in x0..x0 + 12 {
+                let p = image.pixel(x, y);
+                (0..4).for_each(|c| sum[c] += p[c] as f64 / 144.0);
+            }
+        }
+        sum
+    };
+    for x0 in [18, 34] {
+        let (r, t) = (block(&raster.image, x0), block(&traced.image, x0));
+        // The blend's stochastic opacity leaves these means about 1 % of
+        // noise at 256 spp (seeds of either path: 0.449-0.457).
+        assert!(
+            (r[0] - t[0]).abs() <= 0.03 * t[0].max(0.01),
+            "columns from {x0}: raster {r:?}, traced {t:?}"
+        );
+        assert!(
+            (r[3] - t[3]).abs() <= 0.01,
+            "coverage {} and {}",
+            r[3],
+            t[3]
+        );
+    }
+    assert_eq!(block(&raster.image, 34)[0], 0.0);
+    assert!(block(&raster.image, 18)[0] > 0.1);
+    let (r, t) = (mean(&raster.image, 0), mean(&traced.image, 0));
+    assert!((r - t).abs() <= 0.005 * t, "mean: raster {r}, traced {t}");
 }

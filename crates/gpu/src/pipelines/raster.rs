@@ -20,8 +20,9 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum CameraRays {
     /// Found by the rasterizer, one pass a block of samples, where the
-    /// scene allows (no alpha-tested or blended material, an image the
-    /// device can draw): the tracer elsewhere.
+    /// device can draw the image (else traced); alpha-tested and blended
+    /// triangles, which it does not draw, are traced in front of what it
+    /// saw.
     #[default]
     Raster,
     /// Traced through the BVH (or the driver's acceleration structure).

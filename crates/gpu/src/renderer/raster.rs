@@ -6,8 +6,8 @@
 //! sample's time (docs/performance.md), while its rasterizer draws the
 //! built-in scene's 6 202 triangles into a 320x240 target in about 2 ms
 //! whatever the target's size. So each pass draws k x k samples of every
-//! pixel at once (a target k times the image's size along each side), and
-//! a block of k^2 samples costs one pass. raster.wgsl and frame.wgsl's
+//! pixel at once (a target k times the image's size along each side, up to
+//! BLOCK_TEXELS), and a block of k^2 samples costs one pass. raster.wgsl and frame.wgsl's
 //! `trace_camera` say how the samples are placed.
 
 use std::cell::Cell;
@@ -16,7 +16,7 @@ use bytemuck::Zeroable;
 use glam::Vec3;
 use mediancut_core::bvh::Bvh;
 
-use crate::abi::{GpuParams, GpuRasterParams, NO_HIT, SURFACE_TESTS_ALPHA, bindings};
+use crate::abi::{ALPHA_OPAQUE, GpuParams, GpuRasterParams, NO_HIT, bindings};
 use crate::pack::PreparedScene;
 use crate::pipelines::raster::{DEPTH_FORMAT, RasterKernels, RasterVertex, VISIBILITY_FORMAT};
 use crate::resources::filled_buffer;
@@ -24,8 +24,11 @@ use crate::resources::filled_buffer;
 use super::dispatch::{DISPATCHES_PER_SUBMIT, PARAMS_STRIDE};
 
 /// Target texels a pass draws at most with more than one sample a pixel:
-/// 32 MiB of visibility and as much depth.
-const BLOCK_TEXELS: u64 = 1 << 23;
+/// 8 MiB of visibility and as much depth. Measured (docs/performance.md):
+/// at 320x240, 4 x 4 samples a pixel a pass rendered 6-30 % faster than
+/// 8 x 8 (a target of 20 MiB, whose reads miss the caches that the
+/// scene's textures need) and than 2 x 2 (four times the passes).
+const BLOCK_TEXELS: u64 = 1 << 21;
 /// Target texels of one sample a pixel at most (larger images trace).
 const IMAGE_TEXELS: u64 = 1 << 25;
 /// The cells along a pixel's side at most: 64 samples a block, the most a
@@ -58,8 +61,7 @@ pub(super) struct CameraRaster {
     /// One `GpuRasterParams` a dispatch slot of a submit.
     params: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    /// `None` before a scene, and for a scene whose materials need a look
-    /// at each hit (alpha), which the rasterizer does not take.
+    /// `None` before a scene, and for one too large for a vertex buffer.
     geometry: Option<Geometry>,
     targets: Option<Targets>,
     /// The block of samples the visibility target holds.
@@ -124,9 +126,11 @@ impl CameraRaster {
         }
     }
 
-    /// The scene's triangles in BVH order as vertices, the double-sided
-    /// ones first; none for a scene with alpha-tested or blended materials,
-    /// or one whose vertices pass the device's buffer limit.
+    /// The scene's opaque triangles in BVH order as vertices, the
+    /// double-sided ones first; none for a scene whose vertices pass the
+    /// device's buffer limit. Alpha-tested and blended triangles are left
+    /// to the tracer: where a scene has them, each camera ray is traced
+    /// up to the opaque triangle the rasterizer saw (frame.wgsl).
     pub fn upload_scene(
         &mut self,
         device: &wgpu::Device,
@@ -137,20 +141,19 @@ impl CameraRaster {
         self.holds.set(None);
         self.geometry = None;
         let bytes = bvh.triangles.len() as u64 * 3 * size_of::<RasterVertex>() as u64;
-        if prepared.surface_tests & SURFACE_TESTS_ALPHA != 0
-            || bytes > device.limits().max_buffer_size
-        {
+        if bytes > device.limits().max_buffer_size {
             return;
         }
-        let double_sided = |i: usize| {
-            let material = prepared.triangles[i].material as usize;
+        let material = |i: usize| {
             prepared
                 .materials
-                .get(material)
-                .is_none_or(|m| m.double_sided != 0)
+                .get(prepared.triangles[i].material as usize)
         };
-        let count = bvh.triangles.len();
-        let (double, single): (Vec<usize>, Vec<usize>) = (0..count).partition(|&i| double_sided(i));
+        let opaque = |i: usize| material(i).is_none_or(|m| m.alpha_mode == ALPHA_OPAQUE);
+        let double_sided = |i: usize| material(i).is_none_or(|m| m.double_sided != 0);
+        let (double, single): (Vec<usize>, Vec<usize>) = (0..bvh.triangles.len())
+            .filter(|&i| opaque(i))
+            .partition(|&i| double_sided(i));
         let vertices: Vec<RasterVertex> = double
             .iter()
             .chain(&single)
@@ -366,11 +369,11 @@ mod tests {
 
     #[test]
     fn the_side_shrinks_with_the_image_and_the_device() {
-        assert_eq!(raster_side(320, 240, 16384), 8);
-        assert_eq!(raster_side(640, 480, 16384), 4);
-        assert_eq!(raster_side(1920, 1080, 16384), 2);
+        assert_eq!(raster_side(160, 120, 16384), 8);
+        assert_eq!(raster_side(320, 240, 16384), 4);
+        assert_eq!(raster_side(640, 480, 16384), 2);
+        assert_eq!(raster_side(1920, 1080, 16384), 1);
         assert_eq!(raster_side(3840, 2160, 16384), 1);
-        assert_eq!(raster_side(1024, 1024, 16384), 2);
         // The device's side binds first.
         assert_eq!(raster_side(2000, 10, 8192), 4);
         // Past the one-sample budget: traced.
