@@ -154,8 +154,8 @@ fn sobol_cell(i: u32, bits: u32) -> vec2u {
 // (stratified, every power-of-four run of them too). The ray is
 // intersected with the triangle the rasterizer saw, exactly as the
 // tracers intersect it, and traced only where they disagree (a sample
-// point on the triangle's very edge), or, in a scene with alpha, up to
-// that triangle.
+// point on the triangle's very edge) or where an alpha-tested or blended
+// triangle stands in front (RASTER_ALPHA).
 fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
     var rng = rng_seed(pixel, sample, params.seed);
     opacity_salt = pcg_hash(rng ^ 0x5bd1e995u);
@@ -175,6 +175,9 @@ fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
     let cell = sobol_cell((sample % block) ^ (scramble & (block - 1u)), bits);
     let ray = camera_ray(x, y, (vec2f(cell) + params.raster_jitter) / f32(k));
     let seen = textureLoad(visibility, vec2u(x * k + cell.x, y * k + cell.y)).x;
+    if (seen == RASTER_ALPHA) {
+        return CameraSample(ray.direction, trace_closest(ray.origin, ray.direction, 0.0, T_INF), rng);
+    }
     var hit = Hit(T_INF, NO_HIT, 0.0, 0.0);
     if (seen != NO_HIT) {
         let exact = intersect_triangle(triangle_at(seen), ray.origin, ray.direction, 0.0, T_INF);
@@ -182,16 +185,6 @@ fn trace_camera(pixel: u32, sample: u32) -> CameraSample {
             hit = Hit(exact.x, seen, exact.y, exact.z);
         } else {
             return CameraSample(ray.direction, trace_closest(ray.origin, ray.direction, 0.0, T_INF), rng);
-        }
-    }
-    // The rasterizer draws opaque triangles only: where the scene has
-    // alpha-tested or blended ones, they may stand in front of what it saw,
-    // so the ray is traced up to just beyond that (the traversal culls
-    // everything behind), keeping the raster's hit where nothing is nearer.
-    if ((params.surface_tests & SURFACE_TESTS_ALPHA) != 0u) {
-        let nearer = trace_closest(ray.origin, ray.direction, 0.0, hit.t * (1.0 + 1e-6));
-        if (nearer.triangle != NO_HIT) {
-            hit = nearer;
         }
     }
     return CameraSample(ray.direction, hit, rng);

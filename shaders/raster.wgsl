@@ -12,6 +12,11 @@
 // alone (exactly, as the tracers do) and traces only where the two
 // disagree, at a triangle's very edge.
 //
+// Alpha-tested and blended triangles, whose hits need a look at their
+// texture (and blended ones a random draw), are drawn after the opaque
+// ones, tested against their depth but not writing it, and mark what they
+// cover RASTER_ALPHA: the lighting kernel traces those camera rays.
+//
 // The camera's projection is frame.wgsl's: a point p seen along
 // forward + x right + y up (right and up pre-scaled by the field of view)
 // has normalized device coordinates (x, y). Depth is reversed (near / z,
@@ -51,4 +56,9 @@ fn raster_vertex(@location(0) p: vec3f, @location(1) triangle: u32) -> RasterFra
 @fragment
 fn raster_fragment(f: RasterFragment) -> @location(0) u32 {
     return f.triangle;
+}
+
+@fragment
+fn raster_fragment_alpha(f: RasterFragment) -> @location(0) u32 {
+    return RASTER_ALPHA;
 }

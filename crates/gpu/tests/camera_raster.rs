@@ -1,8 +1,8 @@
 //! Camera rays by rasterization (the default) against traced ones: the same
 //! estimator, so the same image but for the noise, on the built-in scene,
 //! on a shared model of single-sided materials, on each side of one quad,
-//! and where alpha-tested and blended triangles stand in front of the
-//! opaque ones the rasterizer draws.
+//! where alpha-tested and blended triangles stand in front of the opaque
+//! ones the rasterizer draws, and in a scene of alpha alone (traced).
 
 mod common;
 
@@ -207,6 +207,23 @@ fn a_single_sided_quad_is_seen_from_its_front_only() {
             }
         }
     }
+}
+
+#[test]
+fn a_scene_without_opaque_triangles_traces_its_camera_rays() {
+    let ctx = context();
+    let map = EnvMap::uniform(8, 4, [1.0; 3]);
+    let camera = look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 40.0);
+    let scene = quad(Material {
+        base_color: [0.5, 0.5, 0.5, 0.5],
+        alpha: AlphaMode::Blend,
+        ..Default::default()
+    });
+    let run = |rays| render(&ctx, &scene, &map, camera, (16, 1), rays, Tracer::Bvh);
+    let (raster, traced) = (run(CameraRays::Raster), run(CameraRays::Trace));
+    assert_eq!(raster.side, 0);
+    // The same path, so the same image, bit for bit.
+    assert!(raster.image.pixels() == traced.image.pixels());
 }
 
 #[test]

@@ -204,10 +204,10 @@ pub struct GpuArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// How camera rays find what they see: rasterized, a pass of the
-    /// rasterizer for up to 64 samples a pixel (the faster: alpha-tested
-    /// and blended triangles are traced in front of the opaque ones it
-    /// draws; an image too large for the device is traced), or traced. The
-    /// same image either way, but for the noise.
+    /// rasterizer for up to 64 samples a pixel (the faster; rays that
+    /// meet an alpha-tested or blended triangle first, and every ray of an
+    /// image too large for the device, are traced), or traced. The same
+    /// image either way, but for the noise.
     #[arg(long, value_enum, default_value_t = CameraRaysArg::Raster)]
     pub camera_rays: CameraRaysArg,
 }

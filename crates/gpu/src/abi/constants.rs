@@ -6,6 +6,11 @@
 /// the empty tree's root.
 pub const NO_HIT: u32 = u32::MAX;
 
+/// A camera raster's visibility texel where an alpha-tested or blended
+/// triangle stands in front of every opaque one (raster.wgsl): the
+/// camera ray is traced.
+pub const RASTER_ALPHA: u32 = u32::MAX - 1;
+
 /// Invocations along x of every compute kernel's workgroup (`@workgroup_size`);
 /// x >= 8 keeps lavapipe on Mesa 22.3 finishing (4x2 and 4x4 never did).
 pub const WORKGROUP_SIZE: u32 = 64;
@@ -72,6 +77,7 @@ pub const ENGINE_HEADER_TEXELS: u32 = ENGINE_SH + 9;
 /// Every shared constant by its WGSL name.
 pub const SHARED: &[(&str, u32)] = &[
     ("NO_HIT", NO_HIT),
+    ("RASTER_ALPHA", RASTER_ALPHA),
     ("WORKGROUP_SIZE", WORKGROUP_SIZE),
     ("MAX_IMAGE_SIDE", MAX_IMAGE_SIDE),
     ("NODE_ROW_TEXELS", NODE_ROW_TEXELS),

@@ -20,9 +20,8 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum CameraRays {
     /// Found by the rasterizer, one pass a block of samples, where the
-    /// device can draw the image (else traced); alpha-tested and blended
-    /// triangles, which it does not draw, are traced in front of what it
-    /// saw.
+    /// device can draw the image (else traced); where an alpha-tested or
+    /// blended triangle stands in front, traced.
     #[default]
     Raster,
     /// Traced through the BVH (or the driver's acceleration structure).
@@ -48,13 +47,22 @@ pub struct RasterVertex {
     pub triangle: u32,
 }
 
-/// The two pipelines: double-sided triangles drawn whichever side the
-/// camera sees, single-sided ones with their back faces culled (camera
-/// rays pass through a single-sided material's back: materials.wgsl's
-/// `accept_hit`). Front faces wind counter-clockwise, as glTF's do and as
-/// the tracers' geometric normal, cross(e1, e2), assumes.
+/// The pipelines, in the order a pass draws with them: opaque triangles
+/// first, writing depth and their index; then alpha-tested and blended
+/// ones, tested against that depth without writing it, marking what they
+/// cover `RASTER_ALPHA` (raster.wgsl).
 pub struct RasterKernels {
     pub layout: wgpu::BindGroupLayout,
+    pub opaque: Sides,
+    pub alpha: Sides,
+}
+
+/// Double-sided triangles drawn whichever side the camera sees,
+/// single-sided ones with their back faces culled (camera rays pass
+/// through a single-sided material's back: materials.wgsl's
+/// `accept_hit`). Front faces wind counter-clockwise, as glTF's do and as
+/// the tracers' geometric normal, cross(e1, e2), assumes.
+pub struct Sides {
     pub double_sided: wgpu::RenderPipeline,
     pub single_sided: wgpu::RenderPipeline,
 }
@@ -73,7 +81,7 @@ impl RasterKernels {
         });
         let module = RASTER_KERNEL.module(device, Tracer::Bvh);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Uint32];
-        let pipeline = |cull_mode| {
+        let pipeline = |cull_mode, alpha: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(RASTER_KERNEL.name),
                 layout: Some(&pipeline_layout),
@@ -94,7 +102,7 @@ impl RasterKernels {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
+                    depth_write_enabled: Some(!alpha),
                     depth_compare: Some(wgpu::CompareFunction::Greater),
                     stencil: Default::default(),
                     bias: Default::default(),
@@ -102,7 +110,10 @@ impl RasterKernels {
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some("raster_fragment"),
+                    entry_point: Some(match alpha {
+                        false => "raster_fragment",
+                        true => "raster_fragment_alpha",
+                    }),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: VISIBILITY_FORMAT,
@@ -114,9 +125,13 @@ impl RasterKernels {
                 cache: None,
             })
         };
+        let sides = |alpha| Sides {
+            double_sided: pipeline(None, alpha),
+            single_sided: pipeline(Some(wgpu::Face::Back), alpha),
+        };
         RasterKernels {
-            double_sided: pipeline(None),
-            single_sided: pipeline(Some(wgpu::Face::Back)),
+            opaque: sides(false),
+            alpha: sides(true),
             layout,
         }
     }

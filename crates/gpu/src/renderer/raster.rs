@@ -7,8 +7,8 @@
 //! built-in scene's 6 202 triangles into a 320x240 target in about 2 ms
 //! whatever the target's size. So each pass draws k x k samples of every
 //! pixel at once (a target k times the image's size along each side, up to
-//! BLOCK_TEXELS), and a block of k^2 samples costs one pass. raster.wgsl and frame.wgsl's
-//! `trace_camera` say how the samples are placed.
+//! BLOCK_TEXELS), and a block of k^2 samples costs one pass. raster.wgsl
+//! and frame.wgsl's `trace_camera` say how the samples are placed.
 
 use std::cell::Cell;
 
@@ -38,10 +38,9 @@ const MAX_SIDE: u32 = 8;
 /// The scene as the rasterizer draws it.
 struct Geometry {
     vertices: wgpu::Buffer,
-    /// Vertices of double-sided triangles, first in the buffer.
-    double_sided: u32,
-    /// Vertices of single-sided triangles, after them.
-    single_sided: u32,
+    /// Vertices a draw, in the buffer's order: opaque double-sided and
+    /// single-sided triangles, then alpha-tested or blended ones likewise.
+    draws: [u32; 4],
     near: f32,
 }
 
@@ -61,7 +60,8 @@ pub(super) struct CameraRaster {
     /// One `GpuRasterParams` a dispatch slot of a submit.
     params: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    /// `None` before a scene, and for one too large for a vertex buffer.
+    /// `None` before a scene, for one too large for a vertex buffer and
+    /// for one with no opaque triangle.
     geometry: Option<Geometry>,
     targets: Option<Targets>,
     /// The block of samples the visibility target holds.
@@ -126,11 +126,9 @@ impl CameraRaster {
         }
     }
 
-    /// The scene's opaque triangles in BVH order as vertices, the
-    /// double-sided ones first; none for a scene whose vertices pass the
-    /// device's buffer limit. Alpha-tested and blended triangles are left
-    /// to the tracer: where a scene has them, each camera ray is traced
-    /// up to the opaque triangle the rasterizer saw (frame.wgsl).
+    /// The scene's triangles in BVH order as vertices, grouped by draw
+    /// (`Geometry::draws`); none for a scene whose vertices pass the
+    /// device's buffer limit or that has no opaque triangle.
     pub fn upload_scene(
         &mut self,
         device: &wgpu::Device,
@@ -151,12 +149,13 @@ impl CameraRaster {
         };
         let opaque = |i: usize| material(i).is_none_or(|m| m.alpha_mode == ALPHA_OPAQUE);
         let double_sided = |i: usize| material(i).is_none_or(|m| m.double_sided != 0);
-        let (double, single): (Vec<usize>, Vec<usize>) = (0..bvh.triangles.len())
-            .filter(|&i| opaque(i))
-            .partition(|&i| double_sided(i));
-        let vertices: Vec<RasterVertex> = double
+        let mut draws: [Vec<usize>; 4] = Default::default();
+        for i in 0..bvh.triangles.len() {
+            draws[2 * usize::from(!opaque(i)) + usize::from(!double_sided(i))].push(i);
+        }
+        let vertices: Vec<RasterVertex> = draws
             .iter()
-            .chain(&single)
+            .flatten()
             .flat_map(|&i| {
                 bvh.triangles[i].map(|p| RasterVertex {
                     position: p.to_array(),
@@ -164,7 +163,11 @@ impl CameraRaster {
                 })
             })
             .collect();
-        let (double, single) = (3 * double.len() as u32, 3 * single.len() as u32);
+        if draws[0].is_empty() && draws[1].is_empty() {
+            // Nothing opaque: every camera ray would be traced anyway.
+            return;
+        }
+        let draws = draws.map(|d| 3 * d.len() as u32);
         // The near plane: far below any feature of the scene.
         let (lo, hi) = bvh
             .triangles
@@ -186,8 +189,7 @@ impl CameraRaster {
                 bytemuck::cast_slice(&vertices),
                 wgpu::BufferUsages::VERTEX,
             ),
-            double_sided: double,
-            single_sided: single,
+            draws,
             near,
         });
     }
@@ -331,14 +333,20 @@ impl CameraRaster {
         });
         pass.set_bind_group(0, &self.bind_group, &[(slot as u64 * PARAMS_STRIDE) as u32]);
         pass.set_vertex_buffer(0, geometry.vertices.slice(..));
-        let double = geometry.double_sided;
-        if double > 0 {
-            pass.set_pipeline(&self.kernels.double_sided);
-            pass.draw(0..double, 0..1);
-        }
-        if geometry.single_sided > 0 {
-            pass.set_pipeline(&self.kernels.single_sided);
-            pass.draw(double..double + geometry.single_sided, 0..1);
+        let k = &self.kernels;
+        let pipelines = [
+            &k.opaque.double_sided,
+            &k.opaque.single_sided,
+            &k.alpha.double_sided,
+            &k.alpha.single_sided,
+        ];
+        let mut first = 0;
+        for (pipeline, &count) in pipelines.into_iter().zip(&geometry.draws) {
+            if count > 0 {
+                pass.set_pipeline(pipeline);
+                pass.draw(first..first + count, 0..1);
+            }
+            first += count;
         }
     }
 }
