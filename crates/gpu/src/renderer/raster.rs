@@ -153,6 +153,10 @@ impl CameraRaster {
         for i in 0..bvh.triangles.len() {
             draws[2 * usize::from(!opaque(i)) + usize::from(!double_sided(i))].push(i);
         }
+        if draws[0].is_empty() && draws[1].is_empty() {
+            // Nothing opaque: every camera ray would be traced anyway.
+            return;
+        }
         let vertices: Vec<RasterVertex> = draws
             .iter()
             .flatten()
@@ -163,10 +167,6 @@ impl CameraRaster {
                 })
             })
             .collect();
-        if draws[0].is_empty() && draws[1].is_empty() {
-            // Nothing opaque: every camera ray would be traced anyway.
-            return;
-        }
         let draws = draws.map(|d| 3 * d.len() as u32);
         // The near plane: far below any feature of the scene.
         let (lo, hi) = bvh
