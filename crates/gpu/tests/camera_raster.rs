@@ -230,7 +230,6 @@ fn a_scene_without_opaque_triangles_traces_its_camera_rays() {
 fn alpha_tested_and_blended_triangles_are_traced_in_front_of_the_raster() {
     // A half-transparent quad (blended: stochastic opacity) in front of an
     // opaque one, and a cut-out quad (masked) in front of it.
-    use mediancut_core::scene::{Texture, Wrap};
     let ctx = context();
     let map = EnvMap::uniform(8, 4, [1.0; 3]);
     let camera = look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 40.0);
@@ -272,15 +271,7 @@ fn alpha_tested_and_blended_triangles_are_traced_in_front_of_the_raster() {
             },
         ],
         // Alpha 0 on the left half, 1 on the right.
-        textures: vec![Texture {
-            width: 2,
-            height: 1,
-            texels: vec![0x00ff_ffff, 0xffff_ffff],
-            wrap_s: Wrap::ClampToEdge,
-            wrap_t: Wrap::ClampToEdge,
-            srgb: true,
-            transform: mediancut_core::scene::IDENTITY_UV,
-        }],
+        textures: vec![common::half_cut_out_texture()],
         ..Default::default()
     };
     let raster = render(

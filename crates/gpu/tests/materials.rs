@@ -306,7 +306,7 @@ fn from_above(scene: &Scene, spp: u32, columns: [(u32, u32); 2]) -> Vec<[f64; 2]
 
 #[test]
 fn alpha_mask_cut_outs_let_camera_and_shadow_rays_through() {
-    use mediancut_core::scene::{AlphaMode, Texture, Wrap};
+    use mediancut_core::scene::AlphaMode;
     // Alpha 0 on the quad's left half, 1 on its right; the quad is black.
     let quad = Material {
         name: "mask".into(),
@@ -315,15 +315,7 @@ fn alpha_mask_cut_outs_let_camera_and_shadow_rays_through() {
         alpha: AlphaMode::Mask(0.5),
         ..Default::default()
     };
-    let texture = Texture {
-        width: 2,
-        height: 1,
-        texels: vec![0x00ff_ffff, 0xffff_ffff],
-        wrap_s: Wrap::ClampToEdge,
-        wrap_t: Wrap::ClampToEdge,
-        srgb: true,
-        transform: mediancut_core::scene::IDENTITY_UV,
-    };
+    let texture = common::half_cut_out_texture();
     let lit_floor = 2.0 / std::f64::consts::PI;
     for [left, right] in from_above(
         &quad_over_floor(quad, vec![texture]),

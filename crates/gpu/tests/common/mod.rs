@@ -9,7 +9,7 @@ use mediancut_core::envmap::{EnvMap, EnvTransform};
 use mediancut_core::image::Image;
 use mediancut_core::lights::LightSet;
 use mediancut_core::lights::{CutOptions, Placement, cut_lights};
-use mediancut_core::scene::{Camera, Material, Scene, Triangle};
+use mediancut_core::scene::{Camera, IDENTITY_UV, Material, Scene, Texture, Triangle, Wrap};
 use mediancut_gpu::renderer::RenderOutput;
 use mediancut_gpu::{GpuContext, Mode, RenderSettings, Renderer, Tracer};
 
@@ -160,5 +160,19 @@ pub fn one_light(direction: Vec3, irradiance: f64) -> LightSet {
             angle_deg: 0.0,
         }],
         engine: None,
+    }
+}
+
+/// A 2x1 sRGB texture, clamped, whose alpha is 0 on the left half of a
+/// quad's u and 1 on its right: a cut-out for `AlphaMode::Mask`.
+pub fn half_cut_out_texture() -> Texture {
+    Texture {
+        width: 2,
+        height: 1,
+        texels: vec![0x00ff_ffff, 0xffff_ffff],
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        srgb: true,
+        transform: IDENTITY_UV,
     }
 }
