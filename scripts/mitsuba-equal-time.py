@@ -26,6 +26,7 @@ MIS with its compensated map distribution (as our environment mode).
 
 Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
   [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
+  [--methods median-cut,strata]
   [--strata-spp 16,64] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
   [--out DIR]
 (the built-in scene and sky without --scene and --env).
@@ -71,7 +72,7 @@ def study(a, env, scene, out):
     # spp with MIS (the default), against a MIS reference.
     run(["target/release/mediancut", "compare", *scene_arg, "--env", env, "--clay",
          "--size", a.size, "--reference-spp", str(a.reference_spp),
-         "--lights", a.lights, "--methods", "median-cut", "--mc-spp", a.mc_spp,
+         "--lights", a.lights, "--methods", a.methods, "--mc-spp", a.mc_spp,
          "--lights-per-sample", "interleaved", "--strata", a.strata, "--spp", a.strata_spp,
          "-o", study])
     summary = json.loads((study / "summary.json").read_text())
@@ -131,10 +132,12 @@ def study(a, env, scene, out):
         ms = r["ms"]["render"]
         e = r["rmse"]  # compare's: linear RGB over the whole image, as rmse() here
         m, m_mis = mitsuba_at(ms)
+        # The partition is named where it is not median cut's.
+        cut = "" if r.get("method") in (None, "median-cut") else f" ({r['method']})"
         if r["mode"] == "median-cut":
-            name = f"median cut, {r['lights']} lights, {r['spp']} spp, {r['lights_per_sample']}"
+            name = f"median cut{cut}, {r['lights']} lights, {r['spp']} spp, {r['lights_per_sample']}"
         elif r["mode"] == "stratified":
-            name = f"stratified, {r['lights']} regions, {r['spp']} spp"
+            name = f"stratified{cut}, {r['lights']} regions, {r['spp']} spp"
         else:
             name = f"{r['mode']}{' (MIS)' if r.get('mis') else ''}, {r['spp']} spp"
         rows.append((summary["map"], summary["scene"], name, ms, e, m, m_mis))
@@ -149,6 +152,8 @@ def main():
     p.add_argument("--lights", default="64,256")
     p.add_argument("--mc-spp", default="16")
     p.add_argument("--strata", default="64")
+    p.add_argument("--methods", default="median-cut",
+                   help="partitions of the median cut and stratified runs, comma-separated")
     p.add_argument("--strata-spp", default="16,64")
     p.add_argument("--mitsuba-spp", default="4,16,64,256")
     p.add_argument("--reference-spp", type=int, default=4096)

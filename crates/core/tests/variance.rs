@@ -1,5 +1,5 @@
-//! Variance minimization: energy, partitions, and where it beats (or not)
-//! median cut.
+//! Variance minimization: energy, partitions (every method's), and where
+//! it beats (or not) median cut.
 
 mod common;
 
@@ -30,15 +30,18 @@ fn energy_is_conserved_and_partitions_are_exact() {
         mediancut_core::sky::default_sky(256),
         EnvMap::uniform(32, 16, [1.0; 3]),
     ] {
-        for n in [1usize, 2, 5, 16, 64, 200] {
-            let set = cut(&map, Method::Variance, n);
+        for (method, n) in Method::ALL
+            .into_iter()
+            .flat_map(|m| [1usize, 2, 5, 16, 64, 200].map(|n| (m, n)))
+        {
+            let set = cut(&map, method, n);
             assert_eq!(set.lights.len(), n);
-            assert_eq!(set.method, Method::Variance);
+            assert_eq!(set.method, method);
             let (sum, exact) = (set.total_irradiance(), map.integral());
             for c in 0..3 {
                 assert!(
                     (sum[c] - exact[c]).abs() <= 1e-9 * exact[c],
-                    "{} n={n}",
+                    "{} {method} n={n}",
                     map.name
                 );
             }
@@ -46,7 +49,18 @@ fn energy_is_conserved_and_partitions_are_exact() {
             for l in &set.lights {
                 let r = l.region;
                 assert!(r.x0 < r.x1 && r.y0 < r.y1);
-                assert!(r.contains_uv(l.uv[0], l.uv[1], map.width(), map.height()));
+                // The energy centroid of a thin region wide in longitude
+                // lies poleward of it, off the map's rectangle (median cut
+                // cuts such slivers on the built-in sky); variance
+                // minimization's compact regions keep it inside.
+                if method == Method::Variance {
+                    assert!(
+                        r.contains_uv(l.uv[0], l.uv[1], map.width(), map.height()),
+                        "{} n={n}: {r:?} {:?}",
+                        map.name,
+                        l.uv
+                    );
+                }
                 for y in r.y0..r.y1 {
                     for x in r.x0..r.x1 {
                         owner[(y * map.width() + x) as usize] += 1;

@@ -20,7 +20,7 @@ pub struct CompareArgs {
     /// Light counts for the median cut renders.
     #[arg(long, value_delimiter = ',', default_value = "4,16,64,256")]
     pub lights: Vec<usize>,
-    /// Partition methods: median-cut, variance.
+    /// Partition methods: median-cut, variance, strata.
     #[arg(long, value_delimiter = ',', default_value = "median-cut,variance")]
     pub methods: Vec<Method>,
     /// Light placements: centroid, center, lum2.

@@ -73,8 +73,9 @@ pub struct CutArgs {
     /// Where each region's light points: centroid, center or lum2.
     #[arg(long, default_value = "centroid")]
     pub place: Placement,
-    /// How the map is partitioned: median-cut (Debevec 2005) or variance
-    /// (variance minimization, Viriyothai & Debevec 2009).
+    /// How the map is partitioned: median-cut (Debevec 2005), variance
+    /// (variance minimization, Viriyothai & Debevec 2009) or strata (the
+    /// region of greatest error bound for stratified mode split first).
     #[arg(long, default_value = "median-cut")]
     pub method: Method,
 }

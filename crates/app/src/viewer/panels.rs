@@ -85,7 +85,7 @@ impl ViewerApp {
         egui::ComboBox::from_label("method")
             .selected_text(self.lighting.method.name())
             .show_ui(ui, |ui| {
-                for m in [Method::MedianCut, Method::Variance] {
+                for m in Method::ALL {
                     ui.selectable_value(&mut self.lighting.method, m, m.name());
                 }
             });

@@ -1,8 +1,9 @@
 //! Partitions of an equirectangular map into rectangles of pixels: the
-//! framework both light-extraction methods share ([`Region`], the recursive
-//! loop, the light-count rule) and one file per method.
+//! framework the methods share ([`Region`], the recursive loop, the
+//! light-count rule) and one file per method.
 //!
-//! **Light counts.** For `n = 2^k` every region is split `k` times, level by
+//! **Light counts.** For median cut and variance minimization, for `n = 2^k`
+//! every region is split `k` times, level by
 //! level: exactly the papers' partition. For other `n`, the map is first cut
 //! into `2^floor(log2 n)` regions, then the remaining regions needed are made
 //! by splitting, one at a time, the region of greatest priority (median cut:
@@ -10,14 +11,18 @@
 //! one-pixel region cannot be split: at a level it is carried over whole, and
 //! the shortfall is made up afterwards by splitting the regions of greatest
 //! priority that can still be split. So the result always has exactly `n`
-//! regions; `n` above the map's pixel count is an error.
+//! regions; `n` above the map's pixel count is an error. The stratified
+//! estimator's regions ([`strata`]) skip the whole levels: every split goes
+//! by priority from the whole map on.
 
 pub mod median_cut;
+pub mod strata;
 pub mod variance;
 
 use crate::envmap::EnvMap;
 
 pub use median_cut::EnergyTable;
+pub use strata::StrataTables;
 pub use variance::MomentTables;
 
 /// How the map is partitioned.
@@ -29,15 +34,19 @@ pub enum Method {
     MedianCut,
     /// Viriyothai & Debevec 2009: split where the larger half's variance of direction is least.
     Variance,
+    /// Strata for the stratified estimator (`strata`): the region of
+    /// greatest error bound split first.
+    Strata,
 }
 
 impl Method {
-    pub const ALL: [Method; 2] = [Method::MedianCut, Method::Variance];
+    pub const ALL: [Method; 3] = [Method::MedianCut, Method::Variance, Method::Strata];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::MedianCut => "median-cut",
             Method::Variance => "variance",
+            Method::Strata => "strata",
         }
     }
 }
@@ -54,8 +63,9 @@ impl std::str::FromStr for Method {
         match s {
             "median-cut" | "median_cut" | "mediancut" => Ok(Method::MedianCut),
             "variance" | "variance-minimization" => Ok(Method::Variance),
+            "strata" => Ok(Method::Strata),
             other => Err(format!(
-                "unknown method '{other}' (expected median-cut or variance)"
+                "unknown method '{other}' (expected median-cut, variance or strata)"
             )),
         }
     }
@@ -110,6 +120,12 @@ pub trait Splitter {
     fn split(&self, r: &Region) -> Option<(Region, Region)>;
     /// Among the regions that can be split, the one of greatest priority is split next.
     fn priority(&self, r: &Region) -> f64;
+    /// Whether the partition begins with whole levels (every region split
+    /// at once, as the papers do) before splitting by priority; if not,
+    /// every split goes by priority from the whole map on.
+    fn whole_levels(&self) -> bool {
+        true
+    }
 }
 
 /// Partition a map into exactly `n` regions with the given method.
@@ -121,6 +137,7 @@ pub fn partition_map(
     match method {
         Method::MedianCut => partition(&EnergyTable::new(map), n),
         Method::Variance => partition(&MomentTables::new(map), n),
+        Method::Strata => partition(&StrataTables::new(map), n),
     }
 }
 
@@ -144,7 +161,11 @@ pub fn partition(splitter: &impl Splitter, n: usize) -> Result<Vec<Region>, Part
         x1: w,
         y1: h,
     }];
-    let levels = usize::BITS - 1 - n.leading_zeros();
+    let levels = if splitter.whole_levels() {
+        usize::BITS - 1 - n.leading_zeros()
+    } else {
+        0
+    };
     for _ in 0..levels {
         let mut next = Vec::with_capacity(regions.len() * 2);
         for r in &regions {
@@ -158,21 +179,31 @@ pub fn partition(splitter: &impl Splitter, n: usize) -> Result<Vec<Region>, Part
         }
         regions = next;
     }
+    // Each region's priority, NEG_INFINITY for one that cannot be split.
+    let priority = |r: &Region| {
+        if r.pixels() > 1 {
+            splitter.priority(r)
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let mut priorities: Vec<f64> = regions.iter().map(priority).collect();
     while regions.len() < n {
-        let (index, _) = regions
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.pixels() > 1)
-            .map(|(i, r)| (i, splitter.priority(r)))
-            .fold((usize::MAX, f64::NEG_INFINITY), |best, cur| {
-                if cur.1 > best.1 { cur } else { best }
-            });
+        let (index, _) =
+            priorities
+                .iter()
+                .enumerate()
+                .fold((usize::MAX, f64::NEG_INFINITY), |best, (i, &p)| {
+                    if p > best.1 { (i, p) } else { best }
+                });
         // n <= pixel count guarantees a splittable region exists.
         let (a, b) = splitter
             .split(&regions[index])
             .expect("region has more than one pixel");
         regions[index] = a;
+        priorities[index] = priority(&a);
         regions.insert(index + 1, b);
+        priorities.insert(index + 1, priority(&b));
     }
     Ok(regions)
 }

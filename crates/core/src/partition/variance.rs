@@ -86,28 +86,27 @@ impl MomentTables {
         let theta_mid = PI * 0.5 * (r.y0 + r.y1) as f64 / self.energy.height() as f64;
         var_theta + theta_mid.sin().powi(2) * var_phi
     }
-}
 
-impl Splitter for MomentTables {
-    fn size(&self) -> (u32, u32) {
-        (self.energy.width() as u32, self.energy.height() as u32)
-    }
-
-    /// The split of `r` that minimises the larger half's variance; `None`
-    /// for a single pixel. Ties go to the cut nearest the middle.
-    fn split(&self, r: &Region) -> Option<(Region, Region)> {
+    /// The cut of `r` across x or y whose halves `a`, `b` have the least
+    /// `cost(a, b)`; `None` for a single pixel. Ties go to the cut nearest
+    /// the middle of its axis.
+    pub fn best_cut(
+        &self,
+        r: &Region,
+        cost: impl Fn(&Region, &Region) -> f64,
+    ) -> Option<(Region, Region)> {
         if r.pixels() <= 1 {
             return None;
         }
         let mut best: Option<(f64, f64, Region, Region)> = None;
         let mut consider = |a: Region, b: Region, off_centre: f64| {
-            let cost = self.variance(&a).max(self.variance(&b));
+            let c = cost(&a, &b);
             let better = match &best {
                 None => true,
-                Some((c, o, _, _)) => cost < *c || (cost == *c && off_centre < *o),
+                Some((bc, o, _, _)) => c < *bc || (c == *bc && off_centre < *o),
             };
             if better {
-                best = Some((cost, off_centre, a, b));
+                best = Some((c, off_centre, a, b));
             }
         };
         // Every cut across x, then across y: the halves either side of `c`.
@@ -128,6 +127,18 @@ impl Splitter for MomentTables {
             }
         }
         best.map(|(_, _, a, b)| (a, b))
+    }
+}
+
+impl Splitter for MomentTables {
+    fn size(&self) -> (u32, u32) {
+        (self.energy.width() as u32, self.energy.height() as u32)
+    }
+
+    /// The split of `r` that minimises the larger half's variance; `None`
+    /// for a single pixel. Ties go to the cut nearest the middle.
+    fn split(&self, r: &Region) -> Option<(Region, Region)> {
+        self.best_cut(r, |a, b| self.variance(a).max(self.variance(b)))
     }
 
     fn priority(&self, r: &Region) -> f64 {

@@ -1,0 +1,138 @@
+//! The stratified estimator's regions (`Method::Strata`): where they go on
+//! a map with a sun, and the estimator's variance they give against median
+//! cut's regions, computed exactly from the map.
+
+mod common;
+
+use common::{Pcg, asset_maps, load_asset_map};
+use glam::DVec3;
+use mediancut_core::EnvMap;
+use mediancut_core::color::luminance;
+use mediancut_core::envmap::uv_to_direction_f64;
+use mediancut_core::partition::{Method, Region, partition_map};
+
+/// A dim sky over a dark ground, with a sun: a disc a few texels wide that
+/// holds most of the map's energy.
+fn sunny_map() -> (EnvMap, Vec<(u32, u32)>) {
+    let (w, h) = (256u32, 128u32);
+    let mut map = EnvMap::uniform(w, h, [0.3, 0.4, 0.6]);
+    let mut sun = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let (dx, dy) = (x as f32 - 101.3, y as f32 - 40.6);
+            if y >= h / 2 {
+                *map.texel_mut(x, y) = [0.05; 3];
+            } else if dx * dx + dy * dy <= 25.0 {
+                *map.texel_mut(x, y) = [500.0; 3];
+                sun.push((x, y));
+            }
+        }
+    }
+    (map, sun)
+}
+
+/// The variance of one stratified sample of each region of the diffuse
+/// irradiance at normal `n` (no shadows), summed over the regions: each
+/// region draws its texels by luminance x solid angle, as the renderer
+/// does, so its term is `E^2 Var(max(0, n . w))` under those odds.
+fn stratified_variance(map: &EnvMap, regions: &[Region], normals: &[DVec3]) -> f64 {
+    let (w, h) = (map.width(), map.height());
+    let mut total = 0.0;
+    for r in regions {
+        for n in normals {
+            let (mut e, mut g, mut g2) = (0.0, 0.0, 0.0);
+            for y in r.y0..r.y1 {
+                let omega = map.row_solid_angle(y);
+                for x in r.x0..r.x1 {
+                    let et = luminance(map.texel(x, y)) as f64 * omega;
+                    let d = DVec3::from(uv_to_direction_f64(
+                        (x as f64 + 0.5) / w as f64,
+                        (y as f64 + 0.5) / h as f64,
+                    ));
+                    let c = n.dot(d).max(0.0);
+                    e += et;
+                    g += et * c;
+                    g2 += et * c * c;
+                }
+            }
+            if e > 0.0 {
+                // E^2 (E[g^2] - E[g]^2) with E[.] over the odds et / E.
+                total += e * g2 - g * g;
+            }
+        }
+    }
+    total / normals.len() as f64
+}
+
+fn normals(count: usize) -> Vec<DVec3> {
+    let mut rng = Pcg::new(5);
+    (0..count).map(|_| rng.unit_vector()).collect()
+}
+
+#[test]
+fn a_sun_gets_fewer_regions_and_the_sky_more() {
+    let (map, sun) = sunny_map();
+    let holding_sun = |method| {
+        partition_map(&map, method, 64)
+            .unwrap()
+            .iter()
+            .filter(|r| {
+                sun.iter()
+                    .any(|&(x, y)| x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1)
+            })
+            .count()
+    };
+    let strata = holding_sun(Method::Strata);
+    let median_cut = holding_sun(Method::MedianCut);
+    println!("regions holding the sun: strata {strata}, median cut {median_cut}");
+    assert!(
+        median_cut >= 32,
+        "median cut gave the sun only {median_cut} of 64 regions: the test shows nothing"
+    );
+    assert!(
+        strata <= median_cut / 2,
+        "the strata cut the sun into {strata} regions"
+    );
+}
+
+#[test]
+fn the_strata_lower_the_stratified_variance_under_a_sun() {
+    let (map, _) = sunny_map();
+    let normals = normals(24);
+    for n in [16usize, 64, 100] {
+        let variance =
+            |method| stratified_variance(&map, &partition_map(&map, method, n).unwrap(), &normals);
+        let (strata, median_cut) = (variance(Method::Strata), variance(Method::MedianCut));
+        println!(
+            "{n} regions: strata {:.3} of median cut's variance",
+            strata / median_cut
+        );
+        assert!(
+            strata < 0.7 * median_cut,
+            "{n} regions: strata {strata:.4e}, median cut {median_cut:.4e}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs MEDIANCUT_ASSETS"]
+fn the_strata_against_median_cut_on_real_maps() {
+    let normals = normals(12);
+    for path in asset_maps() {
+        let map = load_asset_map(&path);
+        for n in [64usize, 256] {
+            let variance = |method| {
+                stratified_variance(&map, &partition_map(&map, method, n).unwrap(), &normals)
+            };
+            let (strata, median_cut) = (variance(Method::Strata), variance(Method::MedianCut));
+            println!(
+                "{}: {n} regions: stratified variance with strata {strata:.4e}, median cut {median_cut:.4e} ({:.2}x)",
+                path.file_name().unwrap().to_string_lossy(),
+                strata / median_cut
+            );
+            // The bound the strata minimise is not the variance itself:
+            // they may lose a little where the map has no sun, never much.
+            assert!(strata < 1.1 * median_cut);
+        }
+    }
+}
