@@ -6,12 +6,14 @@
 
 mod common;
 
-use common::{context, lights, look_at, mean_over_covered, white_scene};
+use common::{context, look_at, mean_over_covered, white_scene};
 use glam::Vec3;
 use mediancut_core::EnvMap;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvSampler, EnvTransform};
 use mediancut_core::image::Image;
+use mediancut_core::lights::{CutOptions, cut_lights};
+use mediancut_core::partition::Method;
 use mediancut_core::scene::{Camera, Scene, default_scene, shapes};
 use mediancut_core::sky::default_sky;
 use mediancut_gpu::frame::plan::interleave_for;
@@ -74,6 +76,8 @@ struct Run {
     /// Shadow rays in proportion to energy (a draw slot a region), else
     /// interleaved.
     energy: bool,
+    /// How the map is cut into regions.
+    method: Method,
 }
 
 impl Run {
@@ -87,6 +91,7 @@ impl Run {
             specular_from_map: false,
             mis_compensation: true,
             energy: false,
+            method: Method::MedianCut,
         }
     }
 }
@@ -98,8 +103,13 @@ fn render_run(ctx: &GpuContext, frame: &Frame, run: Run) -> (Image, u64) {
     r.upload_scene(frame.scene, &Bvh::build(&frame.scene.triangles))
         .unwrap();
     r.upload_environment(frame.map, &sampler).unwrap();
-    r.upload_strata(&lights(frame.map, run.regions), frame.map, &sampler)
-        .unwrap();
+    let cut = CutOptions {
+        lights: run.regions,
+        method: run.method,
+        ..Default::default()
+    };
+    let regions = cut_lights(frame.map, &EnvTransform::default(), &cut).unwrap();
+    r.upload_strata(&regions, frame.map, &sampler).unwrap();
     r.begin(RenderSettings {
         seed: run.seed,
         light_interleave: interleave_for(run.spp, r.light_count()),
@@ -183,12 +193,39 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     let ctx = context();
     let (reference, _) = render_seeded(&ctx, frame, Mode::Environment, 1, 2048, false, 1234);
     let mut out = Vec::new();
-    // Unbiased: the mean over the objects within 1 % of the reference.
-    for (name, mode, regions, spp, mis) in [
-        ("stratified 64", Mode::Stratified, 64, 256, false),
-        ("environment MIS", Mode::Environment, 1, 512, true),
+    // Unbiased: the mean over the objects within 1 % of the reference,
+    // whatever the regions (the strata's carry unequal energies).
+    for (name, mode, regions, spp, mis, method) in [
+        (
+            "stratified 64",
+            Mode::Stratified,
+            64,
+            256,
+            false,
+            Method::MedianCut,
+        ),
+        (
+            "stratified 64 strata",
+            Mode::Stratified,
+            64,
+            256,
+            false,
+            Method::Strata,
+        ),
+        (
+            "environment MIS",
+            Mode::Environment,
+            1,
+            512,
+            true,
+            Method::MedianCut,
+        ),
     ] {
-        let (image, _) = render(&ctx, frame, mode, regions, spp, mis);
+        let run = Run {
+            method,
+            ..Run::new(mode, regions, spp, mis)
+        };
+        let (image, _) = render_run(&ctx, frame, run);
         assert_mean_near(&image, &reference, 0.01, name);
         out.push((
             format!("{name}, {spp} spp"),
