@@ -1,5 +1,5 @@
 //! CPU heart of `mediancut`: environment maps and their importance sampler,
-//! the partitions of median cut and variance minimization, the lights cut
+//! the partitions (median cut, variance minimization, strata), the lights cut
 //! from them, glTF scenes and cameras, the BVH and image output.
 //!
 //! Nothing here knows about the GPU; `mediancut-gpu` consumes these types.

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Pcg, asset_maps, load_asset_map};
+use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::DVec3;
 use mediancut_core::EnvMap;
 use mediancut_core::color::luminance;
@@ -34,7 +34,9 @@ fn sunny_map() -> (EnvMap, Vec<(u32, u32)>) {
 /// The variance of one stratified sample of each region of the diffuse
 /// irradiance at normal `n` (no shadows), summed over the regions: each
 /// region draws its texels by luminance x solid angle, as the renderer
-/// does, so its term is `E^2 Var(max(0, n . w))` under those odds.
+/// does, so its term is `E^2 Var(max(0, n . w))` under those odds. (The
+/// renderer also draws a bright region several times; this is the
+/// partition's own measure, one draw a region.)
 fn stratified_variance(map: &EnvMap, regions: &[Region], normals: &[DVec3]) -> f64 {
     let (w, h) = (map.width(), map.height());
     let mut total = 0.0;
@@ -67,6 +69,38 @@ fn stratified_variance(map: &EnvMap, regions: &[Region], normals: &[DVec3]) -> f
 fn normals(count: usize) -> Vec<DVec3> {
     let mut rng = Pcg::new(5);
     (0..count).map(|_| rng.unit_vector()).collect()
+}
+
+/// Whether `regions` tile a `w` x `h` map: every pixel in exactly one.
+fn tiles(regions: &[Region], w: u32, h: u32) -> bool {
+    let mut owner = vec![0u8; (w * h) as usize];
+    for r in regions {
+        for y in r.y0..r.y1 {
+            for x in r.x0..r.x1 {
+                owner[(y * w + x) as usize] += 1;
+            }
+        }
+    }
+    owner.iter().all(|&o| o == 1)
+}
+
+#[test]
+fn every_method_cuts_a_black_map_and_a_map_of_eight_pixels_exactly() {
+    for method in Method::ALL {
+        // No energy anywhere: every priority is 0, the regions still tile.
+        let black = EnvMap::uniform(32, 16, [0.0; 3]);
+        for n in [1usize, 5, 64] {
+            let regions = partition_map(&black, method, n).unwrap();
+            assert_eq!(regions.len(), n, "{method}");
+            assert!(tiles(&regions, 32, 16), "{method} n={n}");
+        }
+        // As many regions as pixels: each a pixel; one more is an error.
+        let tiny = gradient_map(4, 2);
+        let regions = partition_map(&tiny, method, 8).unwrap();
+        assert!(regions.iter().all(|r| r.pixels() == 1), "{method}");
+        assert!(tiles(&regions, 4, 2), "{method}");
+        assert!(partition_map(&tiny, method, 9).is_err(), "{method}");
+    }
 }
 
 #[test]
@@ -130,9 +164,9 @@ fn the_strata_against_median_cut_on_real_maps() {
                 path.file_name().unwrap().to_string_lossy(),
                 strata / median_cut
             );
-            // The bound the strata minimise is not the variance itself:
-            // they may lose a little where the map has no sun, never much.
-            assert!(strata < 1.1 * median_cut);
+            // The bound the strata minimise is not the variance itself,
+            // but they should win clearly on every map.
+            assert!(strata < 0.8 * median_cut);
         }
     }
 }

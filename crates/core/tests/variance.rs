@@ -51,8 +51,9 @@ fn energy_is_conserved_and_partitions_are_exact() {
                 assert!(r.x0 < r.x1 && r.y0 < r.y1);
                 // The energy centroid of a thin region wide in longitude
                 // lies poleward of it, off the map's rectangle (median cut
-                // cuts such slivers on the built-in sky); variance
-                // minimization's compact regions keep it inside.
+                // cuts such slivers on the built-in sky, and the strata
+                // may leave a dark band whole); variance minimization's
+                // compact regions keep it inside.
                 if method == Method::Variance {
                     assert!(
                         r.contains_uv(l.uv[0], l.uv[1], map.width(), map.height()),

@@ -169,18 +169,23 @@ fn furnace_in_every_unbiased_mode() {
         camera: look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 30.0),
         size: (48, 48),
     };
-    for (mode, regions, spp, mis) in [
-        (Mode::Stratified, 64, 64, false),
-        (Mode::Stratified, 7, 64, false),
-        (Mode::Environment, 1, 256, true),
+    for (mode, regions, spp, mis, method) in [
+        (Mode::Stratified, 64, 64, false, Method::MedianCut),
+        (Mode::Stratified, 7, 64, false, Method::MedianCut),
+        (Mode::Stratified, 7, 64, false, Method::Strata),
+        (Mode::Environment, 1, 256, true, Method::MedianCut),
     ] {
-        let (image, _) = render(&ctx, &frame, mode, regions, spp, mis);
+        let run = Run {
+            method,
+            ..Run::new(mode, regions, spp, mis)
+        };
+        let (image, _) = render_run(&ctx, &frame, run);
         let (mean, n) = mean_over_covered(&image);
         assert!(n > 500);
         for c in mean {
             assert!(
                 (c - 1.0).abs() < 0.01,
-                "{} ({regions} regions, mis {mis}): {mean:?}",
+                "{} ({regions} {method} regions, mis {mis}): {mean:?}",
                 mode.name()
             );
         }

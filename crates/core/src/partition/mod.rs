@@ -141,7 +141,7 @@ pub fn partition_map(
     }
 }
 
-/// The recursive partition both methods share (see the module docs for
+/// The recursive partition every method shares (see the module docs for
 /// the rule).
 pub fn partition(splitter: &impl Splitter, n: usize) -> Result<Vec<Region>, PartitionError> {
     let (w, h) = splitter.size();
