@@ -27,7 +27,7 @@ MIS with its compensated map distribution (as our environment mode).
 Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
   [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
   [--methods median-cut,strata]
-  [--strata-spp 16,64] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
+  [--strata-spp 16,64] [--control-variate on,off] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
   [--out DIR]
 (the built-in scene and sky without --scene and --env).
 """
@@ -74,6 +74,7 @@ def study(a, env, scene, out):
          "--size", a.size, "--reference-spp", str(a.reference_spp),
          "--lights", a.lights, "--methods", a.methods, "--mc-spp", a.mc_spp,
          "--lights-per-sample", "interleaved", "--strata", a.strata, "--spp", a.strata_spp,
+         "--control-variate", a.control_variate,
          "-o", study])
     summary = json.loads((study / "summary.json").read_text())
 
@@ -138,6 +139,8 @@ def study(a, env, scene, out):
             name = f"median cut{cut}, {r['lights']} lights, {r['spp']} spp, {r['lights_per_sample']}"
         elif r["mode"] == "stratified":
             name = f"stratified{cut}, {r['lights']} regions, {r['spp']} spp"
+            if not r.get("control_variate", True):
+                name += ", no control variate"
         else:
             name = f"{r['mode']}{' (MIS)' if r.get('mis') else ''}, {r['spp']} spp"
         rows.append((summary["map"], summary["scene"], name, ms, e, m, m_mis))
@@ -155,6 +158,8 @@ def main():
     p.add_argument("--methods", default="median-cut",
                    help="partitions of the median cut and stratified runs, comma-separated")
     p.add_argument("--strata-spp", default="16,64")
+    p.add_argument("--control-variate", default="on",
+                   help="stratified: on, off or on,off (compare --control-variate)")
     p.add_argument("--mitsuba-spp", default="4,16,64,256")
     p.add_argument("--reference-spp", type=int, default=4096)
     p.add_argument("--out")

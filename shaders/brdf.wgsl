@@ -68,6 +68,20 @@ fn brdf_diffuse(surface: Surface, l: vec3f) -> vec3f {
     return (1.0 - surface.metallic) * (1.0 - s * max(fr.x, max(fr.y, fr.z))) * surface.albedo * INV_PI;
 }
 
+// The diffuse lobe's constant part: brdf_diffuse at normal incidence,
+// (1 - metallic) (1 - F0) baseColor / pi, or albedo / pi for a Lambertian;
+// 0 seen from below. Stratified mode's control variate (stratified.wgsl).
+fn brdf_diffuse_constant(surface: Surface) -> vec3f {
+    if (surface.model == MODEL_LAMBERTIAN) {
+        return surface.albedo * INV_PI;
+    }
+    if (dot(surface.normal, surface.view) <= 0.0) {
+        return vec3f(0.0);
+    }
+    let f0 = surface.dielectric;
+    return (1.0 - surface.metallic) * (1.0 - f0.w * max(f0.x, max(f0.y, f0.z))) * surface.albedo * INV_PI;
+}
+
 // How often sample_brdf takes the specular lobe (0 for a Lambertian).
 fn specular_probability(surface: Surface) -> f32 {
     if (surface.model == MODEL_LAMBERTIAN) {

@@ -71,7 +71,8 @@ struct Params {
     // cells along a pixel's side; raster_side 0 traces the camera rays.
     raster_jitter: vec2f,
     raster_side: u32,
-    _pad_raster: u32,
+    // Stratified mode: 1 adds the unshadowed control variate (stratified.wgsl).
+    control_variate: u32,
 }
 
 // rays: [0] and [1] are the low and high words of the shadow ray count.

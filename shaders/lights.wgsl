@@ -16,6 +16,10 @@ struct Light {
     // The region: x0, y0, x1, y1 in sampling cells (stratified mode, the
     // one reader; upload_lights leaves it in map texels, unread).
     region: vec4u,
+    // Stratified mode: the region's first moment, integral of L(w) w dOmega
+    // over it in map space, a row a channel (R, G, B in xyz): the mean of a
+    // draw's L w / pdf (the control variate's, stratified.wgsl).
+    moment: array<vec4f, 3>,
 }
 
 // Interleaved sampling (median_cut.wgsl): the rotation of the light cycle

@@ -28,6 +28,24 @@
 // its specular lobe is narrow (roughness below STRATIFIED_BRDF_ROUGHNESS):
 // the strategies' counts may depend on the shading point, and both
 // weights at a point use the same counts, so the sum stays unbiased.
+//
+// With params.control_variate, each draw also adds a control variate of
+// mean zero, the region's unshadowed light on the diffuse lobe's constant
+// part k (brdf_diffuse_constant) less the draw's own estimate of it:
+//
+//   k (n . M_k - L(w_k) (n . w_k) / pdf_k(w_k))
+//
+// M_k = integral of L(w) w dOmega over the region, exact for the
+// piecewise-constant map (mediancut_gpu::pack::PackedStrata), so the first
+// term is the region's integral of L (n . w) whatever n, and the second
+// has that mean under the region's draws: unbiased for any k. Where the
+// region is unoccluded and above the horizon, the draw's estimate of a
+// Lambertian surface is then exact; its noise is left only where
+// visibility changes across the region (contact shadows, penumbrae), and
+// in the BRDF's variation beyond k. Used only where the region lies
+// mostly above the horizon (n . M > 0, a choice made by the point and the
+// region, not the draw): for a region below it the plain draw is exactly
+// zero, and the control variate would only add noise.
 // Measured 2026-12-22 on spheres at 32 spp, at equal shadow rays plus
 // camera rays (docs/lighting.md): BRDF samples paid on metal from roughness
 // 0.05 to 0.5 under a sunny map (0.39-0.91 of the error), on its
@@ -59,6 +77,11 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
     let mis = params.mis != 0u && stratified_brdf_pays(surface);
     // The BRDF's samples in a cycle: one a sample.
     let brdf_draws = f32(at.stride);
+    // The control variate's: the normal in the moments' frame (map space),
+    // the diffuse lobe's constant part.
+    let control = params.control_variate != 0u;
+    let n_map = map_from_world(surface.normal);
+    let k_diffuse = brdf_diffuse_constant(surface);
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
         // With the energy allocation, a region drawn by its mass (lights.wgsl).
@@ -72,8 +95,18 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
         var rng = pcg_hash(at.rng ^ pcg_hash(k));
         let u = vec4f(rng_next(&rng), rng_next(&rng), rng_next(&rng), rng_next(&rng));
         let d = sample_region(light, u);
+        if (d.pdf <= 0.0) {
+            continue;
+        }
         let cos_theta = dot(surface.normal, d.direction);
-        if (cos_theta <= 0.0 || d.pdf <= 0.0) {
+        if (control) {
+            let m = light.moment;
+            let unshadowed = params.env_scale * vec3f(dot(n_map, m[0].xyz), dot(n_map, m[1].xyz), dot(n_map, m[2].xyz));
+            if (unshadowed.x + unshadowed.y + unshadowed.z > 0.0) {
+                radiance += drawn.weight * k_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
+            }
+        }
+        if (cos_theta <= 0.0) {
             continue;
         }
         *shadow_rays += 1u;

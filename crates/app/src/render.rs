@@ -73,6 +73,12 @@ pub struct RenderArgs {
     /// Mitsuba's `mis_compensation`), for comparison.
     #[arg(long)]
     pub no_mis_compensation: bool,
+    /// Stratified mode: leave out the control variate (each region's draw
+    /// adds the region's unshadowed diffuse light, known exactly from its
+    /// first moment, less the draw's own estimate of it; exact where a
+    /// region is unoccluded), for comparison.
+    #[arg(long)]
+    pub no_control_variate: bool,
     /// MIS, the default (kept for scripts that ask for it).
     #[arg(long, hide = true, conflicts_with = "no_mis")]
     pub mis: bool,
@@ -259,6 +265,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         specular_from_map: args.specular == SpecularSource::Environment,
         lights_in_environment: rig.is_some(),
         mis_compensation: !args.no_mis_compensation,
+        control_variate: !args.no_control_variate,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
         camera_rays: args.gpu.camera_rays.choice(),
     })?;
@@ -299,6 +306,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
             "mis": args.uses_mis(mode),
             "mis_compensation": args.uses_mis(mode) && !args.no_mis_compensation,
+            "control_variate": mode == Mode::Stratified && !args.no_control_variate,
             "specular": (mode == Mode::MedianCut).then(|| args.specular.name()),
             "spp": args.spp,
             "width": width,

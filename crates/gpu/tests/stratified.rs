@@ -78,6 +78,8 @@ struct Run {
     energy: bool,
     /// How the map is cut into regions.
     method: Method,
+    /// Stratified mode's unshadowed control variate.
+    control_variate: bool,
 }
 
 impl Run {
@@ -92,6 +94,7 @@ impl Run {
             mis_compensation: true,
             energy: false,
             method: Method::MedianCut,
+            control_variate: false,
         }
     }
 }
@@ -117,6 +120,7 @@ fn render_run(ctx: &GpuContext, frame: &Frame, run: Run) -> (Image, u64) {
         mis: run.mis,
         specular_from_map: run.specular_from_map,
         mis_compensation: run.mis_compensation,
+        control_variate: run.control_variate,
         ..RenderSettings::new(run.mode, frame.camera, frame.size.0, frame.size.1)
     })
     .unwrap();
@@ -169,14 +173,17 @@ fn furnace_in_every_unbiased_mode() {
         camera: look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 30.0),
         size: (48, 48),
     };
-    for (mode, regions, spp, mis, method) in [
-        (Mode::Stratified, 64, 64, false, Method::MedianCut),
-        (Mode::Stratified, 7, 64, false, Method::MedianCut),
-        (Mode::Stratified, 7, 64, false, Method::Strata),
-        (Mode::Environment, 1, 256, true, Method::MedianCut),
+    for (mode, regions, spp, mis, method, control_variate) in [
+        (Mode::Stratified, 64, 64, false, Method::MedianCut, false),
+        (Mode::Stratified, 7, 64, false, Method::MedianCut, false),
+        (Mode::Stratified, 7, 64, false, Method::Strata, false),
+        (Mode::Stratified, 7, 64, false, Method::MedianCut, true),
+        (Mode::Stratified, 64, 4, true, Method::Strata, true),
+        (Mode::Environment, 1, 256, true, Method::MedianCut, false),
     ] {
         let run = Run {
             method,
+            control_variate,
             ..Run::new(mode, regions, spp, mis)
         };
         let (image, _) = render_run(&ctx, &frame, run);
@@ -185,7 +192,7 @@ fn furnace_in_every_unbiased_mode() {
         for c in mean {
             assert!(
                 (c - 1.0).abs() < 0.01,
-                "{} ({regions} {method} regions, mis {mis}): {mean:?}",
+                "{} ({regions} {method} regions, mis {mis}, control variate {control_variate}): {mean:?}",
                 mode.name()
             );
         }
@@ -200,7 +207,7 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     let mut out = Vec::new();
     // Unbiased: the mean over the objects within 1 % of the reference,
     // whatever the regions (the strata's carry unequal energies).
-    for (name, mode, regions, spp, mis, method) in [
+    for (name, mode, regions, spp, mis, method, control_variate) in [
         (
             "stratified 64",
             Mode::Stratified,
@@ -208,6 +215,7 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
             256,
             false,
             Method::MedianCut,
+            false,
         ),
         (
             "stratified 64 strata",
@@ -216,6 +224,16 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
             256,
             false,
             Method::Strata,
+            false,
+        ),
+        (
+            "stratified 64, control variate, MIS",
+            Mode::Stratified,
+            64,
+            256,
+            true,
+            Method::MedianCut,
+            true,
         ),
         (
             "environment MIS",
@@ -224,10 +242,12 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
             512,
             true,
             Method::MedianCut,
+            false,
         ),
     ] {
         let run = Run {
             method,
+            control_variate,
             ..Run::new(mode, regions, spp, mis)
         };
         let (image, _) = render_run(&ctx, frame, run);
@@ -283,6 +303,67 @@ fn unbiased_modes_converge_to_the_environment_on_a_real_map() {
             .expect("MEDIANCUT_ASSETS is not set: point it at ../shared/assets"),
     );
     check_built_in_scene_under(&EnvMap::load(dir.join("env/studio_small_03_1k.hdr")).unwrap());
+}
+
+/// A render's own noise: the RMS difference of two renders with random
+/// numbers of their own over covered pixels, over the square root of two,
+/// relative to their mean (no reference's noise in it).
+fn own_noise(ctx: &GpuContext, frame: &Frame, run: Run) -> f64 {
+    let (a, _) = render_run(ctx, frame, Run { seed: 101, ..run });
+    let (b, _) = render_run(ctx, frame, Run { seed: 202, ..run });
+    relative_rmse(&a, &b) / std::f64::consts::SQRT_2
+}
+
+#[test]
+fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
+    let ctx = context();
+    let map = default_sky(256);
+    let plain = Run::new(Mode::Stratified, 64, 16, true);
+    let controlled = Run {
+        control_variate: true,
+        ..plain
+    };
+    // A lone sphere sees every direction above its horizon: each region
+    // above it is unoccluded, and its draw exact with the control variate;
+    // only regions across the horizon are left to be noisy (measured
+    // 0.0085 against 0.0153 on 2026-12-23).
+    let sphere = white_scene(shapes::sphere(Vec3::ZERO, 1.0, 96, 48, 0), 0.8);
+    let lone = Frame {
+        scene: &sphere,
+        map: &map,
+        camera: look_at(Vec3::new(0.0, 0.5, 4.0), Vec3::ZERO, 30.0),
+        size: (48, 48),
+    };
+    let (with, without) = (
+        own_noise(&ctx, &lone, controlled),
+        own_noise(&ctx, &lone, plain),
+    );
+    println!("lone sphere: noise {with} with the control variate, {without} without");
+    assert!(
+        with < 0.7 * without,
+        "lone sphere: {with} with, {without} without"
+    );
+    // The built-in scene under its sun, shadows and all: the same shadow
+    // rays, the mean kept, the error lower (there visibility's own noise,
+    // which the control variate leaves, is most of it).
+    let scene = default_scene();
+    let frame = Frame {
+        scene: &scene,
+        map: &map,
+        camera: scene.cameras[0],
+        size: (64, 48),
+    };
+    let (reference, _) = render_seeded(&ctx, &frame, Mode::Environment, 1, 2048, true, 4321);
+    let (a, rays_a) = render_run(&ctx, &frame, plain);
+    let (b, rays_b) = render_run(&ctx, &frame, controlled);
+    assert_eq!(rays_a, rays_b, "the control variate traces no ray");
+    assert_mean_near(&b, &reference, 0.01, "control variate");
+    let (e_plain, e_controlled) = (relative_rmse(&a, &reference), relative_rmse(&b, &reference));
+    println!("built-in scene: error {e_controlled} with the control variate, {e_plain} without");
+    assert!(
+        e_controlled < 0.95 * e_plain,
+        "built-in scene: {e_controlled} with, {e_plain} without"
+    );
 }
 
 #[test]

@@ -58,6 +58,10 @@ pub struct CompareArgs {
     /// MIS, the default (kept for scripts that ask for it).
     #[arg(long, hide = true, conflicts_with = "no_mis")]
     pub mis: bool,
+    /// Stratified renders: with the unshadowed control variate (on, as
+    /// `render`), without it (off), or each (on,off).
+    #[arg(long, value_delimiter = ',', default_value = "on", value_parser = clap::builder::BoolishValueParser::new())]
+    pub control_variate: Vec<bool>,
     /// Median cut runs' specular lobe: from the lights, from the map
     /// (`render --specular`), or both (lights,environment).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "lights")]

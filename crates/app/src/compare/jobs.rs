@@ -38,6 +38,10 @@ pub struct ImageSettings {
     /// Median cut jobs: the specular lobe from the map (`--specular environment`).
     #[serde(default)]
     pub specular_from_map: bool,
+    /// Stratified jobs: the unshadowed control variate (`render`'s
+    /// default; records from before it had none).
+    #[serde(default)]
+    pub control_variate: bool,
     pub spp: u32,
     pub seed: u32,
     /// `--camera-rays` (records from before it traced them).
@@ -73,8 +77,13 @@ pub enum JobKind {
     /// The map, importance-sampled (with BRDF sampling and MIS when `mis`).
     Environment { mis: bool },
     /// The regions of a cut as strata of the map, interleaved over samples
-    /// (with BRDF sampling and MIS when `mis`).
-    Stratified { cut: CutOptions, mis: bool },
+    /// (with BRDF sampling and MIS when `mis`, the unshadowed control
+    /// variate when `control_variate`).
+    Stratified {
+        cut: CutOptions,
+        mis: bool,
+        control_variate: bool,
+    },
     /// The engine rig as a real-time engine draws it.
     Engine,
 }
@@ -124,6 +133,16 @@ impl Job {
         matches!(
             self.kind,
             JobKind::Environment { mis: true } | JobKind::Stratified { mis: true, .. }
+        )
+    }
+    /// Stratified jobs with the unshadowed control variate.
+    pub fn control_variate(&self) -> bool {
+        matches!(
+            self.kind,
+            JobKind::Stratified {
+                control_variate: true,
+                ..
+            }
         )
     }
     pub fn method(&self) -> Option<Method> {
@@ -205,22 +224,26 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
     for &method in &args.methods {
         for &n in &args.strata {
             for &spp in &args.spp {
-                jobs.push(Job {
-                    id: format!(
-                        "strat-{}-{n}-{spp}spp{}-{w}x{h}",
-                        method.name(),
-                        if args.no_mis { "-map" } else { "" }
-                    ),
-                    kind: JobKind::Stratified {
-                        cut: CutOptions {
-                            lights: n,
-                            placement: Placement::default(),
-                            method,
+                for &control_variate in &args.control_variate {
+                    jobs.push(Job {
+                        id: format!(
+                            "strat-{}-{n}-{spp}spp{}{}-{w}x{h}",
+                            method.name(),
+                            if args.no_mis { "-map" } else { "" },
+                            if control_variate { "" } else { "-nocv" }
+                        ),
+                        kind: JobKind::Stratified {
+                            cut: CutOptions {
+                                lights: n,
+                                placement: Placement::default(),
+                                method,
+                            },
+                            mis: !args.no_mis,
+                            control_variate,
                         },
-                        mis: !args.no_mis,
-                    },
-                    spp,
-                });
+                        spp,
+                    });
+                }
             }
         }
     }
@@ -259,6 +282,7 @@ pub fn settings_for(
         specular_from_map: false,
         lights_in_environment: false,
         mis_compensation: true,
+        control_variate: s.control_variate,
         dispatch_rays: RenderSettings::DISPATCH_RAYS,
         camera_rays: match s.camera_rays == CameraRays::Trace.name() {
             true => CameraRays::Trace,

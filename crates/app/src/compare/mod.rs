@@ -112,6 +112,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         lights_per_sample: None,
         mis: false,
         specular_from_map: false,
+        control_variate: false,
         spp: 0,
         seed: args.gpu.seed,
         camera_rays: args.gpu.camera_rays.choice().name().into(),
@@ -203,6 +204,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             lights_per_sample: job.lights_per_sample(),
             mis: job.mis(),
             specular_from_map: job.specular_from_map(),
+            control_variate: job.control_variate(),
             spp: job.spp,
             ..base_settings.clone()
         };
@@ -302,6 +304,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 "lights": job.lights(),
                 "lights_per_sample": job.lights_per_sample().map(|l| l.name()),
                 "mis": job.mis(),
+                "control_variate": (job.mode() == Mode::Stratified).then(|| job.control_variate()),
                 "specular": (job.mode() == Mode::MedianCut).then(|| if job.specular_from_map() { "environment" } else { "lights" }),
                 "lights_used": r.lights_used,
                 "spp": job.spp,

@@ -28,8 +28,13 @@ fn series_of(job: &Job) -> (String, String) {
         Mode::Engine => ("engine rig".into(), format!("{} spp", job.spp)),
         Mode::Stratified => (
             format!(
-                "stratified{}: {} partition, {} regions",
+                "stratified{}{}: {} partition, {} regions",
                 if job.mis() { " (MIS)" } else { "" },
+                if job.control_variate() {
+                    ""
+                } else {
+                    " without control variate"
+                },
                 job.method().map_or("", |m| m.name()),
                 job.lights().unwrap_or(0)
             ),

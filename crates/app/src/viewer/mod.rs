@@ -162,6 +162,7 @@ impl ViewerApp {
                 clay: false,
                 clay_albedo: 0.8,
                 mis: false,
+                control_variate: true,
                 specular_from_map: false,
                 map_generation: 0,
                 engine: None,

@@ -73,6 +73,9 @@ pub struct Lighting {
     /// Environment lighting adds BRDF samples, combined by MIS, and
     /// stratified lighting on narrow lobes (`render`'s default; `--no-mis`).
     pub mis: bool,
+    /// Stratified lighting adds the unshadowed control variate
+    /// (`render`'s default; `--no-control-variate`).
+    pub control_variate: bool,
     /// Median cut takes glossy surfaces' specular lobe from the map
     /// (`render --specular environment`).
     pub specular_from_map: bool,

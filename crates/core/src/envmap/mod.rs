@@ -220,6 +220,57 @@ pub fn row_solid_angle(width: u32, height: u32, y: u32) -> f64 {
     (2.0 * PI / width as f64) * ((PI * y as f64 / h).cos() - (PI * (y + 1) as f64 / h).cos())
 }
 
+/// The first moment of the map's pixels' patches of sphere: for pixel
+/// (x, y), `integral of w dOmega` over it, exactly, in map space (a vector
+/// along the pixel's mean direction, a little shorter than its solid
+/// angle). For the piecewise-constant map, `sum of L_texel x moment` over a
+/// set of texels is `integral of L(w) w dOmega` over them, so the
+/// unshadowed, unclamped cosine integral `integral of L(w) (n . w) dOmega`
+/// is `n . that` for any normal n: stratified mode's control variate
+/// (stratified.wgsl). The factors are kept a row and a column each.
+#[derive(Debug, Clone)]
+pub struct TexelMoments {
+    /// Per row: `integral of sin^2 theta dtheta`, and `integral of cos theta sin theta dtheta`.
+    rows: Vec<[f64; 2]>,
+    /// Per column: `integral of sin phi dphi`, `integral of cos phi dphi`.
+    columns: Vec<[f64; 2]>,
+    d_phi: f64,
+}
+
+impl TexelMoments {
+    pub fn new(width: u32, height: u32) -> Self {
+        let theta = |y: u32| PI * y as f64 / height as f64;
+        let phi = |x: u32| 2.0 * PI * x as f64 / width as f64;
+        let rows = (0..height)
+            .map(|y| {
+                let (t0, t1) = (theta(y), theta(y + 1));
+                let sin2 = (t1 - t0) / 2.0 - ((2.0 * t1).sin() - (2.0 * t0).sin()) / 4.0;
+                let cos_sin = (t1.sin().powi(2) - t0.sin().powi(2)) / 2.0;
+                [sin2, cos_sin]
+            })
+            .collect();
+        let columns = (0..width)
+            .map(|x| {
+                let (p0, p1) = (phi(x), phi(x + 1));
+                [p0.cos() - p1.cos(), p1.sin() - p0.sin()]
+            })
+            .collect();
+        TexelMoments {
+            rows,
+            columns,
+            d_phi: 2.0 * PI / width as f64,
+        }
+    }
+
+    /// `integral of w dOmega` over pixel (x, y), w = (sin t sin p, cos t, -sin t cos p).
+    #[inline]
+    pub fn moment(&self, x: u32, y: u32) -> [f64; 3] {
+        let [sin2, cos_sin] = self.rows[y as usize];
+        let [sin_phi, cos_phi] = self.columns[x as usize];
+        [sin2 * sin_phi, cos_sin * self.d_phi, -sin2 * cos_phi]
+    }
+}
+
 /// Map-space direction to texture coordinates, `u` in [0, 1), `v` in [0, 1].
 #[inline]
 pub fn direction_to_uv(d: Vec3) -> Vec2 {
@@ -267,6 +318,62 @@ pub fn direction_to_uv_f64(d: [f64; 3]) -> [f64; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn texel_moments_integrate_the_direction_exactly() {
+        let (w, h) = (64u32, 32u32);
+        let m = TexelMoments::new(w, h);
+        let mut all = [0.0f64; 3];
+        let mut upper = [0.0f64; 3];
+        for y in 0..h {
+            for x in 0..w {
+                let t = m.moment(x, y);
+                // Shorter than the solid angle, along the pixel's centre.
+                let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+                assert!(len <= row_solid_angle(w, h, y) * (1.0 + 1e-12));
+                let c =
+                    uv_to_direction_f64((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+                let cos = (t[0] * c[0] + t[1] * c[1] + t[2] * c[2]) / len;
+                assert!(cos > 0.999, "pixel ({x}, {y}): {t:?} against {c:?}");
+                for i in 0..3 {
+                    all[i] += t[i];
+                    if y < h / 2 {
+                        upper[i] += t[i];
+                    }
+                }
+            }
+        }
+        // The sphere's first moment vanishes; the upper hemisphere's is
+        // (0, pi, 0): the cosine integral over it.
+        for c in all {
+            assert!(c.abs() < 1e-12, "{all:?}");
+        }
+        assert!(upper[0].abs() < 1e-12 && upper[2].abs() < 1e-12);
+        assert!((upper[1] - PI).abs() < 1e-12, "{upper:?}");
+        // Against a fine midpoint rule over one pixel.
+        let (x, y) = (5u32, 3u32);
+        let mut sum = [0.0f64; 3];
+        let n = 200;
+        for j in 0..n {
+            for i in 0..n {
+                let u = (x as f64 + (i as f64 + 0.5) / n as f64) / w as f64;
+                let v = (y as f64 + (j as f64 + 0.5) / n as f64) / h as f64;
+                let d = uv_to_direction_f64(u, v);
+                let d_omega =
+                    2.0 * PI * PI * (PI * v).sin() / (w as f64 * h as f64 * (n * n) as f64);
+                for c in 0..3 {
+                    sum[c] += d[c] * d_omega;
+                }
+            }
+        }
+        let exact = m.moment(x, y);
+        for c in 0..3 {
+            assert!(
+                (sum[c] - exact[c]).abs() < 1e-6 * row_solid_angle(w, h, y),
+                "{sum:?} vs {exact:?}"
+            );
+        }
+    }
 
     #[test]
     fn mapping_matches_design_md() {

@@ -130,6 +130,12 @@ pub struct GpuLight {
     /// `PackedStrata` (what stratified mode reads), in map texels from
     /// `pack_lights` (median cut, which does not read it).
     pub region: [u32; 4],
+    /// Stratified mode: the region's first moment, `integral of L(w) w
+    /// dOmega` over the texels it draws from, in map space, one row a
+    /// channel (R, G, B; w unused), a copy's part as for `irradiance`:
+    /// the expectation of a draw's `L w / pdf`, the control variate's
+    /// (stratified.wgsl). Zero for median cut.
+    pub moment: [[f32; 4]; 3],
 }
 
 /// `Params` in frame.wgsl: one per dispatch.
@@ -192,7 +198,9 @@ pub struct GpuParams {
     /// Camera rays by rasterization: the cells a pixel has along each
     /// side (the block holds its square); 0 traces the camera rays.
     pub raster_side: u32,
-    pub _pad_raster: u32,
+    /// Stratified mode: 1 adds the unshadowed control variate to each
+    /// region's draw (stratified.wgsl).
+    pub control_variate: u32,
 }
 
 /// `PrefilterParams` in prefilter.wgsl: one mip of the engine rig's cube.
@@ -297,7 +305,7 @@ const _: () = {
     assert!(size_of::<GpuShading>() == 16 * SHADING_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 96);
-    assert!(size_of::<GpuLight>() == 48);
+    assert!(size_of::<GpuLight>() == 96);
     assert!(size_of::<GpuParams>() == 240);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuPrefilterParams>() == 32);
@@ -341,7 +349,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Light",
             size_of::<GpuLight>(),
-            fields!(GpuLight; direction, tables, irradiance, mass, region),
+            fields!(GpuLight; direction, tables, irradiance, mass, region, moment),
         ),
         (
             "Params",

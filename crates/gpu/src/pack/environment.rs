@@ -7,7 +7,7 @@
 //! go to a texture of their own.
 
 use mediancut_core::distribution::{AliasTable, PiecewiseConstant2D};
-use mediancut_core::envmap::{EnvMap, EnvSampler};
+use mediancut_core::envmap::{EnvMap, EnvSampler, TexelMoments};
 use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
 
@@ -140,6 +140,10 @@ impl PackedStrata {
     /// map and the estimate stays unbiased; a region that rounds to nothing
     /// keeps its light (median cut still sums it) with zero mass, and
     /// stratified mode skips it.
+    ///
+    /// Each light's `moment` is its region's `integral of L(w) w dOmega`
+    /// over the cells a draw can land in (those of positive weight), exact
+    /// for the piecewise-constant map: the mean of a draw's `L w / pdf`.
     pub fn new(set: &LightSet, map: &EnvMap, sampler: &EnvSampler) -> Self {
         let dist = sampler.distribution();
         let k = sampler.cell();
@@ -155,6 +159,7 @@ impl PackedStrata {
         let mut tables = vec![0.0f32; dist.conditionals().len() * columns_all];
         let regions: Vec<&DirectionalLight> =
             set.lights.iter().filter(|l| carries_energy(l)).collect();
+        let texel_moments = TexelMoments::new(map.width(), map.height());
         let n = regions.len() as f64;
         for (mut light, l) in pack_lights(set).into_iter().zip(regions) {
             let t = l.region;
@@ -194,6 +199,7 @@ impl PackedStrata {
                 .map(|&w| if mass > 0.0 { (w / mass) as f32 } else { 0.0 })
                 .collect();
             push_alias(&mut tables, &row_shares);
+            let moment = region_moment(map, &texel_moments, &r, k, &rows);
             for columns in rows {
                 push_alias(&mut tables, columns);
             }
@@ -201,6 +207,14 @@ impl PackedStrata {
             let part = 1.0 / copies as f32;
             light.mass *= part;
             light.irradiance = light.irradiance.map(|c| c * part);
+            light.moment = moment.map(|m| {
+                [
+                    m[0] as f32 * part,
+                    m[1] as f32 * part,
+                    m[2] as f32 * part,
+                    0.0,
+                ]
+            });
             if light.mass > 0.0 {
                 for y in r.y0..r.y1 {
                     let row = y as usize * columns_all;
@@ -211,6 +225,38 @@ impl PackedStrata {
         }
         PackedStrata { lights, tables }
     }
+}
+
+/// `integral of L(w) w dOmega` (a row a channel) over region `r`'s cells
+/// (of `k` texels a side) whose sampling weight in `rows` (the region's
+/// rows of weights) is positive: what the region's draws can reach.
+fn region_moment(
+    map: &EnvMap,
+    moments: &TexelMoments,
+    r: &Region,
+    k: u32,
+    rows: &[&[f32]],
+) -> [[f64; 3]; 3] {
+    let mut sum = [[0.0f64; 3]; 3];
+    for (cy, row) in (r.y0..r.y1).zip(rows) {
+        for (cx, &weight) in (r.x0..r.x1).zip(row.iter()) {
+            if weight <= 0.0 {
+                continue;
+            }
+            for y in cy * k..((cy + 1) * k).min(map.height()) {
+                for x in cx * k..((cx + 1) * k).min(map.width()) {
+                    let l = map.texel(x, y);
+                    let m = moments.moment(x, y);
+                    for c in 0..3 {
+                        for i in 0..3 {
+                            sum[c][i] += l[c] as f64 * m[i];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    sum
 }
 
 #[cfg(test)]
@@ -299,6 +345,25 @@ mod tests {
         let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
         let expected = set.total_irradiance()[0];
         assert!((irradiance / expected - 1.0).abs() < 1e-5);
+        // The regions' first moments (copies' parts included) add up to
+        // the map's, texel by texel.
+        let moments = TexelMoments::new(32, 16);
+        let mut whole = [0.0f64; 3];
+        for y in 0..16 {
+            for x in 0..32 {
+                let m = moments.moment(x, y);
+                for i in 0..3 {
+                    whole[i] += map.texel(x, y)[0] as f64 * m[i];
+                }
+            }
+        }
+        for i in 0..3 {
+            let sum: f64 = strata.lights.iter().map(|l| l.moment[0][i] as f64).sum();
+            assert!(
+                (sum - whole[i]).abs() < 1e-4 * (1.0 + whole[i].abs()),
+                "axis {i}: {sum} vs {whole:?}"
+            );
+        }
         // The bright texel's region is listed about 16 x its share times.
         let bright = |l: &&GpuLight| l.region == [20, 8, 21, 9];
         let copies = strata.lights.iter().filter(bright).count();

@@ -24,6 +24,7 @@ pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
                 0.0
             },
             region: [l.region.x0, l.region.y0, l.region.x1, l.region.y1],
+            moment: [[0.0; 4]; 3],
         })
         .collect()
 }

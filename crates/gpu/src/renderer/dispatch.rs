@@ -144,7 +144,7 @@ impl Renderer {
             },
             raster_jitter: [0.0; 2],
             raster_side: self.raster_side(settings),
-            _pad_raster: 0,
+            control_variate: (settings.control_variate && settings.mode == Mode::Stratified) as u32,
         })
     }
 

@@ -63,6 +63,13 @@ pub struct RenderSettings {
     /// map stands above its mean, the BRDF samples covering the rest),
     /// which lowers the variance at no cost. False keeps the plain one.
     pub mis_compensation: bool,
+    /// Stratified mode: add to each region's draw the control variate of
+    /// the unshadowed diffuse lobe, `k (n . M - L (n . w) / pdf)` (M the
+    /// region's first moment, k the surface's diffuse albedo / pi), whose
+    /// mean is zero: where a region is unoccluded and above the horizon
+    /// the draw's estimate is then exact, so the noise left is that of
+    /// visibility where it changes across a region. Unbiased whatever k.
+    pub control_variate: bool,
     /// Median cut with `--specular environment`: the lights light the
     /// diffuse lobe only, and each camera sample adds one sample of the
     /// specular lobe (GGX visible normals) looking up the map, with a
@@ -108,6 +115,7 @@ impl RenderSettings {
             light_draws: 0,
             mis: false,
             mis_compensation: true,
+            control_variate: false,
             specular_from_map: false,
             lights_in_environment: false,
             dispatch_rays: Self::DISPATCH_RAYS,
