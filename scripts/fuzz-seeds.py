@@ -9,10 +9,13 @@ repository).
 
 Usage: scripts/fuzz-seeds.py CORPUS_DIR FILES_DIR [ASSETS_DIR]
 (FILES_DIR receives the shared models' buffers and images, for
-MEDIANCUT_FUZZ_DIR.)
+MEDIANCUT_FUZZ_DIR.) With MEDIANCUT_PREBUILT=1 the release binary and the
+sky_to_exr example are taken as target/release holds them (CI, after
+`cargo test --release` built both), not rebuilt by cargo.
 """
 import base64
 import json
+import os
 import shutil
 import struct
 import subprocess
@@ -145,8 +148,12 @@ def main():
     m = corpus / "load_map"
     (m / "flat.hdr").write_bytes(hdr_flat(16, 8))
     (m / "rle.hdr").write_bytes(hdr_rle(16, 8))
-    subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
-                    "sky_to_exr", "--", "64", m / "sky-64.exr"], cwd=ROOT, check=True)
+    if os.environ.get("MEDIANCUT_PREBUILT") == "1":
+        sky_to_exr = [ROOT / "target" / "release" / "examples" / "sky_to_exr"]
+    else:
+        sky_to_exr = ["cargo", "run", "--release", "--quiet", "-p", "mediancut-core", "--example",
+                      "sky_to_exr", "--"]
+    subprocess.run([*sky_to_exr, "64", m / "sky-64.exr"], cwd=ROOT, check=True)
     lights = corpus / "read_lights"
     binary = ROOT / "target" / "release" / "mediancut"
     for name, extra in (("cut", ["-n", "4"]), ("sun", ["--sun", "--residual", files / "residual.exr"])):

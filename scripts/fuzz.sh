@@ -6,11 +6,16 @@
 # non-zero on the first crash, leaving the input in crates/core/fuzz/artifacts.
 # Needs a nightly toolchain and cargo-fuzz (`cargo install cargo-fuzz`).
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [ASSETS_DIR]
+# MEDIANCUT_PREBUILT=1 takes the release binary and example as they are
+# (CI: `cargo test --release` built them, and a plain `cargo build`, with
+# other features unified, would rebuild half the dependencies).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 assets="${2:-${MEDIANCUT_ASSETS:-}}"
-cargo build --release --quiet
+if [ "${MEDIANCUT_PREBUILT:-}" != 1 ]; then
+    cargo build --release --quiet
+fi
 corpus=crates/core/fuzz/corpus
 files="$(mktemp -d)"
 python3 scripts/fuzz-seeds.py "$corpus" "$files" ${assets:+"$assets"}
