@@ -31,21 +31,30 @@
 //
 // With params.control_variate, each draw also adds a control variate of
 // mean zero, the region's unshadowed light on the diffuse lobe's constant
-// part k (brdf_diffuse_constant) less the draw's own estimate of it:
+// part c (brdf_diffuse_constant) less the draw's own estimate of it:
 //
-//   k (n . M_k - L(w_k) (n . w_k) / pdf_k(w_k))
+//   c (n . M_R - L(w) (n . w) / pdf_R(w))
 //
-// M_k = integral of L(w) w dOmega over the region, exact for the
+// M_R = integral of L(w) w dOmega over region R, exact for the
 // piecewise-constant map (mediancut_gpu::pack::PackedStrata), so the first
 // term is the region's integral of L (n . w) whatever n, and the second
-// has that mean under the region's draws: unbiased for any k. Where the
-// region is unoccluded and above the horizon, the draw's estimate of a
-// Lambertian surface is then exact; its noise is left only where
-// visibility changes across the region (contact shadows, penumbrae), and
-// in the BRDF's variation beyond k. Used only where the region lies
-// mostly above the horizon (n . M > 0, a choice made by the point and the
-// region, not the draw): for a region below it the plain draw is exactly
-// zero, and the control variate would only add noise.
+// has that mean under the region's draws: unbiased for any c, and for any
+// factor beta on the term that does not depend on the draw. The draw of a
+// Lambertian surface becomes c beta n . M_R + c (V - beta) L (n . w) / pdf:
+// with beta = 1 exact where the region is unoccluded and above the
+// horizon, but noisy by the cosine's spread over the region where it is
+// wholly occluded (where the plain draw, beta = 0, is exactly zero). So
+// beta is the point's visibility as the draws before this one saw it
+// (unoccluded / (traced + 1), 0 for a camera sample's first draw): close
+// to 1 in the open after a few draws, where the control variate gains,
+// and to 0 in an interior, where with beta = 1 it lost (docs/lighting.md). Those draws are independent of this one, so the
+// term's mean stays zero. The noise left is that of visibility where it
+// changes across a region or differs from beta, and the BRDF's beyond c.
+// The term is applied where the region's signed cosine integral n . M_R is
+// positive (a choice made by the point and the region, never the draw;
+// below the horizon the plain draw is exactly zero), and not where the
+// point takes MIS: there the draw is weighted by the power heuristic,
+// which a constant c cannot follow.
 // Measured 2026-12-22 on spheres at 32 spp, at equal shadow rays plus
 // camera rays (docs/lighting.md): BRDF samples paid on metal from roughness
 // 0.05 to 0.5 under a sunny map (0.39-0.91 of the error), on its
@@ -79,9 +88,12 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
     let brdf_draws = f32(at.stride);
     // The control variate's: the normal in the moments' frame (map space),
     // the diffuse lobe's constant part.
-    let control = params.control_variate != 0u;
+    let control = params.control_variate != 0u && !mis;
     let n_map = map_from_world(surface.normal);
-    let k_diffuse = brdf_diffuse_constant(surface);
+    let c_diffuse = brdf_diffuse_constant(surface);
+    // The draws traced so far at this point, and those that reached the sky.
+    var traced = 0.0;
+    var unoccluded = 0.0;
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
         // With the energy allocation, a region drawn by its mass (lights.wgsl).
@@ -103,14 +115,17 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
             let m = light.moment;
             let unshadowed = params.env_scale * vec3f(dot(n_map, m[0].xyz), dot(n_map, m[1].xyz), dot(n_map, m[2].xyz));
             if (unshadowed.x + unshadowed.y + unshadowed.z > 0.0) {
-                radiance += drawn.weight * k_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
+                let beta = unoccluded / (traced + 1.0);
+                radiance += (beta * drawn.weight) * c_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
             }
         }
         if (cos_theta <= 0.0) {
             continue;
         }
         *shadow_rays += 1u;
+        traced += 1.0;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
+            unoccluded += 1.0;
             var weight = drawn.weight;
             if (mis) {
                 // This draw's density among the cycle's draws: d.pdf for

@@ -182,7 +182,7 @@ impl ViewerApp {
             specular_from_map: self.lighting.specular_from_map,
             lights_in_environment: false,
             mis_compensation: true,
-            control_variate: self.lighting.control_variate,
+            control_variate: mode == Mode::Stratified && self.lighting.control_variate,
             // Small dispatches keep the viewer responsive on slow adapters.
             dispatch_rays: INITIAL_FRAME_RAYS / 4,
             camera_rays: CameraRays::Raster,

@@ -415,6 +415,68 @@ mod tests {
     }
 
     #[test]
+    fn each_regions_moment_is_its_own_cells_first_moment() {
+        // Channels apart and a bright texel, on 2x2-texel cells: each
+        // region's moment (its copies' parts together) is the sum of
+        // L x TexelMoments over the texels of its rounded cells.
+        let mut map = EnvMap::uniform(64, 32, [0.0; 3]);
+        for y in 0..32 {
+            for x in 0..64 {
+                *map.texel_mut(x, y) = [0.1 + 0.01 * x as f32, 0.2 + 0.02 * y as f32, 0.05];
+            }
+        }
+        *map.texel_mut(41, 13) = [300.0, 200.0, 100.0];
+        let sampler = EnvSampler::with_cell(&map, 2);
+        let set = cut_lights(
+            &map,
+            &Default::default(),
+            &CutOptions {
+                lights: 32,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let strata = PackedStrata::new(&set, &map, &sampler);
+        let moments = TexelMoments::new(64, 32);
+        let mut seen = std::collections::HashSet::new();
+        for l in strata.lights.iter().filter(|l| l.mass > 0.0) {
+            if !seen.insert(l.region) {
+                continue;
+            }
+            let copies = strata
+                .lights
+                .iter()
+                .filter(|c| c.region == l.region)
+                .count() as f64;
+            let [x0, y0, x1, y1] = l.region;
+            let mut direct = [[0.0f64; 3]; 3];
+            for y in 2 * y0..2 * y1 {
+                for x in 2 * x0..2 * x1 {
+                    let (t, m) = (map.texel(x, y), moments.moment(x, y));
+                    for c in 0..3 {
+                        for i in 0..3 {
+                            direct[c][i] += t[c] as f64 * m[i];
+                        }
+                    }
+                }
+            }
+            for c in 0..3 {
+                for i in 0..3 {
+                    let stored = l.moment[c][i] as f64 * copies;
+                    let scale = direct[c].iter().map(|v| v.abs()).sum::<f64>();
+                    assert!(
+                        (stored - direct[c][i]).abs() <= 1e-5 * scale + 1e-9,
+                        "region {:?} channel {c} axis {i}: {stored} vs {}",
+                        l.region,
+                        direct[c][i]
+                    );
+                }
+            }
+        }
+        assert!(seen.len() > 16);
+    }
+
+    #[test]
     fn strata_on_coarse_cells_still_tile_the_map() {
         // A map sampled on 4x4-texel cells: regions rounded to cells.
         let mut map = EnvMap::uniform(64, 32, [0.2; 3]);

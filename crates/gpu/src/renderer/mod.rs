@@ -64,11 +64,12 @@ pub struct RenderSettings {
     /// which lowers the variance at no cost. False keeps the plain one.
     pub mis_compensation: bool,
     /// Stratified mode: add to each region's draw the control variate of
-    /// the unshadowed diffuse lobe, `k (n . M - L (n . w) / pdf)` (M the
-    /// region's first moment, k the surface's diffuse albedo / pi), whose
-    /// mean is zero: where a region is unoccluded and above the horizon
-    /// the draw's estimate is then exact, so the noise left is that of
-    /// visibility where it changes across a region. Unbiased whatever k.
+    /// the unshadowed diffuse lobe, `beta c (n . M - L (n . w) / pdf)` (M
+    /// the region's first moment, c the diffuse lobe's constant part, `(1 -
+    /// metallic) (1 - F0) baseColor / pi`, beta the share of the point's
+    /// earlier draws that reached the sky), whose mean is zero: a
+    /// Lambertian draw of an unoccluded region above the horizon is then
+    /// exact where beta is 1. Not where the point takes MIS. Unbiased.
     pub control_variate: bool,
     /// Median cut with `--specular environment`: the lights light the
     /// diffuse lobe only, and each camera sample adds one sample of the
