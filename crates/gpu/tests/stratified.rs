@@ -318,6 +318,28 @@ fn own_noise(ctx: &GpuContext, frame: &Frame, run: Run) -> f64 {
     relative_rmse(&a, &b) / std::f64::consts::SQRT_2
 }
 
+/// `run`'s own noise with the control variate and without, printed as `what`.
+fn noise_with_and_without(ctx: &GpuContext, frame: &Frame, run: Run, what: &str) -> (f64, f64) {
+    let with = own_noise(
+        ctx,
+        frame,
+        Run {
+            control_variate: true,
+            ..run
+        },
+    );
+    let without = own_noise(
+        ctx,
+        frame,
+        Run {
+            control_variate: false,
+            ..run
+        },
+    );
+    println!("{what}: noise {with} with the control variate, {without} without");
+    (with, without)
+}
+
 #[test]
 fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
     let ctx = context();
@@ -341,11 +363,7 @@ fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
         camera: look_at(Vec3::new(0.0, 0.5, 4.0), Vec3::ZERO, 30.0),
         size: (48, 48),
     };
-    let (with, without) = (
-        own_noise(&ctx, &lone, controlled),
-        own_noise(&ctx, &lone, plain),
-    );
-    println!("lone sphere: noise {with} with the control variate, {without} without");
+    let (with, without) = noise_with_and_without(&ctx, &lone, plain, "lone sphere");
     assert!(
         with < 0.95 * without,
         "lone sphere: {with} with, {without} without"
@@ -452,15 +470,7 @@ fn the_control_variate_adds_no_noise_in_a_room_lit_through_a_skylight() {
         size: (48, 36),
     };
     let plain = Run::new(Mode::Stratified, 64, 16, true);
-    let controlled = Run {
-        control_variate: true,
-        ..plain
-    };
-    let (with, without) = (
-        own_noise(&ctx, &frame, controlled),
-        own_noise(&ctx, &frame, plain),
-    );
-    println!("skylit room: noise {with} with the control variate, {without} without");
+    let (with, without) = noise_with_and_without(&ctx, &frame, plain, "skylit room");
     assert!(
         with < 1.05 * without,
         "skylit room: {with} with, {without} without"

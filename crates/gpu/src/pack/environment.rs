@@ -264,6 +264,19 @@ mod tests {
     use super::*;
     use mediancut_core::lights::{CutOptions, cut_lights};
 
+    /// `map` cut by median cut into `lights` regions.
+    fn cut(map: &EnvMap, lights: usize) -> LightSet {
+        cut_lights(
+            map,
+            &Default::default(),
+            &CutOptions {
+                lights,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
     #[test]
     fn environment_tables_sit_where_the_layout_says() {
         let texels = (0..6 * 3).map(|i| [i as f32, 0.5, 2.0]).collect();
@@ -330,15 +343,7 @@ mod tests {
         }
         *map.texel_mut(20, 8) = [500.0; 3];
         let sampler = EnvSampler::new(&map);
-        let set = cut_lights(
-            &map,
-            &Default::default(),
-            &CutOptions {
-                lights: 16,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let set = cut(&map, 16);
         let strata = PackedStrata::new(&set, &map, &sampler);
         let mass: f32 = strata.lights.iter().map(|l| l.mass).sum();
         assert!((mass - 1.0).abs() < 1e-5, "masses sum to {mass}");
@@ -427,15 +432,7 @@ mod tests {
         }
         *map.texel_mut(41, 13) = [300.0, 200.0, 100.0];
         let sampler = EnvSampler::with_cell(&map, 2);
-        let set = cut_lights(
-            &map,
-            &Default::default(),
-            &CutOptions {
-                lights: 32,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let set = cut(&map, 32);
         let strata = PackedStrata::new(&set, &map, &sampler);
         let moments = TexelMoments::new(64, 32);
         let mut seen = std::collections::HashSet::new();
@@ -482,15 +479,7 @@ mod tests {
         let mut map = EnvMap::uniform(64, 32, [0.2; 3]);
         *map.texel_mut(41, 13) = [900.0; 3];
         let sampler = EnvSampler::with_cell(&map, 4);
-        let set = cut_lights(
-            &map,
-            &Default::default(),
-            &CutOptions {
-                lights: 64,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let set = cut(&map, 64);
         let strata = PackedStrata::new(&set, &map, &sampler);
         // Every light kept (median cut sums them all), irradiance intact.
         let irradiance: f64 = strata.lights.iter().map(|l| l.irradiance[0] as f64).sum();
