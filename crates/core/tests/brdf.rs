@@ -4,7 +4,7 @@
 //! density integrating to 1, matching its samples (chi-square) and giving
 //! the quadrature's albedo.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

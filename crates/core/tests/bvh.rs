@@ -1,7 +1,7 @@
 //! The BVH: valid trees and traversal equal to brute force, on real-ish and
 //! degenerate inputs.
 
-mod common;
+use crate::common;
 
 use common::Pcg;
 use glam::{Vec2, Vec3};

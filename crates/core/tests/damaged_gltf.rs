@@ -7,7 +7,7 @@
 //! damage we can detect. (Flipped bits inside vertex data change the scene
 //! in ways no reader can tell; for those only the first two are required.)
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::mpsc;

@@ -2,7 +2,7 @@
 //! buffers, strips and fans, every index type, shared meshes, negative
 //! determinants, skipped primitives and cameras under scaled parents.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

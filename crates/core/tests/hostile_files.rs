@@ -3,7 +3,7 @@
 //! the file and the problem, before anything is read from the device or
 //! allocated from the declared size (a refusal, never an abort or a hang).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

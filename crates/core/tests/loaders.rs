@@ -1,7 +1,7 @@
 //! The EXR and Radiance loaders: every layout and compression we promise,
 //! clear errors on bad files, and never a panic on truncated or corrupted ones.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

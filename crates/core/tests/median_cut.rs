@@ -1,7 +1,7 @@
 //! Median cut: energy, placement, the latitude correction and convergence of
 //! diffuse irradiance, on synthetic maps and (ignored by default) real ones.
 
-mod common;
+use crate::common;
 
 use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::{DVec3, Vec2};

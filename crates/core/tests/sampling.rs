@@ -1,7 +1,7 @@
 //! The environment importance-sampling table: normalisation, an unbiased
 //! Monte Carlo estimate of the map integral, and a chi-square test.
 
-mod common;
+use crate::common;
 
 use common::{Pcg, gradient_map};
 use glam::Vec2;

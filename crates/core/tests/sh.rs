@@ -3,7 +3,7 @@
 //! one clamped cosine lobe, one bright texel), and on the shared maps the
 //! SH irradiance of the sun's residual against the exact irradiance.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

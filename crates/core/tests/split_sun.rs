@@ -1,7 +1,7 @@
 //! The sun split from its map: the residual map plus the lights integrate
 //! to the original map, and the residual has no sun left.
 
-mod common;
+use crate::common;
 
 use common::{asset_maps, load_asset_map};
 use mediancut_core::EnvMap;

@@ -2,7 +2,7 @@
 //! a map with a sun, and the estimator's variance they give against median
 //! cut's regions, computed exactly from the map.
 
-mod common;
+use crate::common;
 
 use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::DVec3;

@@ -1,7 +1,7 @@
 //! Variance minimization: energy, partitions (every method's), and where
 //! it beats (or not) median cut.
 
-mod common;
+use crate::common;
 
 use common::{Pcg, asset_maps, gradient_map, load_asset_map};
 use glam::DVec3;

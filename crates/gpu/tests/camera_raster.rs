@@ -4,7 +4,7 @@
 //! where alpha-tested and blended triangles stand in front of the opaque
 //! ones the rasterizer draws, and in a scene of alpha alone (traced).
 
-mod common;
+use crate::common;
 
 use common::{context, look_at, white_scene};
 use glam::Vec3;

@@ -3,7 +3,7 @@
 //! furnace, where SH9 and the split sum are exact or nearly; and the
 //! approximation's error against the ground truth, printed.
 
-mod common;
+use crate::common;
 
 use common::{context, look_at, mean_over_covered, white_scene};
 use glam::{DVec3, Vec3};

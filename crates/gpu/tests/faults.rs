@@ -3,7 +3,7 @@
 //! in an error, never in a hang or a panic, and only on that device. Each
 //! step runs on a thread that must answer within a minute.
 
-mod common;
+use crate::common;
 
 use std::sync::mpsc;
 use std::time::Duration;

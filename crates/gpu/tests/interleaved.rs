@@ -5,7 +5,7 @@
 //! (shadow rays drawn in proportion to the lights' energy) must have the
 //! exhaustive sum's mean, and beat interleaving at equal rays under a sun.
 
-mod common;
+use crate::common;
 
 use common::{context, look_at, white_scene};
 use glam::Vec3;

@@ -10,7 +10,7 @@
 //!   from elsewhere.
 //!
 //! Both run on each tracer (the alpha and side tests go through accept_hit).
-mod common;
+use crate::common;
 
 use common::{Job, context, look_at, one_light, render_with, tracers};
 use glam::{Vec2, Vec3};

@@ -4,7 +4,7 @@
 //! 4096x2048 gives through the full-resolution tables: the coarse tables
 //! change the noise, not the answer.
 
-mod common;
+use crate::common;
 
 use common::{context, lights, look_at, mean_over_covered, white_scene};
 use glam::Vec3;

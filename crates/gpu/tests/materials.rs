@@ -2,7 +2,7 @@
 //! (mediancut_core::brdf): a plane under one directional light, seen
 //! through a narrow camera, must be f(v, l) E (n . l) for random materials.
 
-mod common;
+use crate::common;
 
 use common::{Job, context, look_at, one_light, render};
 use glam::{DVec3, Vec3};

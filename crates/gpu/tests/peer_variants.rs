@@ -10,7 +10,7 @@
 //!
 //! CI makes the variants (npm @gltf-transform/cli) and names their folder
 //! in MEDIANCUT_PEER_VARIANTS; without it each test says it was skipped.
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! The physics, not only the pixels: the furnace, shadows, a half-space sky
 //! on a floor, and convergence of the two lightings toward each other.
 
-mod common;
+use crate::common;
 
 use common::{Job, context, lights, look_at, mean_over_covered, one_light, render, white_scene};
 use glam::Vec3;

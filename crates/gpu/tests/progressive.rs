@@ -2,7 +2,7 @@
 //! gives the frame a blocking render gives, and the display kernel writes
 //! what the CPU tone mapping writes.
 
-mod common;
+use crate::common;
 
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::EnvSampler;

@@ -2,7 +2,7 @@
 //! pixel by pixel, where the image is smooth enough for jittered samples to
 //! average to the value at the pixel centre.
 
-mod common;
+use crate::common;
 
 use common::{Job, context, lights, look_at, render, white_scene};
 use glam::Vec3;

@@ -4,7 +4,7 @@
 //! mean and per-block agreement), and stratified must be far less noisy
 //! than map sampling for the same number of shadow rays.
 
-mod common;
+use crate::common;
 
 use common::{context, look_at, mean_over_covered, white_scene};
 use glam::Vec3;

@@ -3,7 +3,7 @@
 //! hits agree with the CPU's ray by ray (traversal.rs); here the whole
 //! renderer is checked, shading data and all, pixel by pixel.
 
-mod common;
+use crate::common;
 
 use common::{context, lights};
 use glam::Vec3;

@@ -1,6 +1,6 @@
 //! GPU and CPU traversal agree ray by ray: hit or miss, triangle, distance.
 
-mod common;
+use crate::common;
 
 use glam::{Vec2, Vec3};
 use mediancut_core::bvh::Bvh;
