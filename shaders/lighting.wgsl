@@ -39,6 +39,8 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
 
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
+    // Stratified mode's tally of its draws (stratified_radiance).
+    var visibility = vec2f(0.0);
     for (var s = 0u; s < params.samples; s++) {
         let sample = params.first_sample + s;
         let camera = trace_camera(pixel, sample);
@@ -59,7 +61,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 radiance = environment_radiance(at, &shadow_rays);
             }
             case LIGHTING_STRATIFIED: {
-                radiance = stratified_radiance(at, &shadow_rays);
+                radiance = stratified_radiance(at, &shadow_rays, &visibility);
             }
             case LIGHTING_ENGINE: {
                 radiance = engine_radiance(at, &shadow_rays);

@@ -44,11 +44,14 @@
 // with beta = 1 exact where the region is unoccluded and above the
 // horizon, but noisy by the cosine's spread over the region where it is
 // wholly occluded (where the plain draw, beta = 0, is exactly zero). So
-// beta is the point's visibility as the draws before this one saw it
-// (unoccluded / (traced + 1), 0 for a camera sample's first draw): close
-// to 1 in the open after a few draws, where the control variate gains,
-// and to 0 in an interior, where with beta = 1 it lost (docs/lighting.md). Those draws are independent of this one, so the
-// term's mean stays zero. The noise left is that of visibility where it
+// beta is the pixel's visibility as the draws before this one saw it, at
+// this camera sample and the pixel's earlier ones in this invocation
+// (unoccluded / (traced + 1), 0 for the first draw): close to 1 in the
+// open after a few draws, where the control variate gains, and to 0 in an
+// interior, where with beta = 1 it lost (docs/lighting.md). Those draws
+// are independent of this one, so the term's mean stays zero. (Counted at
+// the camera sample alone, as first built, beta was 0 wherever a sample
+// draws one region, as 64 regions at 64 spp do, and the term did nothing.) The noise left is that of visibility where it
 // changes across a region or differs from beta, and the BRDF's beyond c.
 // The term is applied where the region's signed cosine integral n . M_R is
 // positive (a choice made by the point and the region, never the draw;
@@ -81,7 +84,10 @@ fn strata_density(d: vec3f) -> f32 {
     return p * strata[(t.y / params.env_cell) * columns + t.x / params.env_cell];
 }
 
-fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f {
+// `visibility`: the draws traced so far at this pixel in this invocation
+// (its earlier camera samples' and this one's), and those that reached the
+// sky: the control variate's beta.
+fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, visibility: ptr<function, vec2f>) -> vec3f {
     let surface = at.surface;
     let mis = params.mis != 0u && stratified_brdf_pays(surface);
     // The BRDF's samples in a cycle: one a sample.
@@ -91,9 +97,6 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
     let control = params.control_variate != 0u && !mis;
     let n_map = map_from_world(surface.normal);
     let c_diffuse = brdf_diffuse_constant(surface);
-    // The draws traced so far at this point, and those that reached the sky.
-    var traced = 0.0;
-    var unoccluded = 0.0;
     var radiance = vec3f(0.0);
     for (var k = first_light(at.sample, at.rotation, at.stride); k < params.light_end; k += at.stride) {
         // With the energy allocation, a region drawn by its mass (lights.wgsl).
@@ -115,7 +118,7 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
             let m = light.moment;
             let unshadowed = params.env_scale * vec3f(dot(n_map, m[0].xyz), dot(n_map, m[1].xyz), dot(n_map, m[2].xyz));
             if (unshadowed.x + unshadowed.y + unshadowed.z > 0.0) {
-                let beta = unoccluded / (traced + 1.0);
+                let beta = (*visibility).y / ((*visibility).x + 1.0);
                 radiance += (beta * drawn.weight) * c_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
             }
         }
@@ -123,9 +126,9 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>) -> vec3f
             continue;
         }
         *shadow_rays += 1u;
-        traced += 1.0;
+        (*visibility).x += 1.0;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
-            unoccluded += 1.0;
+            (*visibility).y += 1.0;
             var weight = drawn.weight;
             if (mis) {
                 // This draw's density among the cycle's draws: d.pdf for

@@ -66,8 +66,8 @@ pub struct RenderSettings {
     /// Stratified mode: add to each region's draw the control variate of
     /// the unshadowed diffuse lobe, `beta c (n . M - L (n . w) / pdf)` (M
     /// the region's first moment, c the diffuse lobe's constant part, `(1 -
-    /// metallic) (1 - F0) baseColor / pi`, beta the share of the point's
-    /// earlier draws that reached the sky), whose mean is zero: a
+    /// metallic) (1 - F0) baseColor / pi`, beta the share of the pixel's
+    /// earlier draws in the pass that reached the sky), whose mean is zero: a
     /// Lambertian draw of an unoccluded region above the horizon is then
     /// exact where beta is 1. Not where the point takes MIS. Unbiased.
     pub control_variate: bool,
