@@ -9,9 +9,12 @@
 # MEDIANCUT_PREBUILT=1 takes the release binary and example as they are
 # (CI: `cargo test --release` built them, and a plain `cargo build`, with
 # other features unified, would rebuild half the dependencies).
+# MEDIANCUT_FUZZ_SANITIZER picks cargo-fuzz's sanitizer: address (ASan,
+# the default) or none (CI: half the build time; see .ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
+sanitizer="${MEDIANCUT_FUZZ_SANITIZER:-address}"
 assets="${2:-${MEDIANCUT_ASSETS:-}}"
 if [ "${MEDIANCUT_PREBUILT:-}" != 1 ]; then
     cargo build --release --quiet
@@ -25,7 +28,7 @@ for target in load_gltf load_map read_lights; do
     # A 4 MiB input bound and 6 GiB of memory: a file may declare up to our
     # budgets (scene/validate), which the loader refuses past, not before.
     status=0
-    MEDIANCUT_FUZZ_DIR="$files" cargo +nightly fuzz run --release "$target" "fuzz/corpus/$target" -- \
+    MEDIANCUT_FUZZ_DIR="$files" cargo +nightly fuzz run --release --sanitizer "$sanitizer" "$target" "fuzz/corpus/$target" -- \
         -max_total_time="$seconds" -max_len=4194304 -rss_limit_mb=6144 -timeout=30 \
         -print_final_stats=1 >"$log" 2>&1 || status=$?
     echo "$target: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') executions in ${seconds} s, corpus $(ls "fuzz/corpus/$target" | wc -l) inputs"
