@@ -51,8 +51,9 @@
 // interior, where with beta = 1 it lost (docs/lighting.md). Those draws
 // are independent of this one, so the term's mean stays zero. (Counted at
 // the camera sample alone, as first built, beta was 0 wherever a sample
-// draws one region, as 64 regions at 64 spp do, and the term did nothing.) The noise left is that of visibility where it
-// changes across a region or differs from beta, and the BRDF's beyond c.
+// draws one region, as 64 regions at 64 spp do, and the term did
+// nothing.) The noise left is that of visibility where it changes across
+// a region or differs from beta, and the BRDF's beyond c.
 // The term is applied where the region's signed cosine integral n . M_R is
 // positive (a choice made by the point and the region, never the draw;
 // below the horizon the plain draw is exactly zero), and not where the
