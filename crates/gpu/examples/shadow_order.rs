@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use glam::{Vec2, Vec3};
 use mediancut_core::EnvMap;
-use mediancut_core::bvh::Bvh;
+use mediancut_core::bvh::{self, Bvh};
 use mediancut_core::envmap::{EnvSampler, uv_to_direction};
 use mediancut_core::scene::camera::CameraRequest;
 use mediancut_core::scene::default_scene;
@@ -53,16 +53,9 @@ fn shadow_rays(bvh: &Bvh, map: &EnvMap, size: (u32, u32), spp: u32) -> Vec<Shado
         .expect("the built-in scene frames itself");
     let sampler = EnvSampler::new(map);
     let eye = Vec3::from(camera.eye);
-    // As the renderer's surface.wgsl: along the geometric normal, by a part
-    // of the scene's diagonal and of the point's magnitude.
-    let (lo, hi) = bvh
-        .triangles
-        .iter()
-        .flatten()
-        .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
-    let epsilon = 1e-5 * (hi - lo).length();
+    // As the renderer (pack::scene and surface.wgsl): along the geometric
+    // normal, by a part of the scene's diagonal and of the point's magnitude.
+    let epsilon = 1e-5 * bvh::diagonal(bvh) as f32;
     let mut rng = Pcg(0x853c49e6748fea9b);
     let mut rays = Vec::new();
     for _ in 0..spp {
