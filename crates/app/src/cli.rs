@@ -77,6 +77,7 @@ pub fn run() -> Result<()> {
             prefer_cpu: false,
             size: Some(args.size),
             budgets: args.memory.budgets(),
+            precompile: true,
         }),
     }
 }

@@ -11,7 +11,7 @@ use std::time::Instant;
 use mediancut_core::bvh::Bvh;
 use mediancut_core::envmap::{EnvMap, EnvSampler};
 use mediancut_core::scene::{Camera, Scene};
-use mediancut_gpu::{GpuContext, Renderer, Tracer};
+use mediancut_gpu::{GpuContext, Mode, Renderer, Tracer};
 
 use crate::error::Result;
 use crate::inputs::{CameraArgs, GpuArgs, load_map, load_scene_as, ms, timed};
@@ -112,18 +112,20 @@ pub struct Prepared {
 impl Prepared {
     /// Choose the camera for an image of `size` (before any GPU work, so
     /// that a bad camera is reported at once), then the adapter and tracer,
-    /// build the renderer and upload the scene and the map.
+    /// build the renderer with the kernels of `modes` and upload the scene
+    /// and the map.
     pub fn new(
         (inputs, input_times): (Inputs, InputTimes),
         view: &CameraArgs,
         size: (u32, u32),
         gpu: &GpuArgs,
+        modes: &[Mode],
     ) -> Result<Self> {
         let camera = view.choose(&inputs.scene, size)?;
         let context = GpuContext::new(gpu.adapter.as_deref())?;
         let t = Instant::now();
         let tracer = gpu.tracer.resolve(&context.device, &context.adapter)?;
-        let mut renderer = new_renderer(&context, tracer)?;
+        let mut renderer = new_renderer(&context, tracer, modes)?;
         let pipelines = ms(t);
         let t = Instant::now();
         renderer.upload_scene(&inputs.scene, &inputs.bvh)?;
@@ -147,15 +149,22 @@ impl Prepared {
     }
 }
 
-/// A renderer on `context`, its pipelines built. That compiles every
-/// kernel: about a minute on lavapipe the first time (the driver caches
-/// them; later runs take a second), so a spinner says so on a terminal
-/// rather than the command looking hung.
-fn new_renderer(context: &GpuContext, tracer: Tracer) -> Result<Renderer> {
+/// A renderer on `context` with the kernels of `modes` built. On lavapipe
+/// the first compilation of a kernel takes a minute or two (the driver
+/// caches it; later runs take a second), so a spinner says so on a
+/// terminal rather than the command looking hung.
+fn new_renderer(context: &GpuContext, tracer: Tracer, modes: &[Mode]) -> Result<Renderer> {
     let compiling = indicatif::ProgressBar::new_spinner();
     compiling.set_message("compiling GPU kernels (slow on lavapipe's first run; cached after)");
     compiling.enable_steady_tick(std::time::Duration::from_millis(250));
-    let renderer = Renderer::new(&context.device, &context.queue, &context.lost, tracer);
+    let renderer = Renderer::new(&context.device, &context.queue, &context.lost, tracer).and_then(
+        |mut renderer| {
+            for &mode in modes {
+                renderer.prepare(mode)?;
+            }
+            Ok(renderer)
+        },
+    );
     compiling.finish_and_clear();
     Ok(renderer?)
 }

@@ -202,7 +202,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         mut renderer,
         input_times,
         gpu_times,
-    } = Prepared::new(inputs, &args.view, args.size, &args.gpu)?;
+    } = Prepared::new(inputs, &args.view, args.size, &args.gpu, &[mode])?;
     let adapter = context.adapter_name();
     let Inputs {
         scene,

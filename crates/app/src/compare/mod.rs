@@ -87,7 +87,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         args.env.as_deref(),
         &args.memory.budgets(),
     )?;
-    let mut prepared = Prepared::new(inputs, &args.view, args.size, &args.gpu)?;
+    // Each lighting's kernel is built when its first render begins (a job's
+    // before its timer starts), so a report that reuses its runs builds none.
+    let mut prepared = Prepared::new(inputs, &args.view, args.size, &args.gpu, &[])?;
     let (map, sampler) = (&prepared.inputs.map, &prepared.inputs.sampler);
     let (camera, tracer) = (prepared.camera, prepared.tracer);
     let renderer = &mut prepared.renderer;
@@ -219,6 +221,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             None => {
                 // The record is written last: a render interrupted before it is redone.
                 let _ = std::fs::remove_file(&record_path);
+                // The driver's compilation stays out of the job's times.
+                renderer.prepare(job.mode())?;
                 let t = Instant::now();
                 let (lights_used, preprocess_ms) = match job.kind {
                     JobKind::MedianCut { cut: options, .. } => {

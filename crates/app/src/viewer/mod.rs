@@ -128,6 +128,19 @@ impl ViewerApp {
         });
         let main = Lane::new(&device, &queue, &lost, &state.renderer, size, tracer)
             .map_err(|e| e.to_string())?;
+        if options.precompile {
+            // The first frame compiles environment mode's kernel; the other
+            // lightings' compile meanwhile on a device of their own, into
+            // the driver's shader cache, so that switching to one does not
+            // hold the window up (for a minute on lavapipe's first run).
+            let adapter = state.adapter.clone();
+            std::thread::spawn(move || {
+                let others = [Mode::MedianCut, Mode::Stratified, Mode::Engine];
+                if let Err(e) = mediancut_gpu::Renderer::precompile(&adapter, tracer, &others) {
+                    eprintln!("mediancut: compiling the kernels ahead failed: {e}");
+                }
+            });
+        }
         let home = home_orbit(&scene, size);
         let t = Instant::now();
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())

@@ -1,11 +1,14 @@
 //! The long-lived part of rendering: the bind group layout and the compute
-//! pipelines of the four lightings, built once per device (engine mode's,
-//! and its prefilter kernel's, on first use).
+//! pipelines of the four lightings, each built on first use (on lavapipe a
+//! kernel's first compilation takes a minute or more, so a render compiles
+//! only its own lighting's).
 
 use super::shaders::{
     ENGINE_KERNEL, ENVIRONMENT_KERNEL, Kernel, MEDIAN_CUT_KERNEL, PREFILTER_KERNEL,
     STRATIFIED_KERNEL,
 };
+use std::sync::OnceLock;
+
 use super::tracer::Tracer;
 use crate::abi::bindings;
 
@@ -26,6 +29,14 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every lighting, in the order of the enum.
+    pub const ALL: [Mode; 4] = [
+        Mode::MedianCut,
+        Mode::Environment,
+        Mode::Stratified,
+        Mode::Engine,
+    ];
+
     /// Whether the frame goes through the lights (median cut and stratified).
     pub fn uses_lights(self) -> bool {
         matches!(self, Mode::MedianCut | Mode::Stratified)
@@ -44,12 +55,10 @@ impl Mode {
 pub struct RenderKernels {
     pub tracer: Tracer,
     pub layout: wgpu::BindGroupLayout,
-    median_cut: wgpu::ComputePipeline,
-    environment: wgpu::ComputePipeline,
-    stratified: wgpu::ComputePipeline,
-    /// Built on first use: only engine mode needs them.
-    engine: std::sync::OnceLock<wgpu::ComputePipeline>,
-    prefilter: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
+    /// One a lighting, in the order of [`Mode::ALL`].
+    lightings: [OnceLock<wgpu::ComputePipeline>; 4],
+    /// Engine mode's upload (`Renderer::upload_engine`) needs it.
+    prefilter: OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
     device: wgpu::Device,
     pipeline_layout: wgpu::PipelineLayout,
 }
@@ -70,10 +79,7 @@ impl RenderKernels {
         });
         RenderKernels {
             tracer,
-            median_cut: compute_pipeline(device, &pipeline_layout, &MEDIAN_CUT_KERNEL, tracer),
-            environment: compute_pipeline(device, &pipeline_layout, &ENVIRONMENT_KERNEL, tracer),
-            stratified: compute_pipeline(device, &pipeline_layout, &STRATIFIED_KERNEL, tracer),
-            engine: Default::default(),
+            lightings: Default::default(),
             prefilter: Default::default(),
             device: device.clone(),
             pipeline_layout,
@@ -81,20 +87,17 @@ impl RenderKernels {
         }
     }
 
+    /// `mode`'s pipeline, built on first use.
     pub fn pipeline(&self, mode: Mode) -> &wgpu::ComputePipeline {
-        match mode {
-            Mode::MedianCut => &self.median_cut,
-            Mode::Environment => &self.environment,
-            Mode::Stratified => &self.stratified,
-            Mode::Engine => self.engine.get_or_init(|| {
-                compute_pipeline(
-                    &self.device,
-                    &self.pipeline_layout,
-                    &ENGINE_KERNEL,
-                    self.tracer,
-                )
-            }),
-        }
+        self.lightings[mode as usize].get_or_init(|| {
+            let kernel = match mode {
+                Mode::MedianCut => &MEDIAN_CUT_KERNEL,
+                Mode::Environment => &ENVIRONMENT_KERNEL,
+                Mode::Stratified => &STRATIFIED_KERNEL,
+                Mode::Engine => &ENGINE_KERNEL,
+            };
+            compute_pipeline(&self.device, &self.pipeline_layout, kernel, self.tracer)
+        })
     }
 
     /// The prefilter kernel and its bind group layout, built on first use.

@@ -211,12 +211,13 @@ pub struct Renderer {
     lost: LostWatch,
     /// Camera rays by rasterization.
     raster: raster::CameraRaster,
+    /// The lightings whose kernel has run once (`prepare`), by [`Mode::ALL`].
+    prepared: [bool; 4],
 }
 
 impl Renderer {
-    /// Compile the kernels for `tracer` and run each once on empty work, so
-    /// that the driver's pipeline compilation is not counted in render
-    /// times. Ray queries need a device created with them
+    /// A renderer whose kernels will be built for `tracer`: each lighting's
+    /// on first use ([`Renderer::prepare`]). Ray queries need a device created with them
     /// ([`crate::device::device_descriptor`]; see also
     /// [`crate::TracerChoice::resolve`]). `lost` is the device's watch
     /// ([`LostWatch::install`], done once where the device is made).
@@ -284,19 +285,55 @@ impl Renderer {
             counter: RayCounter::new(device),
             lost: lost.clone(),
             raster,
+            prepared: [false; 4],
         };
-        renderer.warm_up()?;
         Ok(renderer)
     }
 
-    /// One dispatch of each kernel with no pixels to do.
-    fn warm_up(&self) -> Result<(), RenderError> {
+    /// Compile `modes`' kernels for `tracer` on a device of their own from
+    /// `adapter`, and return once they have run: where the driver keeps a
+    /// shader cache on disk (Mesa's drivers, lavapipe among them), a
+    /// renderer on another device then finds them compiled. The viewer
+    /// calls it on a thread of its own, so that its first switch to another
+    /// lighting does not wait for the driver. A driver compiles a kernel
+    /// when it first runs (lavapipe does), so this runs each once; on its
+    /// own device, it does not hold up the queue of the device that draws.
+    pub fn precompile(
+        adapter: &wgpu::Adapter,
+        tracer: Tracer,
+        modes: &[Mode],
+    ) -> Result<(), RenderError> {
+        let descriptor = crate::device::device_descriptor(
+            adapter,
+            "mediancut precompile",
+            tracer == Tracer::RayQuery,
+        );
+        let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let lost = LostWatch::install(&device);
+        let mut renderer = Renderer::new(&device, &queue, &lost, tracer)?;
+        for &mode in modes {
+            renderer.prepare(mode)?;
+        }
+        Ok(())
+    }
+
+    /// Build `mode`'s kernel and run it once on empty work, unless that was
+    /// done: the driver's compilation (a minute or more on lavapipe the
+    /// first time, a second once its shader cache has it) then falls here
+    /// and not in a render's time. [`Renderer::begin`] does it for its
+    /// mode; call it first to time the two apart.
+    pub fn prepare(&mut self, mode: Mode) -> Result<(), RenderError> {
+        if self.prepared[mode as usize] {
+            return Ok(());
+        }
+        self.check_lost()?;
         validated(&self.device, || {
             let blank = GpuParams::zeroed();
             self.queue
                 .write_buffer(&self.params, 0, bytemuck::bytes_of(&blank));
             let mut encoder = self.device.create_command_encoder(&Default::default());
-            for mode in [Mode::MedianCut, Mode::Environment, Mode::Stratified] {
+            {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(self.kernels.pipeline(mode));
                 pass.set_bind_group(0, &self.bind_group, &[0]);
@@ -304,7 +341,9 @@ impl Renderer {
             }
             self.queue.submit([encoder.finish()]);
             self.wait()
-        })
+        })?;
+        self.prepared[mode as usize] = true;
+        Ok(())
     }
 
     fn wait(&self) -> Result<(), RenderError> {
@@ -366,6 +405,7 @@ impl Renderer {
     /// Start a new frame: clears the accumulator.
     pub fn begin(&mut self, settings: RenderSettings) -> Result<(), RenderError> {
         self.check_lost()?;
+        self.prepare(settings.mode)?;
         let (w, h) = (settings.width, settings.height);
         if !(1..=MAX_IMAGE_SIDE).contains(&w) || !(1..=MAX_IMAGE_SIDE).contains(&h) {
             return Err(RenderError::BadSize {
