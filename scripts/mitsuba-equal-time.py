@@ -6,7 +6,9 @@ median cut and stratified lighting, then renders the same scene in Mitsuba 3
 (pip mitsuba, variant llvm_ad_rgb: direct integrator, one map sample per
 camera sample, the `envmap` emitter, box-filtered pixels) at several sample
 counts and once converged. Each renderer's images are measured against its
-own converged reference (RMSE of linear RGB over the whole image), so the
+own converged reference (RMSE of linear RGB, over the pixels the objects
+fully cover, as the issue that asked for this table measured, and over the
+whole image), so the
 small difference between the two renderers' map conventions (Mitsuba looks
 rows up at y/(H-1)) does not count as error; how far the two references are
 apart is printed too.
@@ -14,7 +16,10 @@ apart is printed too.
 For each of our runs: its render time, its RMSE, and the RMSE Mitsuba's
 environment render reaches in that time (its measured RMSE at the nearest
 sample count, scaled by the square root of the time ratio, as `compare`
-does for our own environment renders). Times: `ms.render` of our runs
+does for our own environment renders), on each measure. The pixels the
+objects cover are compare's (`rmse_objects`: alpha 1 in our reference);
+the whole image adds the map seen directly and the objects' outlines, whose
+error is the camera samples' (anti-aliasing), not the lighting's. Times: `ms.render` of our runs
 (pipelines compiled beforehand); Mitsuba's the median of five renders after
 two untimed ones (mitsuba_scene.py).
 
@@ -45,8 +50,10 @@ from mitsuba_scene import clay_scene, run, timed_render, use_toolchain_llvm
 
 
 
-def rmse(a, b):
-    return float(np.sqrt(np.mean((a - b) ** 2)))
+def rmse(a, b, mask=None):
+    """RMSE of linear RGB, over the pixels of `mask` (all without)."""
+    d2 = np.mean((a - b) ** 2, axis=-1)
+    return float(np.sqrt(np.mean(d2 if mask is None else d2[mask])))
 
 
 def study(a, env, scene, out):
@@ -95,6 +102,9 @@ def study(a, env, scene, out):
     mitsuba_ref = (halves[0] + halves[1]) / 2
     # The two halves' difference: the reference's own noise, as compare's.
     mitsuba_ref_noise = rmse(halves[0], halves[1]) / 2
+    # compare's objects: the pixels every camera sample of our reference hit.
+    objects = np.array(mi.Bitmap(str(study / summary["reference"]["exr"])).convert(
+        mi.Bitmap.PixelFormat.RGBA, mi.Struct.Type.Float32), dtype=np.float64)[..., 3] >= 0.999
 
     # Both of Mitsuba's estimators, warm: the map alone, and map and BSDF
     # samples by MIS with its compensated map distribution.
@@ -102,16 +112,17 @@ def study(a, env, scene, out):
     for mis in (False, True):
         for spp in map(int, a.mitsuba_spp.split(",")):
             ms, img = timed_render(mi, clay_scene(mi, cam, w, h, spp, env, ply, mis=mis), spp)
-            mitsuba[mis].append((spp, ms, rmse(np.array(img, dtype=np.float64), mitsuba_ref)))
+            img = np.array(img, dtype=np.float64)
+            mitsuba[mis].append((spp, ms, rmse(img, mitsuba_ref), rmse(img, mitsuba_ref, objects)))
 
-    def mitsuba_at(ms):
+    def mitsuba_at(ms, on_objects):
         """Mitsuba's RMSE in `ms`, the better of its two estimators: each
-        one's measured RMSE at its nearest time, scaled by the square root
-        of the time ratio."""
+        one's measured RMSE (over the objects or the whole image) at its
+        nearest time, scaled by the square root of the time ratio."""
         best = None
         for mis, rows in mitsuba.items():
-            _, m_ms, m_rmse = min(rows, key=lambda r: abs(math.log(r[1] / ms)))
-            e = m_rmse * math.sqrt(m_ms / ms)
+            _, m_ms, m_all, m_objects = min(rows, key=lambda r: abs(math.log(r[1] / ms)))
+            e = (m_objects if on_objects else m_all) * math.sqrt(m_ms / ms)
             if best is None or e < best[0]:
                 best = (e, mis)
         return best
@@ -126,13 +137,15 @@ def study(a, env, scene, out):
           f"{100 * (ours_ref.mean() / mitsuba_ref.mean() - 1):+.2f} %")
     for mis, rows in mitsuba.items():
         print(f"mitsuba direct, {'map and BSDF by MIS (compensated)' if mis else 'map sample alone'}:")
-        for spp, ms, e in rows:
-            print(f"  {spp:5d} spp {ms:8.0f} ms  RMSE {e:.4f}")
+        for spp, ms, e, e_objects in rows:
+            print(f"  {spp:5d} spp {ms:8.0f} ms  RMSE {e:.4f}, objects {e_objects:.4f}")
     rows = []
     for r in summary["runs"]:
         ms = r["ms"]["render"]
-        e = r["rmse"]  # compare's: linear RGB over the whole image, as rmse() here
-        m, m_mis = mitsuba_at(ms)
+        # compare's, on linear RGB as rmse() here.
+        e, e_objects = r["rmse"], r["rmse_objects"]
+        m, m_mis = mitsuba_at(ms, False)
+        m_objects, m_objects_mis = mitsuba_at(ms, True)
         # The partition is named where it is not median cut's.
         cut = "" if r.get("method") in (None, "median-cut") else f" ({r['method']})"
         if r["mode"] == "median-cut":
@@ -143,7 +156,8 @@ def study(a, env, scene, out):
                 name += ", no control variate"
         else:
             name = f"{r['mode']}{' (MIS)' if r.get('mis') else ''}, {r['spp']} spp"
-        rows.append((summary["map"], summary["scene"], name, ms, e, m, m_mis))
+        rows.append((summary["map"], summary["scene"], name, ms,
+                     (e_objects, m_objects, m_objects_mis), (e, m, m_mis)))
     return rows
 
 
@@ -178,11 +192,15 @@ def main():
         for j, scene in enumerate(scenes):
             rows += study(a, env, scene, out / f"map{i}-scene{j}")
             print()
+    print("RMSE over the pixels the objects cover (ratio), then over the whole image (ratio)")
     print(f"{'map':<28} {'scene':<22} {'mediancut run':<44} {'ms':>7} {'RMSE':>8} "
-          f"{'mitsuba same time':>18} {'its best':>9} {'ratio':>6}")
-    for map_name, scene_name, name, ms, e, m, m_mis in rows:
-        print(f"{Path(map_name).name[:28]:<28} {Path(scene_name).name[:22]:<22} {name:<44} "
-              f"{ms:7.0f} {e:8.4f} {m:18.4f} {'MIS' if m_mis else 'map':>9} {e / m:6.2f}")
+          f"{'mitsuba same time':>18} {'its best':>9} {'ratio':>6}   {'RMSE':>8} {'mitsuba':>8} "
+          f"{'its best':>9} {'ratio':>6}")
+    for map_name, scene_name, name, ms, *measures in rows:
+        line = f"{Path(map_name).name[:28]:<28} {Path(scene_name).name[:22]:<22} {name:<44} {ms:7.0f}"
+        for (e, m, m_mis), width in zip(measures, (18, 8)):
+            line += (f" {e:8.4f} {m:{width}.4f} {'MIS' if m_mis else 'map':>9} {e / m:6.2f}  ")
+        print(line.rstrip())
     print(f"\nfiles in {out}")
 
 
