@@ -122,3 +122,22 @@ fn a_bvh_that_is_not_a_tree_is_refused_before_upload() {
     assert!(matches!(err, RenderError::InvalidBvh(_)), "{err}");
     assert!(err.to_string().contains("reached twice"), "{err}");
 }
+
+#[test]
+fn kernels_compile_ahead_on_a_device_of_their_own() {
+    // What the viewer does on a thread: every lighting, engine mode's
+    // before any rig is uploaded, run once on empty work without a
+    // validation error, on a second device from the same adapter.
+    let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
+    Renderer::precompile(&context.adapter, Tracer::Bvh, &mediancut_gpu::Mode::ALL).unwrap();
+    // The first device's renderer then prepares its own, twice over (the
+    // second a no-op), without an error.
+    let mut r = Renderer::new(&context.device, &context.queue, &context.lost, Tracer::Bvh).unwrap();
+    for mode in [
+        mediancut_gpu::Mode::MedianCut,
+        mediancut_gpu::Mode::Environment,
+    ] {
+        r.prepare(mode).unwrap();
+        r.prepare(mode).unwrap();
+    }
+}
