@@ -150,7 +150,7 @@ impl Prepared {
 }
 
 /// A renderer on `context` with the kernels of `modes` built. On lavapipe
-/// the first compilation of a kernel takes a minute or two (the driver
+/// the first compilation of a kernel takes half a minute (the driver
 /// caches it; later runs take a second), so a spinner says so on a
 /// terminal rather than the command looking hung.
 fn new_renderer(context: &GpuContext, tracer: Tracer, modes: &[Mode]) -> Result<Renderer> {

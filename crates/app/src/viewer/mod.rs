@@ -86,6 +86,9 @@ pub struct ViewerApp {
     budgets: mediancut_core::scene::Budgets,
 }
 
+/// The lighting the window opens in.
+const START_MODE: Mode = Mode::Environment;
+
 impl ViewerApp {
     pub fn new(cc: &eframe::CreationContext<'_>, options: &ViewerOptions) -> Result<Self, String> {
         let state = cc
@@ -129,13 +132,14 @@ impl ViewerApp {
         let main = Lane::new(&device, &queue, &lost, &state.renderer, size, tracer)
             .map_err(|e| e.to_string())?;
         if options.precompile {
-            // The first frame compiles environment mode's kernel; the other
+            // The first frame compiles START_MODE's kernel; the other
             // lightings' compile meanwhile on a device of their own, into
             // the driver's shader cache, so that switching to one does not
             // hold the window up (for a minute on lavapipe's first run).
             let adapter = state.adapter.clone();
             std::thread::spawn(move || {
-                let others = [Mode::MedianCut, Mode::Stratified, Mode::Engine];
+                let others: Vec<Mode> =
+                    Mode::ALL.into_iter().filter(|&m| m != START_MODE).collect();
                 if let Err(e) = mediancut_gpu::Renderer::precompile(&adapter, tracer, &others) {
                     eprintln!("mediancut: compiling the kernels ahead failed: {e}");
                 }
@@ -163,7 +167,7 @@ impl ViewerApp {
             },
             inputs: Inputs::new(scene, map),
             lighting: Lighting {
-                mode: Mode::Environment,
+                mode: START_MODE,
                 unbiased: Mode::Environment,
                 lights,
                 light_count: 64,

@@ -303,13 +303,8 @@ impl Renderer {
         tracer: Tracer,
         modes: &[Mode],
     ) -> Result<(), RenderError> {
-        let descriptor = crate::device::device_descriptor(
-            adapter,
-            "mediancut precompile",
-            tracer == Tracer::RayQuery,
-        );
-        let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let (device, queue) =
+            crate::device::request_device(adapter).map_err(|e| RenderError::Gpu(e.to_string()))?;
         let lost = LostWatch::install(&device);
         let mut renderer = Renderer::new(&device, &queue, &lost, tracer)?;
         for &mode in modes {
