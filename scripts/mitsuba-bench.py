@@ -12,9 +12,12 @@ Prints each renderer's render time, the median of REPEATS renders
 Mitsuba: after two renders that compile its kernels and warm it up), the
 ratio, and how the images agree
 (mean radiance over the image and relative RMSE over 4x4 blocks).
+Dr.Jit compiles Mitsuba's kernels for its host's widest vectors (16 lanes
+with AVX-512), where llvmpipe runs 8; --mitsuba-width 8 measures Mitsuba
+at llvmpipe's width too.
 
 Usage: scripts/mitsuba-bench.py [--scene SCENE.gltf] [--env MAP] [--spp 64]
-       [--size 320x240] [--tracer bvh] [--mode environment] [--mis]
+       [--size 320x240] [--tracer bvh] [--mode environment] [--mis] [--mitsuba-width 8]
 (the built-in scene without --scene; the shared studio map without --env).
 """
 import argparse
@@ -24,7 +27,8 @@ import os
 import tempfile
 from pathlib import Path
 
-from mitsuba_scene import REPEATS, ROOT, clay_scene, run, timed_render, use_toolchain_llvm
+from mitsuba_scene import (REPEATS, ROOT, clay_scene, run, set_vector_width, timed_render,
+                           use_toolchain_llvm, vector_width)
 
 
 
@@ -59,6 +63,8 @@ def main():
                    help="ours: camera rays rasterized (the default) or traced")
     p.add_argument("--mis", action="store_true",
                    help="environment mode: map and BSDF samples by MIS on both sides")
+    p.add_argument("--mitsuba-width", type=int,
+                   help="Dr.Jit's vector width (8: llvmpipe's; default: the host's widest)")
     a = p.parse_args()
     w, h = map(int, a.size.split("x"))
     tmp = Path(tempfile.mkdtemp(prefix="mitsuba-bench-"))
@@ -84,6 +90,8 @@ def main():
     use_toolchain_llvm()
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
+    if a.mitsuba_width:
+        set_vector_width(a.mitsuba_width)
     scene = clay_scene(mi, stats["camera"], w, h, a.spp, a.env, ply, mis=a.mis)
     mitsuba_ms, image = timed_render(mi, scene, a.spp)
     mi.Bitmap(image).write(str(tmp / "mitsuba.exr"))
@@ -102,7 +110,7 @@ def main():
           f"{os.cpu_count()} cores")
     print(f"mediancut ({stats['adapter']}, {stats['tracer']}, camera rays {a.camera_rays}): {ours_ms:.0f} ms, "
           f"{rays['per_second'] / 1e6:.2f} M rays/s")
-    print(f"mitsuba {mi.__version__} llvm_ad_rgb: {mitsuba_ms:.0f} ms")
+    print(f"mitsuba {mi.__version__} llvm_ad_rgb, {vector_width()} lanes: {mitsuba_ms:.0f} ms")
     print(f"time ratio mediancut / mitsuba: {ours_ms / mitsuba_ms:.2f}")
     print(f"mean luminance: mediancut {ours_mean:.5f}, mitsuba {theirs_mean:.5f} "
           f"({100 * (ours_mean / theirs_mean - 1):+.2f} %); 4x4-block relative RMSE {block:.4f}")

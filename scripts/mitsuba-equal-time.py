@@ -33,7 +33,7 @@ Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
   [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
   [--methods median-cut,strata]
   [--strata-spp 16,64] [--control-variate on,off] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
-  [--out DIR]
+  [--mitsuba-width 8] [--out DIR]
 (the built-in scene and sky without --scene and --env).
 """
 import argparse
@@ -46,7 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mitsuba_scene import clay_scene, run, timed_render, use_toolchain_llvm
+from mitsuba_scene import (clay_scene, run, set_vector_width, timed_render, use_toolchain_llvm,
+                           vector_width)
 
 
 
@@ -130,7 +131,7 @@ def study(a, env, scene, out):
     ours_ref = load(study / summary["reference"]["exr"])
     print(f"scene {summary['scene']}, map {summary['map']}, {w}x{h}, clay 0.8, {os.cpu_count()} cores")
     print(f"mediancut: {summary['adapter']}, tracer {summary['tracer']}; "
-          f"mitsuba {mi.__version__} llvm_ad_rgb")
+          f"mitsuba {mi.__version__} llvm_ad_rgb, {vector_width()} lanes")
     print(f"references: mediancut {summary['reference']['spp']} spp (own noise "
           f"{summary['reference']['noise_rmse']:.4f}), mitsuba {passes * 256} spp (own noise "
           f"{mitsuba_ref_noise:.4f}); apart by RMSE {rmse(ours_ref, mitsuba_ref):.4f}, mean "
@@ -176,6 +177,8 @@ def main():
                    help="stratified: on, off or on,off (compare --control-variate)")
     p.add_argument("--mitsuba-spp", default="4,16,64,256")
     p.add_argument("--reference-spp", type=int, default=4096)
+    p.add_argument("--mitsuba-width", type=int,
+                   help="Dr.Jit's vector width (8: llvmpipe's; default: the host's widest)")
     p.add_argument("--out")
     a = p.parse_args()
     out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="mitsuba-equal-time-"))
@@ -184,6 +187,8 @@ def main():
     use_toolchain_llvm()
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
+    if a.mitsuba_width:
+        set_vector_width(a.mitsuba_width)
     # An empty entry is the built-in scene or sky.
     envs = [e or None for e in a.env.split(",")] if a.env else [None]
     scenes = [s or None for s in a.scene.split(",")] if a.scene else [None]

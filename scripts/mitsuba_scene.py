@@ -36,6 +36,44 @@ def use_toolchain_llvm():
             os.environ["DRJIT_LIBLLVM_PATH"] = str(found[0])
 
 
+def _drjit_core():
+    """Dr.Jit's core library, for the parts of its C API that its Python
+    module does not expose (the LLVM target), called through ctypes."""
+    import ctypes
+    import drjit as dr
+    return ctypes.CDLL(str(Path(dr.__file__).parent / "libdrjit-core.so"))
+
+
+def vector_width():
+    """The lanes of f32 Dr.Jit compiles Mitsuba's kernels for (16 where the
+    CPU has AVX-512, 8 with AVX2; lavapipe's llvmpipe runs 8)."""
+    import ctypes
+    width = _drjit_core()._Z21jit_llvm_vector_widthv
+    width.restype = ctypes.c_uint
+    return width()
+
+
+def set_vector_width(width):
+    """Have Dr.Jit compile for `width` lanes (8: without AVX-512), so that
+    Mitsuba can be measured at llvmpipe's width. Call after mi.set_variant,
+    before the scene is loaded. Embree, which Mitsuba's LLVM variants trace
+    with, still picks its own ISA."""
+    import ctypes
+    lib = _drjit_core()
+    cpu = lib._Z19jit_llvm_target_cpuv
+    cpu.restype = ctypes.c_char_p
+    features = lib._Z24jit_llvm_target_featuresv
+    features.restype = ctypes.c_char_p
+    set_target = lib._Z19jit_llvm_set_targetPKcS0_j
+    set_target.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint]
+    kept = features().decode().split(",")
+    if width <= 8:
+        kept = ["-" + f[1:] if f.startswith("+avx512") else f for f in kept]
+    set_target(cpu(), ",".join(kept).encode(), width)
+    if vector_width() != width:
+        sys.exit(f"Dr.Jit kept {vector_width()} lanes where {width} were asked for")
+
+
 def clay_scene(mi, camera, width, height, spp, env, ply, mis=False):
     """The scene: `camera` as mediancut's --stats/summary.json give it, the
     geometry as the scene_to_ply example writes it, the map `env`. Direct
