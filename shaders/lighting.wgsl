@@ -39,8 +39,9 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
 
     var sum = vec4f(0.0);
     var shadow_rays = 0u;
-    // Stratified mode's tally of its draws (stratified_radiance).
-    var visibility = vec2f(0.0);
+    // Stratified mode's tally of its draws, for its control variate
+    // (stratified.wgsl).
+    var tally = ControlTally(0.0, 0.0, vec3f(0.0), vec3f(0.0), vec3f(0.0));
     for (var s = 0u; s < params.samples; s++) {
         let sample = params.first_sample + s;
         let camera = trace_camera(pixel, sample);
@@ -61,7 +62,7 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
                 radiance = environment_radiance(at, &shadow_rays);
             }
             case LIGHTING_STRATIFIED: {
-                radiance = stratified_radiance(at, &shadow_rays, &visibility);
+                radiance = stratified_radiance(at, &shadow_rays, &tally);
             }
             case LIGHTING_ENGINE: {
                 radiance = engine_radiance(at, &shadow_rays);
@@ -76,6 +77,9 @@ fn lighting(@builtin(global_invocation_id) gid: vec3u) {
             radiance += at.surface.emission;
         }
         sum += vec4f(radiance, select(0.0, 1.0, first_chunk));
+    }
+    if (LIGHTING == LIGHTING_STRATIFIED) {
+        sum += vec4f(control_total(tally), 0.0);
     }
     count_shadow_rays(shadow_rays);
     accumulator.pixels[pixel] += sum;

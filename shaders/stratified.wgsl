@@ -44,16 +44,19 @@
 // with beta = 1 exact where the region is unoccluded and above the
 // horizon, but noisy by the cosine's spread over the region where it is
 // wholly occluded (where the plain draw, beta = 0, is exactly zero). So
-// beta is the pixel's visibility as the draws before this one saw it, at
-// this camera sample and the pixel's earlier ones in this invocation
-// (unoccluded / (traced + 1), 0 for the first draw): close to 1 in the
-// open after a few draws, where the control variate gains, and to 0 in an
-// interior, where with beta = 1 it lost (docs/lighting.md). Those draws
-// are independent of this one, so the term's mean stays zero. (Counted at
-// the camera sample alone, as first built, beta was 0 wherever a sample
-// draws one region, as 64 regions at 64 spp do, and the term did
-// nothing.) The noise left is that of visibility where it changes across
-// a region or differs from beta, and the BRDF's beyond c.
+// beta is the pixel's visibility as its other draws in this invocation
+// saw them (its camera samples of the dispatch, leave one out:
+// ControlTally): 1 in the open, where the control variate gains, and
+// close to 0 in an interior, where with beta = 1 it lost
+// (docs/lighting.md). Those draws are independent of this one, so the
+// term's mean stays zero; the terms wait in the tally until the
+// invocation's draws are all traced (control_total). (Counted at the
+// camera sample alone, as first built, beta was 0 wherever a sample draws
+// one region, as 64 regions at 64 spp do, and the term did nothing;
+// counted over the draws before this one, the first draws' small beta
+// left part of the noise in the open.) The noise left is that of
+// visibility where it changes across a region or differs from beta, and
+// the BRDF's beyond c.
 // The term is applied where the region's signed cosine integral n . M_R is
 // positive (a choice made by the point and the region, never the draw;
 // below the horizon the plain draw is exactly zero), and not where the
@@ -66,6 +69,39 @@
 // (0.30); elsewhere they cost up to 29 % more error (6 % on the studio's
 // metal at 0.35). The threshold is the compromise between those.
 const STRATIFIED_BRDF_ROUGHNESS: f32 = 0.4;
+
+// The control variate's tally over a pixel's draws in one invocation
+// (its samples of a dispatch, the dispatch's chunk of regions): how many
+// were traced and reached the sky, and the sums of the draws' control
+// terms before beta, split by what their own shadow ray saw. Each term's
+// beta is the others' visibility, leave one out: for a traced draw j
+// (unoccluded - V_j) / (traced - 1), for an untraced one (below the
+// horizon) unoccluded / traced, 0 where there are no others. That beta
+// does not depend on draw j, so each term keeps its zero mean, and the
+// sum of beta_j x term_j needs only these sums (control_total).
+struct ControlTally {
+    traced: f32,
+    unoccluded: f32,
+    // Sums of the terms of the traced draws, of those of them that
+    // reached the sky, and of the untraced ones.
+    traced_terms: vec3f,
+    unoccluded_terms: vec3f,
+    untraced: vec3f,
+}
+
+// The control variate of the tallied draws: sum of beta_j x term_j. For
+// the traced draws, sum_j (U - V_j) t_j / (T - 1) = (U sum t_j - sum of
+// the unoccluded t_j) / (T - 1), with T traced and U unoccluded.
+fn control_total(tally: ControlTally) -> vec3f {
+    var total = vec3f(0.0);
+    if (tally.traced >= 2.0) {
+        total += (tally.unoccluded * tally.traced_terms - tally.unoccluded_terms) / (tally.traced - 1.0);
+    }
+    if (tally.traced >= 1.0) {
+        total += (tally.unoccluded / tally.traced) * tally.untraced;
+    }
+    return total;
+}
 
 // Whether stratified mode adds a BRDF sample at `surface` (with MIS).
 fn stratified_brdf_pays(surface: Surface) -> bool {
@@ -85,10 +121,9 @@ fn strata_density(d: vec3f) -> f32 {
     return p * strata[(t.y / params.env_cell) * columns + t.x / params.env_cell];
 }
 
-// `visibility`: the draws traced so far at this pixel in this invocation
-// (its earlier camera samples' and this one's), and those that reached the
-// sky: the control variate's beta.
-fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, visibility: ptr<function, vec2f>) -> vec3f {
+// `tally`: the pixel's draws in this invocation, for the control
+// variate's beta (ControlTally).
+fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, tally: ptr<function, ControlTally>) -> vec3f {
     let surface = at.surface;
     let mis = params.mis != 0u && stratified_brdf_pays(surface);
     // The BRDF's samples in a cycle: one a sample.
@@ -115,21 +150,34 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, visibili
             continue;
         }
         let cos_theta = dot(surface.normal, d.direction);
+        // The draw's control term before beta, weighted as its radiance
+        // is (by the stride too).
+        var term = vec3f(0.0);
+        var has_term = false;
         if (control) {
             let m = light.moment;
             let unshadowed = params.env_scale * vec3f(dot(n_map, m[0].xyz), dot(n_map, m[1].xyz), dot(n_map, m[2].xyz));
             if (unshadowed.x + unshadowed.y + unshadowed.z > 0.0) {
-                let beta = (*visibility).y / ((*visibility).x + 1.0);
-                radiance += (beta * drawn.weight) * c_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
+                term = (drawn.weight * f32(at.stride)) * c_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
+                has_term = true;
             }
         }
         if (cos_theta <= 0.0) {
+            if (has_term) {
+                (*tally).untraced += term;
+            }
             continue;
         }
         *shadow_rays += 1u;
-        (*visibility).x += 1.0;
+        (*tally).traced += 1.0;
+        if (has_term) {
+            (*tally).traced_terms += term;
+        }
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
-            (*visibility).y += 1.0;
+            (*tally).unoccluded += 1.0;
+            if (has_term) {
+                (*tally).unoccluded_terms += term;
+            }
             var weight = drawn.weight;
             if (mis) {
                 // This draw's density among the cycle's draws: d.pdf for

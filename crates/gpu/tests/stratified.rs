@@ -353,9 +353,10 @@ fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
     // above it is unoccluded, and its draw exact with the control variate;
     // only regions across the horizon are left to be noisy. With the
     // coefficient beta at 1 that was 0.0085 against 0.0153 (2026-12-23).
-    // Beta, the share of the pixel's earlier draws that reached the sky,
-    // gives 0.0096 (2026-12-24); counted at each camera sample alone (4
-    // draws a sample here) it gave 0.0138, which this bound refuses.
+    // Beta, the share of the pixel's other draws that reached the sky
+    // (leave one out), gives 0.0085 too (2026-12-24); from the draws
+    // before each one it gave 0.0096, and counted at each camera sample
+    // alone (4 draws a sample here) 0.0138, which this bound refuses.
     let sphere = white_scene(shapes::sphere(Vec3::ZERO, 1.0, 96, 48, 0), 0.8);
     let lone = Frame {
         scene: &sphere,
@@ -365,7 +366,7 @@ fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
     };
     let (with, without) = noise_with_and_without(&ctx, &lone, plain, "lone sphere");
     assert!(
-        with < 0.75 * without,
+        with < 0.6 * without,
         "lone sphere: {with} with, {without} without"
     );
     // The built-in scene under its sun, shadows and all: the same shadow
@@ -459,7 +460,7 @@ fn the_control_variate_adds_no_noise_in_a_room_lit_through_a_skylight() {
     // Most regions are hidden from every point: a control variate with a
     // fixed coefficient would draw their cosine's spread as noise where
     // the plain draws are exactly zero; the pixel's own visibility as its
-    // earlier draws saw it keeps it out.
+    // other draws saw it keeps it out.
     let ctx = context();
     let map = default_sky(256);
     let scene = skylit_room();
