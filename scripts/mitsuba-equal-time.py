@@ -32,7 +32,7 @@ MIS with its compensated map distribution (as our environment mode).
 Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
   [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
   [--methods median-cut,strata]
-  [--strata-spp 16,64] [--control-variate on,off] [--mitsuba-spp 4,16,64,256] [--reference-spp 4096]
+  [--strata-spp 16,64] [--control-variate on,off] [--mitsuba-spp 4,16,64,256] [--reference-spp 16384]
   [--mitsuba-width 8] [--out DIR]
 (the built-in scene and sky without --scene and --env).
 """
@@ -92,7 +92,7 @@ def study(a, env, scene, out):
     cam = summary["camera"]
 
     # Mitsuba's reference: passes of 256 spp with their own seeds (one
-    # wavefront of 4096 spp would hold every sample in memory at once),
+    # wavefront of thousands of spp would hold every sample in memory at once),
     # with MIS (either estimator converges to it).
     passes = max(a.reference_spp // 256, 2)
     ref_scene = clay_scene(mi, cam, w, h, 256, env, ply, mis=True)
@@ -176,7 +176,9 @@ def main():
     p.add_argument("--control-variate", default="on",
                    help="stratified: on, off or on,off (compare --control-variate)")
     p.add_argument("--mitsuba-spp", default="4,16,64,256")
-    p.add_argument("--reference-spp", type=int, default=4096)
+    # 16384: at 4096 the references' own noise (0.0011 on Kerner at
+    # 200x150) was a third of stratified mode's error, and counted in it.
+    p.add_argument("--reference-spp", type=int, default=16384)
     p.add_argument("--mitsuba-width", type=int,
                    help="Dr.Jit's vector width (8: llvmpipe's; default: the host's widest)")
     p.add_argument("--out")
