@@ -76,7 +76,7 @@ pub struct RenderArgs {
     /// Stratified mode: leave out the control variate (each region's draw
     /// adds the region's unshadowed diffuse light, known exactly from its
     /// first moment, less the draw's own estimate of it, weighted by the
-    /// pixel's visibility as its earlier draws saw it), for comparison.
+    /// pixel's visibility as its other draws saw it), for comparison.
     #[arg(long)]
     pub no_control_variate: bool,
     /// MIS, the default (kept for scripts that ask for it).

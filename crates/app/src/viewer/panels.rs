@@ -102,7 +102,7 @@ impl ViewerApp {
             ui.checkbox(&mut self.lighting.mis, "MIS")
                 .on_hover_text("environment lighting: a BRDF sample beside each map sample, combined by the power heuristic; stratified: the same on narrow specular lobes (roughness below 0.4)");
             ui.checkbox(&mut self.lighting.control_variate, "control variate")
-                .on_hover_text("stratified: each region's draw adds the region's unshadowed diffuse light, known exactly, less the draw's own estimate of it: weighted by the pixel's visibility as its earlier draws saw it: less noise on matte surfaces in the open, none added indoors");
+                .on_hover_text("stratified: each region's draw adds the region's unshadowed diffuse light, known exactly, less the draw's own estimate of it: weighted by the pixel's visibility as its other draws saw it: less noise on matte surfaces in the open, none added indoors");
             if specular.changed() {
                 self.pace.restart = true;
             }

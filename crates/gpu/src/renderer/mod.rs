@@ -67,7 +67,7 @@ pub struct RenderSettings {
     /// the unshadowed diffuse lobe, `beta c (n . M - L (n . w) / pdf)` (M
     /// the region's first moment, c the diffuse lobe's constant part, `(1 -
     /// metallic) (1 - F0) baseColor / pi`, beta the share of the pixel's
-    /// earlier draws in the pass that reached the sky), whose mean is zero: a
+    /// other draws in the pass that reached the sky), whose mean is zero: a
     /// Lambertian draw of an unoccluded region above the horizon is then
     /// exact where beta is 1. Not where the point takes MIS. Unbiased.
     pub control_variate: bool,
