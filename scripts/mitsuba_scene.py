@@ -41,7 +41,10 @@ def _drjit_core():
     module does not expose (the LLVM target), called through ctypes."""
     import ctypes
     import drjit as dr
-    return ctypes.CDLL(str(Path(dr.__file__).parent / "libdrjit-core.so"))
+    # The copy Mitsuba loaded, not a second one (RTLD_NOLOAD fails if it
+    # is not loaded yet: call after mi.set_variant).
+    return ctypes.CDLL(str(Path(dr.__file__).parent / "libdrjit-core.so"),
+                       mode=os.RTLD_NOLOAD | os.RTLD_NOW)
 
 
 def vector_width():
@@ -66,6 +69,8 @@ def set_vector_width(width):
     features.restype = ctypes.c_char_p
     set_target = lib._Z19jit_llvm_set_targetPKcS0_j
     set_target.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint]
+    if features() is None:
+        sys.exit("Dr.Jit's LLVM backend is not initialised: call set_vector_width after mi.set_variant")
     kept = features().decode().split(",")
     if width <= 8:
         kept = ["-" + f[1:] if f.startswith("+avx512") else f for f in kept]

@@ -45,7 +45,7 @@
 // horizon, but noisy by the cosine's spread over the region where it is
 // wholly occluded (where the plain draw, beta = 0, is exactly zero). So
 // beta is the pixel's visibility as its other draws in this invocation
-// saw them (its camera samples of the dispatch, leave one out:
+// saw it (its camera samples of the dispatch, leave one out:
 // ControlTally): 1 in the open, where the control variate gains, and
 // close to 0 in an interior, where with beta = 1 it lost
 // (docs/lighting.md). Those draws are independent of this one, so the
@@ -76,7 +76,7 @@ const STRATIFIED_BRDF_ROUGHNESS: f32 = 0.4;
 // terms before beta, split by what their own shadow ray saw. Each term's
 // beta is the others' visibility, leave one out: for a traced draw j
 // (unoccluded - V_j) / (traced - 1), for an untraced one (below the
-// horizon) unoccluded / traced, 0 where there are no others. That beta
+// horizon) unoccluded / traced, 0 where no other draw was traced. That beta
 // does not depend on draw j, so each term keeps its zero mean, and the
 // sum of beta_j x term_j needs only these sums (control_total).
 struct ControlTally {

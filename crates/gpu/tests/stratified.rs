@@ -356,7 +356,8 @@ fn the_control_variate_keeps_the_mean_and_lowers_the_noise_at_the_same_rays() {
     // Beta, the share of the pixel's other draws that reached the sky
     // (leave one out), gives 0.0085 too (2026-12-24); from the draws
     // before each one it gave 0.0096, and counted at each camera sample
-    // alone (4 draws a sample here) 0.0138, which this bound refuses.
+    // alone (4 draws a sample here) 0.0138, both of which this bound
+    // refuses.
     let sphere = white_scene(shapes::sphere(Vec3::ZERO, 1.0, 96, 48, 0), 0.8);
     let lone = Frame {
         scene: &sphere,
