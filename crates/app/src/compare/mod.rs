@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use mediancut_core::image::Image;
 use mediancut_core::lights::{CutOptions, regions_figure};
-use mediancut_gpu::{Mode, RenderSettings};
+use mediancut_gpu::{Mode, RenderSettings, Renderer};
 use serde_json::json;
 
 use crate::error::{Result, io, usage};
@@ -154,6 +154,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     let (reference, noise) = match previous_reference {
         Some(image) => (image, read_json::<serde_json::Value>(&noise_json)),
         None => {
+            prepare_kernel(renderer, Mode::Environment, &bar)?;
             bar.set_message(format!("reference, {} spp", args.reference_spp));
             let _ = std::fs::remove_file(&ref_json);
             // Two independent halves: their mean is the reference, their
@@ -222,7 +223,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 // The record is written last: a render interrupted before it is redone.
                 let _ = std::fs::remove_file(&record_path);
                 // The driver's compilation stays out of the job's times.
-                renderer.prepare(job.mode())?;
+                prepare_kernel(renderer, job.mode(), &bar)?;
+                bar.set_message(job.id.clone());
                 let t = Instant::now();
                 let (lights_used, preprocess_ms) = match job.kind {
                     JobKind::MedianCut { cut: options, .. } => {
@@ -383,4 +385,15 @@ fn weighted_mean(images: &[(Image, u32)]) -> Image {
         })
         .collect();
     Image::from_pixels(first.width(), first.height(), pixels)
+}
+
+/// Build `mode`'s kernel ([`Renderer::prepare`]), saying so on the bar
+/// while it is built the first time: lavapipe's first compilation of a
+/// kernel takes half a minute, which the bar would otherwise spend on the
+/// job's name without moving.
+fn prepare_kernel(renderer: &mut Renderer, mode: Mode, bar: &indicatif::ProgressBar) -> Result<()> {
+    if !renderer.is_prepared(mode) {
+        bar.set_message(format!("compiling the {} kernel", mode.name()));
+    }
+    Ok(renderer.prepare(mode)?)
 }

@@ -313,11 +313,16 @@ impl Renderer {
         Ok(())
     }
 
+    /// Whether `mode`'s kernel is built and has run ([`Renderer::prepare`]).
+    pub fn is_prepared(&self, mode: Mode) -> bool {
+        self.prepared[mode as usize]
+    }
+
     /// Build `mode`'s kernel and run it once on empty work, unless that was
-    /// done: the driver's compilation (a minute or more on lavapipe the
-    /// first time, a second once its shader cache has it) then falls here
-    /// and not in a render's time. [`Renderer::begin`] does it for its
-    /// mode; call it first to time the two apart.
+    /// done: the driver's compilation (half a minute on lavapipe the first
+    /// time, a second once its shader cache has it) then falls here and
+    /// not in a render's time. [`Renderer::begin`] does it for its mode;
+    /// call it first to time the two apart.
     pub fn prepare(&mut self, mode: Mode) -> Result<(), RenderError> {
         if self.prepared[mode as usize] {
             return Ok(());
