@@ -5,9 +5,11 @@
 
 use crate::pipelines::Mode;
 
-/// Rays per dispatch we aim for: about a quarter of a second on lavapipe,
-/// a millisecond on a desktop GPU.
-pub const RAYS_PER_DISPATCH: u64 = 1 << 20;
+/// Rays per dispatch we aim for: a fifth to half a second on lavapipe
+/// with 2 cores, a few milliseconds on a desktop GPU. Each dispatch ends
+/// when lavapipe's slowest thread does, and four times fewer of them than
+/// at 2^20 made renders 4-8 % faster on lavapipe (docs/performance.md).
+pub const RAYS_PER_DISPATCH: u64 = 1 << 22;
 /// Most lights one sample of one dispatch sums (see lighting.wgsl).
 pub const LIGHTS_PER_DISPATCH: u32 = 128;
 /// Most samples per pixel one environment dispatch takes, which bounds the
@@ -307,6 +309,7 @@ mod tests {
         // lobe's own shadow ray, so dispatches get two thirds of the pixels.
         let base = FrameShape {
             light_interleave: 64,
+            dispatch_rays: 1 << 20,
             ..shape(Mode::MedianCut, 1024, 1024, 64)
         };
         let with = FrameShape {
@@ -323,7 +326,7 @@ mod tests {
             ),
             (2, 3)
         );
-        assert!(plain * 1024 * 2 <= RAYS_PER_DISPATCH && specular * 1024 * 3 <= RAYS_PER_DISPATCH);
+        assert!(plain * 1024 * 2 <= 1 << 20 && specular * 1024 * 3 <= 1 << 20);
         assert!(
             specular < plain,
             "{specular} rows with the specular ray, {plain} without"

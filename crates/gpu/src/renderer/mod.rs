@@ -82,8 +82,10 @@ pub struct RenderSettings {
     /// ray each, interleaved like median cut's.
     pub lights_in_environment: bool,
     /// Rays one dispatch aims for ([`RenderSettings::DISPATCH_RAYS`], about
-    /// a million): smaller keeps an interactive app responsive on slow
-    /// adapters. Only how the work is cut; the image is the same.
+    /// four million): smaller keeps an interactive app responsive on slow
+    /// adapters. Only how the work is cut; the image is the same, but for
+    /// stratified mode's control variate, whose beta is counted over the
+    /// pixel's draws in one dispatch (the same mean, other noise).
     pub dispatch_rays: u64,
     /// How camera rays find what they see: rasterized in blocks of samples
     /// (where the scene allows: [`CameraRays::Raster`]) or traced. The
