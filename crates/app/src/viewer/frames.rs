@@ -264,7 +264,24 @@ impl ViewerApp {
         Ok(())
     }
 
+    /// The lighting a shown lane waits for while the compiling thread
+    /// builds its kernel (`Gpu::compiled`), if any.
+    pub(crate) fn waiting_for_kernel(&self) -> Option<Mode> {
+        let compiled = self.gpu.compiled.as_ref()?;
+        let shown = [
+            Some(self.lighting.mode),
+            self.lanes.split.is_some().then(|| self.other_mode()),
+        ];
+        shown
+            .into_iter()
+            .flatten()
+            .find(|&m| !compiled[m as usize].load(std::sync::atomic::Ordering::Acquire))
+    }
+
     pub(super) fn advance_lanes(&mut self) -> Result<(), mediancut_gpu::RenderError> {
+        if self.waiting_for_kernel().is_some() {
+            return Ok(());
+        }
         // Left (or alone) the current lighting, right of the divider the other.
         let modes = [self.lighting.mode, self.other_mode()];
         let settings = modes.map(|m| self.settings(m));

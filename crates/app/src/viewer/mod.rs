@@ -25,6 +25,7 @@ pub use orbit::Orbit;
 pub use setup::{ViewerOptions, run, wgpu_setup};
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use eframe::egui;
@@ -131,20 +132,32 @@ impl ViewerApp {
         });
         let main = Lane::new(&device, &queue, &lost, &state.renderer, size, tracer)
             .map_err(|e| e.to_string())?;
-        if options.precompile {
-            // The first frame compiles START_MODE's kernel; the other
-            // lightings' compile meanwhile on a device of their own, into
-            // the driver's shader cache, so that switching to one does not
-            // hold the window up (for a minute on lavapipe's first run).
-            let adapter = state.adapter.clone();
+        // Every lighting's kernel compiles on a thread, on a device of its
+        // own, into the driver's shader cache (START_MODE's first): a lane
+        // waits for its lighting's there and then finds it compiled, so
+        // that neither the first frame nor a switch holds the window up
+        // (half a minute a kernel on lavapipe's first run).
+        let compiled = options.precompile.then(|| {
+            let compiled: std::sync::Arc<[AtomicBool; 4]> = std::sync::Arc::default();
+            let (adapter, done, ctx) =
+                (state.adapter.clone(), compiled.clone(), cc.egui_ctx.clone());
             std::thread::spawn(move || {
-                let others: Vec<Mode> =
-                    Mode::ALL.into_iter().filter(|&m| m != START_MODE).collect();
-                if let Err(e) = mediancut_gpu::Renderer::precompile(&adapter, tracer, &others) {
-                    eprintln!("mediancut: compiling the kernels ahead failed: {e}");
+                let order = std::iter::once(START_MODE)
+                    .chain(Mode::ALL.into_iter().filter(|&m| m != START_MODE));
+                for mode in order {
+                    if let Err(e) = mediancut_gpu::Renderer::precompile(&adapter, tracer, &[mode]) {
+                        // The lanes compile their own, as without the thread.
+                        eprintln!("mediancut: compiling the kernels ahead failed: {e}");
+                        done.iter().for_each(|d| d.store(true, Ordering::Release));
+                        break;
+                    }
+                    done[mode as usize].store(true, Ordering::Release);
+                    ctx.request_repaint();
                 }
+                ctx.request_repaint();
             });
-        }
+            compiled
+        });
         let home = home_orbit(&scene, size);
         let t = Instant::now();
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())
@@ -158,6 +171,7 @@ impl ViewerApp {
                 adapter,
                 errors: gpu_errors,
                 lost,
+                compiled,
             },
             lanes: Lanes {
                 main,
@@ -297,6 +311,12 @@ impl eframe::App for ViewerApp {
                     ),
                 };
                 ui.strong(mode);
+                if let Some(m) = self.waiting_for_kernel() {
+                    ui.label(format!(
+                        "compiling the {} kernel (half a minute the first time on lavapipe; cached after)",
+                        m.name()
+                    ));
+                }
                 if self.panels.error.is_none()
                     && let Some(last) = self.panels.log.last()
                 {
@@ -321,7 +341,10 @@ impl eframe::App for ViewerApp {
             self.panels.error = Some(format!("GPU: {e}"));
         }
         self.update_timing();
-        if self.busy() {
+        if self.waiting_for_kernel().is_some() {
+            // The compiling thread repaints when it is done.
+            ctx.request_repaint_after(std::time::Duration::from_millis(250));
+        } else if self.busy() {
             ctx.request_repaint();
         }
     }

@@ -24,8 +24,9 @@ pub struct ViewerOptions {
     pub size: Option<(u32, u32)>,
     /// What a scene opened may take (`--max-memory`).
     pub budgets: mediancut_core::scene::Budgets,
-    /// Compile the lightings the window does not start in on a thread of
-    /// their own (`Renderer::precompile`); the tests leave it off.
+    /// Compile every lighting's kernel on a thread of its own
+    /// (`Renderer::precompile`), the lanes waiting for theirs there
+    /// rather than compiling on the UI thread; the tests leave it off.
     pub precompile: bool,
 }
 

@@ -24,6 +24,11 @@ pub struct Gpu {
     pub(super) errors: mediancut_gpu::device::ErrorLog,
     /// Why the device was lost, once it is: every lane's renderer watches it.
     pub(super) lost: mediancut_gpu::device::LostWatch,
+    /// Each lighting's kernel compiled into the driver's cache by the
+    /// viewer's compiling thread (`ViewerOptions::precompile`), by
+    /// `Mode as usize`: a lane waits for its lighting's rather than
+    /// compiling it on the UI thread. None without that thread.
+    pub(super) compiled: Option<std::sync::Arc<[std::sync::atomic::AtomicBool; 4]>>,
 }
 
 /// The A/B split: the other lighting's lane shown right of a draggable
