@@ -151,33 +151,25 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, tally: p
         }
         let cos_theta = dot(surface.normal, d.direction);
         // The draw's control term before beta, weighted as its radiance
-        // is (by the stride too).
+        // is (by the stride too); zero where there is none.
         var term = vec3f(0.0);
-        var has_term = false;
         if (control) {
             let m = light.moment;
             let unshadowed = params.env_scale * vec3f(dot(n_map, m[0].xyz), dot(n_map, m[1].xyz), dot(n_map, m[2].xyz));
             if (unshadowed.x + unshadowed.y + unshadowed.z > 0.0) {
                 term = (drawn.weight * f32(at.stride)) * c_diffuse * (unshadowed - d.radiance * (cos_theta / d.pdf));
-                has_term = true;
             }
         }
         if (cos_theta <= 0.0) {
-            if (has_term) {
-                (*tally).untraced += term;
-            }
+            (*tally).untraced += term;
             continue;
         }
         *shadow_rays += 1u;
         (*tally).traced += 1.0;
-        if (has_term) {
-            (*tally).traced_terms += term;
-        }
+        (*tally).traced_terms += term;
         if (!occluded(surface.origin, d.direction, 0.0, T_INF)) {
             (*tally).unoccluded += 1.0;
-            if (has_term) {
-                (*tally).unoccluded_terms += term;
-            }
+            (*tally).unoccluded_terms += term;
             var weight = drawn.weight;
             if (mis) {
                 // This draw's density among the cycle's draws: d.pdf for

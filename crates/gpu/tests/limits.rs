@@ -129,7 +129,15 @@ fn kernels_compile_ahead_on_a_device_of_their_own() {
     // before any rig is uploaded, run once on empty work without a
     // validation error, on a second device from the same adapter.
     let context = mediancut_gpu::GpuContext::new_preferring_cpu().unwrap();
-    Renderer::precompile(&context.adapter, Tracer::Bvh, &mediancut_gpu::Mode::ALL).unwrap();
+    let mut compiled = Vec::new();
+    Renderer::precompile(
+        &context.adapter,
+        Tracer::Bvh,
+        &mediancut_gpu::Mode::ALL,
+        |m| compiled.push(m),
+    )
+    .unwrap();
+    assert_eq!(compiled, mediancut_gpu::Mode::ALL);
     // The first device's renderer then prepares its own, twice over (the
     // second a no-op), without an error.
     let mut r = Renderer::new(&context.device, &context.queue, &context.lost, Tracer::Bvh).unwrap();

@@ -142,19 +142,19 @@ impl ViewerApp {
             let (adapter, done, ctx) =
                 (state.adapter.clone(), compiled.clone(), cc.egui_ctx.clone());
             std::thread::spawn(move || {
-                let order = std::iter::once(START_MODE)
-                    .chain(Mode::ALL.into_iter().filter(|&m| m != START_MODE));
-                for mode in order {
-                    if let Err(e) = mediancut_gpu::Renderer::precompile(&adapter, tracer, &[mode]) {
-                        // The lanes compile their own, as without the thread.
-                        eprintln!("mediancut: compiling the kernels ahead failed: {e}");
-                        done.iter().for_each(|d| d.store(true, Ordering::Release));
-                        break;
-                    }
-                    done[mode as usize].store(true, Ordering::Release);
+                let order: Vec<Mode> = std::iter::once(START_MODE)
+                    .chain(Mode::ALL.into_iter().filter(|&m| m != START_MODE))
+                    .collect();
+                let result = mediancut_gpu::Renderer::precompile(&adapter, tracer, &order, |m| {
+                    done[m as usize].store(true, Ordering::Release);
+                    ctx.request_repaint();
+                });
+                if let Err(e) = result {
+                    // The lanes compile their own, as without the thread.
+                    eprintln!("mediancut: compiling the kernels ahead failed: {e}");
+                    done.iter().for_each(|d| d.store(true, Ordering::Release));
                     ctx.request_repaint();
                 }
-                ctx.request_repaint();
             });
             compiled
         });

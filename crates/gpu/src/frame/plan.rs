@@ -8,7 +8,7 @@ use crate::pipelines::Mode;
 /// Rays per dispatch we aim for: a fifth to half a second on lavapipe
 /// with 2 cores, a few milliseconds on a desktop GPU. Each dispatch ends
 /// when lavapipe's slowest thread does, and four times fewer of them than
-/// at 2^20 made renders 4-8 % faster on lavapipe (docs/performance.md).
+/// at 2^20 made renders 2-10 % faster on lavapipe (docs/performance.md).
 pub const RAYS_PER_DISPATCH: u64 = 1 << 22;
 /// Most lights one sample of one dispatch sums (see lighting.wgsl).
 pub const LIGHTS_PER_DISPATCH: u32 = 128;

@@ -295,15 +295,17 @@ impl Renderer {
     /// Compile `modes`' kernels for `tracer` on a device of their own from
     /// `adapter`, and return once they have run: where the driver keeps a
     /// shader cache on disk (Mesa's drivers, lavapipe among them), a
-    /// renderer on another device then finds them compiled. The viewer
-    /// calls it on a thread of its own, so that its first switch to another
-    /// lighting does not wait for the driver. A driver compiles a kernel
-    /// when it first runs (lavapipe does), so this runs each once; on its
-    /// own device, it does not hold up the queue of the device that draws.
+    /// renderer on another device then finds them compiled. `compiled` is
+    /// called with each mode once its kernel has run. The viewer calls it
+    /// on a thread of its own, so that its window does not wait for the
+    /// driver. A driver compiles a kernel when it first runs (lavapipe
+    /// does), so this runs each once; on its own device, it does not hold
+    /// up the queue of the device that draws.
     pub fn precompile(
         adapter: &wgpu::Adapter,
         tracer: Tracer,
         modes: &[Mode],
+        mut compiled: impl FnMut(Mode),
     ) -> Result<(), RenderError> {
         let (device, queue) =
             crate::device::request_device(adapter).map_err(|e| RenderError::Gpu(e.to_string()))?;
@@ -311,6 +313,7 @@ impl Renderer {
         let mut renderer = Renderer::new(&device, &queue, &lost, tracer)?;
         for &mode in modes {
             renderer.prepare(mode)?;
+            compiled(mode);
         }
         Ok(())
     }
