@@ -20,6 +20,11 @@ struct Light {
     // over it in map space, a row a channel (R, G, B in xyz): the mean of a
     // draw's L w / pdf (the control variate's, stratified.wgsl).
     moment: array<vec4f, 3>,
+    // Stratified mode: a cone in map space that holds the region, its axis
+    // (xyz) and the sine of its half-angle (w; 2 where it is wider than a
+    // hemisphere). A surface with map-space normal n has the whole region
+    // below its horizon where dot(n, axis) <= -w (stratified.wgsl).
+    cone: vec4f,
 }
 
 // Interleaved sampling (median_cut.wgsl): the rotation of the light cycle

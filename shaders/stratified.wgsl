@@ -138,7 +138,10 @@ fn stratified_radiance(at: ShadePoint, shadow_rays: ptr<function, u32>, tally: p
         // With the energy allocation, a region drawn by its mass (lights.wgsl).
         let drawn = light_of_slot(k, at.jitter);
         let light = lights[drawn.index];
-        if (light.mass <= 0.0 || drawn.weight <= 0.0) {
+        // Nor is a region drawn that lies wholly below the horizon: it adds
+        // nothing, and no control term (n . M_R <= 0 there). Exact, and
+        // the regions' own random numbers leave the others' draws as they were.
+        if (light.mass <= 0.0 || drawn.weight <= 0.0 || dot(n_map, light.cone.xyz) <= -light.cone.w) {
             continue;
         }
         // Random numbers of their own per region, the same whichever

@@ -136,6 +136,12 @@ pub struct GpuLight {
     /// the expectation of a draw's `L w / pdf`, the control variate's
     /// (stratified.wgsl). Zero for median cut.
     pub moment: [[f32; 4]; 3],
+    /// Stratified mode: a cone in map space that holds the region, its
+    /// axis (xyz) and the sine of its half-angle (w), or w = 2 where the
+    /// cone would be wider than a hemisphere: a surface with map-space
+    /// normal n has the whole region below its horizon where
+    /// `n . axis <= -w` (`PackedStrata::new`). Zero for median cut.
+    pub cone: [f32; 4],
 }
 
 /// `Params` in frame.wgsl: one per dispatch.
@@ -305,7 +311,7 @@ const _: () = {
     assert!(size_of::<GpuShading>() == 16 * SHADING_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 16 * MATERIAL_TEXELS as usize);
     assert!(size_of::<GpuMaterial>() == 96);
-    assert!(size_of::<GpuLight>() == 96);
+    assert!(size_of::<GpuLight>() == 112);
     assert!(size_of::<GpuParams>() == 240);
     assert!(size_of::<GpuEnvLayout>() == 16);
     assert!(size_of::<GpuPrefilterParams>() == 32);
@@ -349,7 +355,7 @@ pub fn mirrored_structs() -> Vec<StructLayout> {
         (
             "Light",
             size_of::<GpuLight>(),
-            fields!(GpuLight; direction, tables, irradiance, mass, region, moment),
+            fields!(GpuLight; direction, tables, irradiance, mass, region, moment, cone),
         ),
         (
             "Params",

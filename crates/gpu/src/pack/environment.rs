@@ -7,7 +7,9 @@
 //! go to a texture of their own.
 
 use mediancut_core::distribution::{AliasTable, PiecewiseConstant2D};
-use mediancut_core::envmap::{EnvMap, EnvSampler, TexelMoments};
+use mediancut_core::envmap::{
+    EnvMap, EnvSampler, TexelMoments, direction_to_uv_f64, uv_to_direction_f64,
+};
 use mediancut_core::lights::{DirectionalLight, LightSet};
 use mediancut_core::partition::Region;
 
@@ -203,6 +205,17 @@ impl PackedStrata {
             for columns in rows {
                 push_alias(&mut tables, columns);
             }
+            light.cone = region_cone(
+                l.uv,
+                [
+                    r.x0 * k,
+                    r.y0 * k,
+                    (r.x1 * k).min(map.width()),
+                    (r.y1 * k).min(map.height()),
+                ],
+                map.width(),
+                map.height(),
+            );
             let copies = (n * light.mass as f64).round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
             light.mass *= part;
@@ -225,6 +238,53 @@ impl PackedStrata {
         }
         PackedStrata { lights, tables }
     }
+}
+
+/// A cone about the direction of `uv` (map space) that holds the texels
+/// `[x0, y0, x1, y1)` of a `width` x `height` map: its axis and the sine
+/// of its half-angle, 2 where it would be wider than a hemisphere (then no
+/// normal has the region wholly below its horizon).
+///
+/// The angle from the axis has no maximum on the sphere but at the axis's
+/// antipode, so over a region that does not hold the antipode it is
+/// greatest on the region's border: the largest angle to points spaced
+/// along the four edges, plus half the arc between neighbouring points
+/// (the angle changes no faster than the arc), bounds it from above.
+fn region_cone(uv: [f64; 2], texels: [u32; 4], width: u32, height: u32) -> [f32; 4] {
+    use std::f64::consts::PI;
+    const STEPS: u32 = 32;
+    let axis = uv_to_direction_f64(uv[0], uv[1]);
+    let [x0, y0, x1, y1] = texels.map(f64::from);
+    let (w, h) = (width as f64, height as f64);
+    let (u0, u1, v0, v1) = (x0 / w, x1 / w, y0 / h, y1 / h);
+    let wider = [axis[0], axis[1], axis[2], 2.0f32 as f64].map(|c| c as f32);
+    let anti = direction_to_uv_f64(axis.map(|c| -c));
+    let slack = 1e-6;
+    if (u0 - slack..=u1 + slack).contains(&anti[0]) && (v0 - slack..=v1 + slack).contains(&anti[1])
+    {
+        return wider;
+    }
+    let angle = |u: f64, v: f64| {
+        let d = uv_to_direction_f64(u, v);
+        let c = axis[0] * d[0] + axis[1] * d[1] + axis[2] * d[2];
+        c.clamp(-1.0, 1.0).acos()
+    };
+    let mut widest = 0.0f64;
+    for i in 0..=STEPS {
+        let t = i as f64 / STEPS as f64;
+        let (u, v) = (u0 + t * (u1 - u0), v0 + t * (v1 - v0));
+        for a in [angle(u, v0), angle(u, v1), angle(u0, v), angle(u1, v)] {
+            widest = widest.max(a);
+        }
+    }
+    // Arcs between neighbouring points: along a parallel 2 pi du sin(theta)
+    // at most, along a meridian pi dv.
+    let arc = (2.0 * PI * (u1 - u0)).max(PI * (v1 - v0)) / STEPS as f64;
+    let half_angle = widest + 0.5 * arc + 1e-4;
+    if half_angle >= 0.5 * PI {
+        return wider;
+    }
+    [axis[0], axis[1], axis[2], half_angle.sin()].map(|c| c as f32)
 }
 
 /// `integral of L(w) w dOmega` (a row a channel) over region `r`'s cells
@@ -531,5 +591,65 @@ mod tests {
         );
         // 64 regions on 128 cells: some round to nothing.
         assert!(empty > 0);
+    }
+
+    /// Every texel corner of every region lies inside its light's cone, so
+    /// the horizon test (stratified.wgsl) never skips a region a draw
+    /// could reach above the horizon; and the cones are tight: no wider
+    /// than the farthest corner by more than region_cone's margin.
+    #[test]
+    fn each_region_lies_inside_its_cone() {
+        let (w, h) = (64u32, 32u32);
+        let mut map = EnvMap::from_texels("sky", w, h, vec![[0.0; 3]; (w * h) as usize]);
+        for y in 0..h {
+            for x in 0..w {
+                *map.texel_mut(x, y) = [0.2 + 0.01 * x as f32 + 0.03 * y as f32; 3];
+            }
+        }
+        *map.texel_mut(40, 6) = [900.0; 3];
+        let sampler = EnvSampler::new(&map);
+        let mut narrow = 0;
+        for lights in [1, 2, 7, 64, 200] {
+            let set = cut(&map, lights);
+            let strata = PackedStrata::new(&set, &map, &sampler);
+            for l in strata.lights.iter().filter(|l| l.mass > 0.0) {
+                let axis = [l.cone[0] as f64, l.cone[1] as f64, l.cone[2] as f64];
+                let sine = l.cone[3] as f64;
+                assert!((axis.iter().map(|c| c * c).sum::<f64>() - 1.0).abs() < 1e-5);
+                if lights == 1 {
+                    // The whole map holds the axis's antipode.
+                    assert_eq!(sine, 2.0);
+                }
+                if sine > 1.0 {
+                    continue;
+                }
+                narrow += 1;
+                let half_angle = sine.asin();
+                let [x0, y0, x1, y1] = l.region;
+                let mut farthest = 0.0f64;
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        let d = uv_to_direction_f64(x as f64 / w as f64, y as f64 / h as f64);
+                        let c: f64 = (0..3).map(|i| d[i] * axis[i]).sum();
+                        let angle = c.clamp(-1.0, 1.0).acos();
+                        assert!(
+                            angle <= half_angle + 1e-6,
+                            "{lights} lights, region {:?}: corner ({x}, {y}) at {angle} rad, cone {half_angle}",
+                            l.region
+                        );
+                        farthest = farthest.max(angle);
+                    }
+                }
+                let (du, dv) = ((x1 - x0) as f64 / w as f64, (y1 - y0) as f64 / h as f64);
+                let margin =
+                    0.5 * (2.0 * std::f64::consts::PI * du).max(std::f64::consts::PI * dv) / 32.0;
+                assert!(
+                    half_angle <= farthest + margin + 2e-4,
+                    "region {:?}: cone {half_angle} rad, farthest corner {farthest}",
+                    l.region
+                );
+            }
+        }
+        assert!(narrow > 200, "{narrow} cones narrower than a hemisphere");
     }
 }
