@@ -1,4 +1,4 @@
-//! The stratified estimator's regions (`Method::Strata`): where they go on
+//! The stratified estimator's regions (`Method::Strata`, `Method::Visibility`): where they go on
 //! a map with a sun, and the estimator's variance they give against median
 //! cut's regions, computed exactly from the map.
 
@@ -167,6 +167,89 @@ fn the_strata_against_median_cut_on_real_maps() {
             // The bound the strata minimise is not the variance itself,
             // but they should win clearly on every map.
             assert!(strata < 0.8 * median_cut);
+        }
+    }
+}
+
+/// The variance of one stratified sample of each region of the visible
+/// energy `integral of L V`, with `V` the side of a random edge (a cap of
+/// the sphere seen or not, `m . w > c`), averaged over `edges` of them:
+/// each region's term is `E^2 q (1 - q)`, `q` its share of energy on the
+/// visible side under the renderer's odds. What the control variate
+/// leaves of stratified mode's noise (`Method::Visibility`'s model).
+fn edge_variance(map: &EnvMap, regions: &[Region], edges: &[(DVec3, f64)]) -> f64 {
+    let (w, h) = (map.width(), map.height());
+    let mut total = 0.0;
+    for r in regions {
+        for &(m, c) in edges {
+            let (mut e, mut seen) = (0.0, 0.0);
+            for y in r.y0..r.y1 {
+                let omega = map.row_solid_angle(y);
+                for x in r.x0..r.x1 {
+                    let et = luminance(map.texel(x, y)) as f64 * omega;
+                    let d = DVec3::from(uv_to_direction_f64(
+                        (x as f64 + 0.5) / w as f64,
+                        (y as f64 + 0.5) / h as f64,
+                    ));
+                    e += et;
+                    if m.dot(d) > c {
+                        seen += et;
+                    }
+                }
+            }
+            if e > 0.0 {
+                let q = seen / e;
+                total += e * e * q * (1.0 - q);
+            }
+        }
+    }
+    total / edges.len() as f64
+}
+
+#[test]
+fn visibility_strata_lower_the_variance_of_shadow_edges() {
+    let (map, sun) = sunny_map();
+    let mut rng = Pcg::new(11);
+    let edges: Vec<(DVec3, f64)> = (0..48)
+        .map(|_| (rng.unit_vector(), rng.next_f64() - 0.5))
+        .collect();
+    // (At 256 regions every partition cuts this sun of 80 texels into
+    // single texels, and the three are close.)
+    for n in [16usize, 32, 64, 128] {
+        let regions = |method| partition_map(&map, method, n).unwrap();
+        let variance = |method| edge_variance(&map, &regions(method), &edges);
+        let (visibility, median_cut, strata) = (
+            variance(Method::Visibility),
+            variance(Method::MedianCut),
+            variance(Method::Strata),
+        );
+        let on_sun = |method| {
+            regions(method)
+                .iter()
+                .filter(|r| {
+                    sun.iter()
+                        .any(|&(x, y)| x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1)
+                })
+                .count()
+        };
+        println!(
+            "{n} regions: edge variance of visibility {:.3} of median cut's, strata {:.3}; \
+             regions on the sun: visibility {}, median cut {}, strata {}",
+            visibility / median_cut,
+            strata / median_cut,
+            on_sun(Method::Visibility),
+            on_sun(Method::MedianCut),
+            on_sun(Method::Strata)
+        );
+        assert!(
+            visibility < 0.8 * median_cut && visibility < strata,
+            "{n} regions: visibility {visibility:.4e}, median cut {median_cut:.4e}, strata {strata:.4e}"
+        );
+        // Fewer regions on the sun than median cut gives it, more than
+        // the smooth bound does.
+        if n <= 64 {
+            let sun = on_sun(Method::Visibility);
+            assert!(on_sun(Method::Strata) < sun && sun < on_sun(Method::MedianCut));
         }
     }
 }

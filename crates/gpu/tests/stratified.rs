@@ -295,7 +295,7 @@ fn check_built_in_scene_under(map: &EnvMap) {
 #[test]
 fn unbiased_modes_converge_to_the_environment_on_a_synthetic_sky() {
     // At 256 wide the sun is one texel and one region carrying most of the
-    // light: the strata list it as often as its share (PackedStrata).
+    // light: the strata list it sqrt(n x its share) times (PackedStrata).
     check_built_in_scene_under(&default_sky(256));
 }
 

@@ -22,7 +22,7 @@ pub mod variance;
 use crate::envmap::EnvMap;
 
 pub use median_cut::EnergyTable;
-pub use strata::StrataTables;
+pub use strata::{Integrand, StrataTables};
 pub use variance::MomentTables;
 
 /// How the map is partitioned.
@@ -35,18 +35,35 @@ pub enum Method {
     /// Viriyothai & Debevec 2009: split where the larger half's variance of direction is least.
     Variance,
     /// Strata for the stratified estimator (`strata`): the region of
-    /// greatest error bound split first.
+    /// greatest error bound split first, for an integrand smooth across
+    /// each region.
     Strata,
+    /// Strata for the stratified estimator where what is left is
+    /// visibility's edges (`strata`, [`Integrand::Edges`]): the region of
+    /// greatest energy squared times angular size split first.
+    Visibility,
 }
 
 impl Method {
-    pub const ALL: [Method; 3] = [Method::MedianCut, Method::Variance, Method::Strata];
+    /// Stratified mode's partition where none is asked for: the strata
+    /// for visibility's edges, which beat median cut's regions at equal
+    /// time on sunny maps and match them elsewhere (docs/performance.md).
+    /// Median cut's lights keep the default, median cut.
+    pub const STRATIFIED_DEFAULT: Method = Method::Visibility;
+
+    pub const ALL: [Method; 4] = [
+        Method::MedianCut,
+        Method::Variance,
+        Method::Strata,
+        Method::Visibility,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::MedianCut => "median-cut",
             Method::Variance => "variance",
             Method::Strata => "strata",
+            Method::Visibility => "visibility",
         }
     }
 }
@@ -64,8 +81,9 @@ impl std::str::FromStr for Method {
             "median-cut" | "median_cut" | "mediancut" => Ok(Method::MedianCut),
             "variance" | "variance-minimization" => Ok(Method::Variance),
             "strata" => Ok(Method::Strata),
+            "visibility" => Ok(Method::Visibility),
             other => Err(format!(
-                "unknown method '{other}' (expected median-cut, variance or strata)"
+                "unknown method '{other}' (expected median-cut, variance, strata or visibility)"
             )),
         }
     }
@@ -137,7 +155,8 @@ pub fn partition_map(
     match method {
         Method::MedianCut => partition(&EnergyTable::new(map), n),
         Method::Variance => partition(&MomentTables::new(map), n),
-        Method::Strata => partition(&StrataTables::new(map), n),
+        Method::Strata => partition(&StrataTables::new(map, Integrand::Smooth), n),
+        Method::Visibility => partition(&StrataTables::new(map, Integrand::Edges), n),
     }
 }
 

@@ -25,6 +25,18 @@
 //! Placement and energy are median cut's (see [`crate::lights`]), so the
 //! regions also serve as lights, whose energies then differ.
 //!
+//! **Visibility's edges** ([`Integrand::Edges`], `Method::Visibility`).
+//! With the control variate (stratified.wgsl) a region's smooth part
+//! costs little, and what is left is where a shadow's edge crosses a
+//! region: its term then varies by O(1) (`V` is 0 on one side, 1 on the
+//! other) whatever the region's size, and the chance that an edge crosses
+//! it grows as its angular size `sigma_j`. So the term's variance is
+//! about `E_j^2 sigma_j`, and the regions are split by that bound
+//! instead: between median cut (which ignores size) and the smooth
+//! bound's `E_j^2 sigma_j^2` (which leaves a small bright region whole,
+//! though an edge crosses it as often as any). Measured in
+//! docs/performance.md.
+//!
 //! The bound is for one draw a region. The renderer draws a region
 //! brighter than its share several times (`mediancut_gpu`'s
 //! `PackedStrata`: copies in proportion to energy), which these unequal
@@ -34,22 +46,41 @@
 use super::{MomentTables, Region, Splitter};
 use crate::envmap::EnvMap;
 
+/// What the error bound takes the rest of the integrand (BRDF, cosine,
+/// visibility) to be across a region.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrand {
+    /// Smooth: a term's variance `E^2 sigma^2` (`Method::Strata`).
+    Smooth,
+    /// Cut by visibility's edges: `E^2 sigma` (`Method::Visibility`).
+    Edges,
+}
+
 /// The splitter of the stratified estimator's regions.
 pub struct StrataTables {
     moments: MomentTables,
+    integrand: Integrand,
 }
 
 impl StrataTables {
-    pub fn new(map: &EnvMap) -> Self {
+    pub fn new(map: &EnvMap, integrand: Integrand) -> Self {
         StrataTables {
             moments: MomentTables::new(map),
+            integrand,
         }
     }
 
     /// The region's term in the error bound: energy times its
-    /// unnormalised variance of direction.
+    /// unnormalised variance of direction `E sigma^2` (smooth), or
+    /// energy squared times its angular size `sigma` (edges).
     pub fn bound(&self, r: &Region) -> f64 {
-        self.moments.energy(r) * self.moments.variance(r)
+        let energy = self.moments.energy(r);
+        let variance = self.moments.variance(r);
+        match self.integrand {
+            Integrand::Smooth => energy * variance,
+            Integrand::Edges if energy > 0.0 => energy * (energy * variance.max(0.0)).sqrt(),
+            Integrand::Edges => 0.0,
+        }
     }
 }
 

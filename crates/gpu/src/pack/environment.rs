@@ -129,12 +129,16 @@ impl PackedStrata {
     /// own columns in that row (not the whole row's), then the column from
     /// the row's global conditional restricted to the region's columns.
     ///
-    /// Median cut's regions carry equal energy except where a region is a
-    /// single texel brighter than its share (a small sun): such a region is
-    /// listed `m = round(n x its share of the weight)` times, each copy with
-    /// a 1/m part of its irradiance and mass, so that it gets its share of
-    /// the samples. Sums over the list (median cut's irradiance, stratified
-    /// mode's estimate) are unchanged.
+    /// A region brighter than its share (median cut's single texels of a
+    /// small sun; the strata's regions, which carry unequal energy) is
+    /// listed `m = round(sqrt(n x its share of the weight))` times, each
+    /// copy drawn apart with a 1/m part of its irradiance and mass. Sums
+    /// over the list (median cut's irradiance, stratified mode's estimate)
+    /// are unchanged. The square root sits between one draw a region and
+    /// draws in proportion to energy: what is left of a draw's noise is
+    /// visibility's, which a bright compact region (a sun) holds no more
+    /// of than any other, and the rays a copy costs go further elsewhere
+    /// (docs/performance.md measures the three).
     ///
     /// With sampling cells of more than one texel, each region's bounds are
     /// rounded to the nearest cell boundary, the same rounding for the
@@ -216,7 +220,7 @@ impl PackedStrata {
                 map.width(),
                 map.height(),
             );
-            let copies = (n * light.mass as f64).round().max(1.0) as u32;
+            let copies = (n * light.mass as f64).sqrt().round().max(1.0) as u32;
             let part = 1.0 / copies as f32;
             light.mass *= part;
             light.irradiance = light.irradiance.map(|c| c * part);
@@ -429,7 +433,7 @@ mod tests {
                 "axis {i}: {sum} vs {whole:?}"
             );
         }
-        // The bright texel's region is listed about 16 x its share times.
+        // The bright texel's region is listed about sqrt(16 x its share) times.
         let bright = |l: &&GpuLight| l.region == [20, 8, 21, 9];
         let copies = strata.lights.iter().filter(bright).count();
         let share = strata
@@ -439,7 +443,7 @@ mod tests {
             .map(|l| l.mass)
             .sum::<f32>();
         assert!(
-            copies > 1 && (copies as f32 - 16.0 * share).abs() <= 1.0,
+            copies > 1 && (copies as f32 - (16.0 * share).sqrt()).abs() <= 0.5,
             "{copies} copies, share {share}"
         );
         // Each region's alias tables draw its texels with the odds of
