@@ -31,7 +31,7 @@ MIS with its compensated map distribution (as our environment mode).
 
 Needs numpy. Usage: scripts/mitsuba-equal-time.py [--scene SCENE.gltf,...]
   [--env MAP,...] [--size 200x150] [--lights 64,256] [--mc-spp 16] [--strata 64]
-  [--methods median-cut,strata]
+  [--methods median-cut,strata] [--strata-methods visibility,median-cut]
   [--strata-spp 16,64] [--control-variate on,off] [--mitsuba-spp 4,16,64,256] [--reference-spp 16384]
   [--mitsuba-width 8] [--out DIR]
 (the built-in scene and sky without --scene and --env).
@@ -80,7 +80,8 @@ def study(a, env, scene, out):
     # spp with MIS (the default), against a MIS reference.
     run(["target/release/mediancut", "compare", *scene_arg, "--env", env, "--clay",
          "--size", a.size, "--reference-spp", str(a.reference_spp),
-         "--lights", a.lights, "--methods", a.methods, "--mc-spp", a.mc_spp,
+         "--lights", a.lights, "--methods", a.methods, "--strata-methods", a.strata_methods,
+         "--mc-spp", a.mc_spp,
          "--lights-per-sample", "interleaved", "--strata", a.strata, "--spp", a.strata_spp,
          "--control-variate", a.control_variate,
          "-o", study])
@@ -171,7 +172,9 @@ def main():
     p.add_argument("--mc-spp", default="16")
     p.add_argument("--strata", default="64")
     p.add_argument("--methods", default="median-cut",
-                   help="partitions of the median cut and stratified runs, comma-separated")
+                   help="partitions of the median cut runs, comma-separated")
+    p.add_argument("--strata-methods", default="visibility",
+                   help="partitions of the stratified runs, comma-separated (compare --strata-methods)")
     p.add_argument("--strata-spp", default="16,64")
     p.add_argument("--control-variate", default="on",
                    help="stratified: on, off or on,off (compare --control-variate)")

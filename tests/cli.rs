@@ -292,6 +292,35 @@ fn specular_from_the_map_is_a_median_cut_option() {
     assert!(!dir.join("b.png").exists());
 }
 
+/// Stratified mode cuts its regions for its estimator unless told:
+/// `--method visibility`; median cut keeps median cut's; a --method given
+/// is what both take.
+#[test]
+fn render_takes_each_modes_own_partition_unless_told() {
+    let dir = scratch("render-method");
+    let method = |args: &[&str]| {
+        let mut all = vec![
+            "render", "--size", "32x24", "--spp", "1", "-n", "8", "--stats", "s.json",
+        ];
+        all.extend_from_slice(args);
+        let out = mediancut(&dir, &all);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let stats: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("s.json")).unwrap()).unwrap();
+        stats["method"].as_str().unwrap().to_string()
+    };
+    assert_eq!(method(&["--mode", "stratified"]), "visibility");
+    assert_eq!(method(&["--mode", "median-cut"]), "median-cut");
+    assert_eq!(
+        method(&["--mode", "stratified", "--method", "median-cut"]),
+        "median-cut"
+    );
+    assert_eq!(
+        method(&["--mode", "median-cut", "--method", "strata"]),
+        "strata"
+    );
+}
+
 #[test]
 fn render_errors_are_clear() {
     let dir = scratch("render-bad");

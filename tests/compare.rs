@@ -198,7 +198,12 @@ fn object_pixel_errors_noise_floor_and_the_new_modes() {
         count(&|r| r["lights_per_sample"] == "interleaved" && r["mode"] == "median-cut"),
         6
     );
-    assert_eq!(count(&|r| r["mode"] == "stratified"), 2 * 3);
+    // Stratified at each spp, with its own default partition.
+    assert_eq!(
+        count(&|r| r["mode"] == "stratified" && r["method"] == "visibility"),
+        3
+    );
+    assert_eq!(count(&|r| r["mode"] == "stratified"), 3);
     // The engine rig at each spp, its error measured like the others'.
     assert_eq!(count(&|r| r["mode"] == "engine"), 3);
     assert!(

@@ -9,6 +9,7 @@ use mediancut_core::color::luminance_f64;
 use mediancut_core::lights::{
     Ambient, EngineRig, LightSet, SunLight, SunOptions, find_sun, regions_figure, split_sun,
 };
+use mediancut_core::partition::Method;
 use mediancut_core::sh::Sh9;
 
 use crate::error::Result;
@@ -159,15 +160,18 @@ pub fn lights(args: &LightsArgs) -> Result<()> {
             return Ok(set);
         }
         if !args.split_sun {
-            return args.cut.cut(&map, &transform);
+            return args.cut.cut(&map, &transform, Method::default());
         }
-        let split =
-            split_sun(&map, &transform, &args.cut.options(), args.sun_lights).map_err(|error| {
-                crate::error::AppError::Cut {
-                    map: map.name.clone(),
-                    error,
-                }
-            })?;
+        let split = split_sun(
+            &map,
+            &transform,
+            &args.cut.options(Method::default()),
+            args.sun_lights,
+        )
+        .map_err(|error| crate::error::AppError::Cut {
+            map: map.name.clone(),
+            error,
+        })?;
         mediancut_core::image::Image::from_env_map(&split.residual).write_exr(&args.residual)?;
         Ok(split.lights)
     });
@@ -356,7 +360,7 @@ fn engine_rig(
             height: map.height(),
             integral: map.integral().map(|c| c * transform.scale as f64),
         },
-        method: args.cut.method,
+        method: args.cut.method(Method::default()),
         placement: args.cut.place,
         lights,
         engine: Some(EngineRig {

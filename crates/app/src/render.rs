@@ -16,6 +16,7 @@ use crate::inputs::{
 };
 use crate::prepared::{Inputs, Prepared};
 use mediancut_core::lights::SunOptions;
+use mediancut_core::partition::Method;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
@@ -191,7 +192,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         args.env.as_deref(),
         &args.memory.budgets(),
     )?;
-    let (lights, median_cut_ms) = timed(|| args.cut.cut(&inputs.0.map, &transform));
+    // Stratified mode's own default partition; median cut's for the rest.
+    let method = args.cut.method(match mode {
+        Mode::Stratified => Method::STRATIFIED_DEFAULT,
+        _ => Method::default(),
+    });
+    let (lights, median_cut_ms) = timed(|| args.cut.cut(&inputs.0.map, &transform, method));
     let lights = lights?;
     let (width, height) = args.size;
     let Prepared {
@@ -302,7 +308,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             "lights": if mode.uses_lights() { renderer.light_count() as usize } else { 0 },
             "lights_requested": args.cut.lights,
             "placement": args.cut.place.name(),
-            "method": args.cut.method.name(),
+            "method": method.name(),
             "lights_per_sample": mode.uses_lights().then(|| args.lights_per_sample.name()),
             "mis": args.uses_mis(mode),
             "mis_compensation": args.uses_mis(mode) && !args.no_mis_compensation,

@@ -4,6 +4,7 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use mediancut_app::viewer::{ViewerApp, ViewerOptions, wgpu_setup};
+use mediancut_core::partition::Method;
 use mediancut_gpu::Mode;
 
 /// The snapshot tolerance, in one place (egui_kittest's YIQ distance per
@@ -76,6 +77,24 @@ fn toggle_light_count_and_errors() {
     h.get_by_label("x2").click();
     h.step();
     assert_eq!(h.state().lighting.lights.lights.len(), 32);
+    // Stratified lighting's regions: as many, cut for its estimator.
+    let strata = &h.state().lighting.strata;
+    assert_eq!(strata.lights.len(), 32);
+    assert_eq!(strata.method, Method::Visibility);
+    assert_eq!(h.state().lighting.lights.method, Method::MedianCut);
+    // Stratified lighting renders with them (its lane takes them with its
+    // frame), and median cut again with its own.
+    h.state_mut().set_mode(Mode::Stratified);
+    run_until_samples(&mut h, 1);
+    h.get_by_label_contains("Stratified: 32 regions");
+    h.state_mut().set_mode(Mode::MedianCut);
+    run_until_samples(&mut h, 1);
+    h.get_by_label_contains("Median cut: 32 lights");
+    assert!(
+        h.state().panels.error.is_none(),
+        "{:?}",
+        h.state().panels.error
+    );
 
     // An unreadable file: the error is shown, and the app keeps rendering.
     let bad = std::env::temp_dir().join(format!("mediancut-viewer-bad-{}.exr", std::process::id()));

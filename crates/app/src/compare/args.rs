@@ -20,9 +20,14 @@ pub struct CompareArgs {
     /// Light counts for the median cut renders.
     #[arg(long, value_delimiter = ',', default_value = "4,16,64,256")]
     pub lights: Vec<usize>,
-    /// Partition methods: median-cut, variance, strata.
+    /// Partition methods of the median cut renders: median-cut, variance,
+    /// strata, visibility.
     #[arg(long, value_delimiter = ',', default_value = "median-cut,variance")]
     pub methods: Vec<Method>,
+    /// Partition methods of the stratified renders (--strata): visibility
+    /// (stratified mode's default), strata, median-cut, variance.
+    #[arg(long, value_delimiter = ',', default_value = "visibility")]
+    pub strata_methods: Vec<Method>,
     /// Light placements: centroid, center, lum2.
     #[arg(long, value_delimiter = ',', default_value = "centroid")]
     pub place: Vec<Placement>,

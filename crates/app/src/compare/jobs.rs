@@ -158,8 +158,8 @@ impl Job {
 
 /// Every configuration the arguments ask for: median cut for each method,
 /// placement, light count and lights-per-sample choice, then the
-/// environment at each spp, then the stratified mode for each method,
-/// region count and spp.
+/// environment at each spp, then the stratified mode for each of its
+/// methods, region count and spp.
 pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
     let (w, h) = args.size;
     let mut jobs = Vec::new();
@@ -221,7 +221,7 @@ pub fn plan_jobs(args: &CompareArgs) -> Vec<Job> {
             });
         }
     }
-    for &method in &args.methods {
+    for &method in &args.strata_methods {
         for &n in &args.strata {
             for &spp in &args.spp {
                 for &control_variate in &args.control_variate {

@@ -33,6 +33,7 @@ use std::time::Instant;
 
 use mediancut_core::image::Image;
 use mediancut_core::lights::{CutOptions, regions_figure};
+use mediancut_core::partition::Method;
 use mediancut_gpu::{Mode, RenderSettings, Renderer};
 use serde_json::json;
 
@@ -277,26 +278,37 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     }
     bar.finish_and_clear();
 
-    // Figures of the map: each method's regions at each light count.
+    // Figures of the map: each method's regions at each light count, and
+    // each stratified method's at each region count.
     let mut figures = Vec::new();
     let placement = args.place.first().copied().unwrap_or_default();
     let figures_dir = args.output.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(io(&figures_dir, "cannot create"))?;
-    for &method in &args.methods {
-        for &n in &args.lights {
-            let set = cut(
-                map,
-                &transform,
-                &CutOptions {
-                    lights: n,
-                    placement,
-                    method,
-                },
-            )?;
-            let name = format!("figures/{}-{n}.png", method.name());
-            regions_figure(map, &set, None).write_png(&args.output.join(&name), 0.0)?;
-            figures.push((method, n, name));
+    let mut cuts: Vec<(Method, usize)> = Vec::new();
+    let mc_cuts = args
+        .methods
+        .iter()
+        .flat_map(|&m| args.lights.iter().map(move |&n| (m, n)));
+    let strata_cuts =
+        (args.strata_methods.iter()).flat_map(|&m| args.strata.iter().map(move |&n| (m, n)));
+    for pair in mc_cuts.chain(strata_cuts) {
+        if !cuts.contains(&pair) {
+            cuts.push(pair);
         }
+    }
+    for (method, n) in cuts {
+        let set = cut(
+            map,
+            &transform,
+            &CutOptions {
+                lights: n,
+                placement,
+                method,
+            },
+        )?;
+        let name = format!("figures/{}-{n}.png", method.name());
+        regions_figure(map, &set, None).write_png(&args.output.join(&name), 0.0)?;
+        figures.push((method, n, name));
     }
 
     let runs: Vec<serde_json::Value> = records

@@ -74,24 +74,33 @@ pub struct CutArgs {
     #[arg(long, default_value = "centroid")]
     pub place: Placement,
     /// How the map is partitioned: median-cut (Debevec 2005), variance
-    /// (variance minimization, Viriyothai & Debevec 2009) or strata (the
-    /// region of greatest error bound for stratified mode split first).
-    #[arg(long, default_value = "median-cut")]
-    pub method: Method,
+    /// (variance minimization, Viriyothai & Debevec 2009), or for stratified
+    /// mode's strata, strata (the region of greatest error bound split first)
+    /// or visibility (the same for visibility's edges). [default: median-cut;
+    /// render --mode stratified: visibility]
+    #[arg(long)]
+    pub method: Option<Method>,
 }
 
 impl CutArgs {
-    pub fn options(&self) -> CutOptions {
+    /// The partition asked for, or `default` without --method
+    /// (`Method::default()`, or `Method::STRATIFIED_DEFAULT` for stratified
+    /// mode's strata).
+    pub fn method(&self, default: Method) -> Method {
+        self.method.unwrap_or(default)
+    }
+
+    pub fn options(&self, default: Method) -> CutOptions {
         CutOptions {
             lights: self.lights,
             placement: self.place,
-            method: self.method,
+            method: self.method(default),
         }
     }
 
-    /// Cut `map` into lights as asked.
-    pub fn cut(&self, map: &EnvMap, transform: &EnvTransform) -> Result<LightSet> {
-        cut(map, transform, &self.options())
+    /// Cut `map` into lights as asked (`default` as for `method`).
+    pub fn cut(&self, map: &EnvMap, transform: &EnvTransform, default: Method) -> Result<LightSet> {
+        cut(map, transform, &self.options(default))
     }
 }
 

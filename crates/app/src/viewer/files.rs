@@ -24,17 +24,10 @@ impl ViewerApp {
             Send::Scene(scene) => Upload {
                 scene: Some((scene, bvh)),
                 map: None,
-                lights: None,
             },
             Send::Map => Upload {
                 scene: None,
                 map: Some((map, sampler)),
-                lights: None,
-            },
-            Send::Lights(set) => Upload {
-                scene: None,
-                map: None,
-                lights: Some((set, map, sampler)),
             },
         };
         let mut error = None;
@@ -61,21 +54,34 @@ impl ViewerApp {
             self.lighting.light_count = pixels;
         }
         let t = Instant::now();
-        match cut_lights(
-            &self.inputs.map,
-            &self.transform(),
-            &CutOptions {
-                lights: self.lighting.light_count,
-                placement: self.lighting.placement,
-                method: self.lighting.method,
-            },
-        ) {
-            Ok(set) => {
-                self.lighting.median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
-                self.upload(Send::Lights(&set));
-                self.lighting.lights = set;
+        let cut = |method| {
+            cut_lights(
+                &self.inputs.map,
+                &self.transform(),
+                &CutOptions {
+                    lights: self.lighting.light_count,
+                    placement: self.lighting.placement,
+                    method,
+                },
+            )
+        };
+        let lights = cut(self.lighting.method);
+        let median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
+        let strata = match (&lights, self.lighting.strata_method == self.lighting.method) {
+            (Ok(set), true) => Ok(set.clone()),
+            _ => cut(self.lighting.strata_method),
+        };
+        match (lights, strata) {
+            (Ok(lights), Ok(strata)) => {
+                self.lighting.median_cut_ms = median_cut_ms;
+                self.lighting.lights = lights;
+                self.lighting.strata = strata;
+                // Each lane takes the new cut with its next frame.
+                self.lighting.cut_generation += 1;
             }
-            Err(e) => self.panels.error = Some(format!("{}: {e}", self.inputs.map.name)),
+            (Err(e), _) | (_, Err(e)) => {
+                self.panels.error = Some(format!("{}: {e}", self.inputs.map.name))
+            }
         }
         self.panels.figure = None;
         self.pace.restart = true;

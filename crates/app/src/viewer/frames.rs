@@ -101,11 +101,6 @@ impl ViewerApp {
             lane.upload(&Upload {
                 scene: Some((&scene, &self.inputs.bvh)),
                 map: Some((&self.inputs.map, &self.inputs.sampler)),
-                lights: Some((
-                    &self.lighting.lights,
-                    &self.inputs.map,
-                    &self.inputs.sampler,
-                )),
             })?;
             Ok(lane)
         });
@@ -264,6 +259,28 @@ impl ViewerApp {
         Ok(())
     }
 
+    /// Each lane's lights for the lighting it shows (`modes`: the main
+    /// lane's, the other's): stratified mode's strata, or median cut's
+    /// lights (which the other lightings do not read).
+    fn ensure_lights(&mut self, modes: [Mode; 2]) -> Result<(), mediancut_gpu::RenderError> {
+        let lighting = &self.lighting;
+        let lanes = [
+            (Some(&mut self.lanes.main), modes[0]),
+            (self.lanes.other.as_mut(), modes[1]),
+        ];
+        for (lane, mode) in lanes {
+            let Some(lane) = lane else { continue };
+            let stratified = mode == Mode::Stratified;
+            let set = match stratified {
+                true => &lighting.strata,
+                false => &lighting.lights,
+            };
+            let key = (lighting.cut_generation, stratified);
+            lane.ensure_lights(key, set, &self.inputs.map, &self.inputs.sampler)?;
+        }
+        Ok(())
+    }
+
     /// The lighting a shown lane waits for while the compiling thread
     /// builds its kernel (`Gpu::compiled`), if any.
     pub(crate) fn waiting_for_kernel(&self) -> Option<Mode> {
@@ -293,6 +310,7 @@ impl ViewerApp {
         if std::mem::take(&mut self.pace.restart) {
             self.lanes.iter_mut().for_each(Lane::invalidate);
         }
+        self.ensure_lights(modes)?;
         self.lanes.main.ensure(settings[0])?;
         self.lanes.main.step(limits[0], budget)?;
         if split && let Some(other) = &mut self.lanes.other {

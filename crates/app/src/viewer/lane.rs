@@ -25,14 +25,16 @@ pub struct Lane {
     begun: Option<RenderSettings>,
     /// What the engine rig uploaded to this lane was made from.
     pub engine_key: Option<super::state::EngineKey>,
+    /// The cut its lights came from (`Lighting::cut_generation`), and
+    /// whether as stratified mode's strata or as median cut's lights.
+    pub lights_key: Option<(u64, bool)>,
 }
 
-/// What every lane gets: the scene, the map and the lights.
+/// What every lane gets: the scene and the map (the lights go to each lane
+/// as its lighting needs them: `ViewerApp::ensure_lights`).
 pub struct Upload<'a> {
     pub scene: Option<(&'a Scene, &'a Bvh)>,
     pub map: Option<(&'a EnvMap, &'a EnvSampler)>,
-    /// The lights, with the map whose strata they are.
-    pub lights: Option<(&'a LightSet, &'a EnvMap, &'a EnvSampler)>,
 }
 
 impl Lane {
@@ -57,6 +59,7 @@ impl Lane {
             texture_id,
             begun: None,
             engine_key: None,
+            lights_key: None,
         })
     }
 
@@ -68,9 +71,28 @@ impl Lane {
         if let Some((map, sampler)) = what.map {
             self.renderer.upload_environment(map, sampler)?;
         }
-        if let Some((lights, map, sampler)) = what.lights {
-            self.renderer.upload_strata(lights, map, sampler)?;
+        Ok(())
+    }
+
+    /// Send `set` as stratified mode's strata of `map` or as median cut's
+    /// lights, unless this lane has it already (`key`, as `lights_key`).
+    pub fn ensure_lights(
+        &mut self,
+        key: (u64, bool),
+        set: &LightSet,
+        map: &EnvMap,
+        sampler: &EnvSampler,
+    ) -> Result<(), RenderError> {
+        if self.lights_key == Some(key) {
+            return Ok(());
         }
+        self.lights_key = None;
+        match key.1 {
+            true => self.renderer.upload_strata(set, map, sampler)?,
+            false => self.renderer.upload_lights(set)?,
+        }
+        self.lights_key = Some(key);
+        self.invalidate();
         Ok(())
     }
 

@@ -31,7 +31,7 @@ use std::time::Instant;
 use eframe::egui;
 use mediancut_core::color::count;
 use mediancut_core::envmap::EnvTransform;
-use mediancut_core::lights::{CutOptions, LightSet, Placement, cut_lights};
+use mediancut_core::lights::{CutOptions, Placement, cut_lights};
 use mediancut_core::partition::Method;
 use mediancut_core::scene::{CameraRequest, Scene, default_scene};
 use mediancut_gpu::Mode;
@@ -55,12 +55,12 @@ const FIGURE_HEIGHT: f32 = 200.0;
 const TARGET_FRAME_SECONDS: f64 = 0.12;
 
 /// What [`ViewerApp::upload`] sends to every lane: a scene, or the app's
-/// own map (with its sampler), or lights (strata of the app's map).
+/// own map (with its sampler). The lights go to each lane as its lighting
+/// needs them (`ensure_lights`).
 enum Send<'a> {
     /// The scene as shown (with the inputs' BVH).
     Scene(&'a Scene),
     Map,
-    Lights(&'a LightSet),
 }
 
 enum Dialog {
@@ -163,6 +163,15 @@ impl ViewerApp {
         let lights = cut_lights(&map, &EnvTransform::default(), &CutOptions::default())
             .map_err(|e| e.to_string())?;
         let median_cut_ms = t.elapsed().as_secs_f64() * 1e3;
+        let strata = cut_lights(
+            &map,
+            &EnvTransform::default(),
+            &CutOptions {
+                method: Method::STRATIFIED_DEFAULT,
+                ..CutOptions::default()
+            },
+        )
+        .map_err(|e| e.to_string())?;
         let mut app = ViewerApp {
             gpu: Gpu {
                 device,
@@ -184,9 +193,12 @@ impl ViewerApp {
                 mode: START_MODE,
                 unbiased: Mode::Environment,
                 lights,
+                strata,
                 light_count: 64,
                 placement: Placement::Centroid,
                 method: Method::MedianCut,
+                strata_method: Method::STRATIFIED_DEFAULT,
+                cut_generation: 0,
                 median_cut_ms,
                 env_rotate: 0.0,
                 env_scale: 1.0,
@@ -228,13 +240,13 @@ impl ViewerApp {
             },
             budgets: options.budgets,
         };
-        // The lights were cut above, once; the scene follows on the first frame.
+        // The lights were cut above, once, and go to the lane with its first
+        // frame (ensure_lights), as the scene does.
         app.lanes
             .main
             .upload(&Upload {
                 scene: None,
                 map: Some((&app.inputs.map, &app.inputs.sampler)),
-                lights: Some((&app.lighting.lights, &app.inputs.map, &app.inputs.sampler)),
             })
             .map_err(|e| e.to_string())?;
         Ok(app)
@@ -306,7 +318,7 @@ impl eframe::App for ViewerApp {
                     ),
                     Mode::Stratified => format!(
                         "Stratified: {}, {}",
-                        count(self.lighting.lights.lights.len(), "region", "regions"),
+                        count(self.lighting.strata.lights.len(), "region", "regions"),
                         samples(self.samples())
                     ),
                 };

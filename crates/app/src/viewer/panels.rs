@@ -81,15 +81,28 @@ impl ViewerApp {
                     ui.selectable_value(&mut self.lighting.placement, p, p.name());
                 }
             });
-        let method_before = self.lighting.method;
+        let methods_before = (self.lighting.method, self.lighting.strata_method);
         egui::ComboBox::from_label("method")
             .selected_text(self.lighting.method.name())
             .show_ui(ui, |ui| {
                 for m in Method::ALL {
                     ui.selectable_value(&mut self.lighting.method, m, m.name());
                 }
-            });
-        if self.lighting.placement != before || self.lighting.method != method_before {
+            })
+            .response
+            .on_hover_text("how the map is cut into median cut's lights");
+        egui::ComboBox::from_label("strata")
+            .selected_text(self.lighting.strata_method.name())
+            .show_ui(ui, |ui| {
+                for m in Method::ALL {
+                    ui.selectable_value(&mut self.lighting.strata_method, m, m.name());
+                }
+            })
+            .response
+            .on_hover_text("how the map is cut into stratified lighting's regions (as many as the lights): visibility by default, which splits the region of greatest energy squared times size first");
+        if self.lighting.placement != before
+            || (self.lighting.method, self.lighting.strata_method) != methods_before
+        {
             self.recut();
         }
         ui.horizontal(|ui| {

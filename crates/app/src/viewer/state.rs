@@ -66,10 +66,18 @@ pub struct Lighting {
     /// The lighting the toggle sets against median cut: environment,
     /// stratified, or the engine rig.
     pub unbiased: Mode,
+    /// Median cut's lights, cut by `method`.
     pub lights: LightSet,
+    /// Stratified mode's regions: the same count and placement, cut by
+    /// `strata_method` (the same set again where the methods agree).
+    pub strata: LightSet,
     pub light_count: usize,
     pub placement: Placement,
     pub method: Method,
+    pub strata_method: Method,
+    /// Counts the cuts: what each lane's lights were sent from
+    /// (`Lane::lights_key`).
+    pub cut_generation: u64,
     pub median_cut_ms: f64,
     pub env_rotate: f32,
     pub env_scale: f32,
