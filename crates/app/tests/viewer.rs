@@ -87,9 +87,12 @@ fn toggle_light_count_and_errors() {
     h.state_mut().set_mode(Mode::Stratified);
     run_until_samples(&mut h, 1);
     h.get_by_label_contains("Stratified: 32 regions");
+    // The map panel shows the regions of the lighting shown.
+    h.get_by_label_contains("32 stratified regions (visibility)");
     h.state_mut().set_mode(Mode::MedianCut);
     run_until_samples(&mut h, 1);
     h.get_by_label_contains("Median cut: 32 lights");
+    h.get_by_label_contains("32 regions (median-cut)");
     assert!(
         h.state().panels.error.is_none(),
         "{:?}",

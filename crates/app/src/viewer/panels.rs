@@ -276,35 +276,53 @@ impl ViewerApp {
         }
     }
 
+    /// The regions of the lighting shown: stratified mode's strata, or
+    /// median cut's lights.
     pub(super) fn map_panel(&mut self, ui: &mut egui::Ui) {
-        let figure = self.panels.figure.get_or_insert_with(|| {
+        let stratified = self.lighting.mode == Mode::Stratified;
+        let set = match stratified {
+            true => &self.lighting.strata,
+            false => &self.lighting.lights,
+        };
+        if self
+            .panels
+            .figure
+            .as_ref()
+            .is_some_and(|f| f.0 != stratified)
+        {
+            self.panels.figure = None;
+        }
+        let (_, figure) = self.panels.figure.get_or_insert_with(|| {
             // A figure at most 1024 wide is plenty for a panel.
-            let image = regions_figure(&self.inputs.map, &self.lighting.lights, None).shrunk(1024);
+            let image = regions_figure(&self.inputs.map, set, None).shrunk(1024);
             let bytes = image.to_srgb8(0.0);
             let color = egui::ColorImage::from_rgba_unmultiplied(
                 [image.width() as usize, image.height() as usize],
                 &bytes,
             );
-            ui.ctx()
-                .load_texture("regions", color, egui::TextureOptions::LINEAR)
+            let texture = ui
+                .ctx()
+                .load_texture("regions", color, egui::TextureOptions::LINEAR);
+            (stratified, texture)
         });
         let width = ui.available_width().min(2.0 * FIGURE_HEIGHT);
         ui.add(egui::Image::new((
             figure.id(),
             egui::vec2(width, width / 2.0),
         )));
-        let total = luminance_f64(self.lighting.lights.map.integral);
-        let brightest = self
-            .lighting
-            .lights
+        let total = luminance_f64(set.map.integral);
+        let brightest = set
             .lights
             .iter()
             .map(|l| luminance_f64(l.irradiance))
             .fold(0.0, f64::max);
         if total > 0.0 {
+            let what = match stratified {
+                true => format!("{} stratified regions ({})", set.lights.len(), set.method),
+                false => format!("{} regions ({})", set.lights.len(), set.method),
+            };
             ui.label(format!(
-                "{} regions; brightest light {:.1} % of the energy",
-                self.lighting.lights.lights.len(),
+                "{what}; brightest {:.1} % of the energy",
                 100.0 * brightest / total
             ));
         }

@@ -148,6 +148,8 @@ pub struct Panels {
     pub error: Option<String>,
     /// Messages (warnings, saved files), newest last.
     pub log: Vec<String>,
-    pub(super) figure: Option<egui::TextureHandle>,
+    /// The map panel's figure of regions, and whether of stratified
+    /// mode's strata (else median cut's lights).
+    pub(super) figure: Option<(bool, egui::TextureHandle)>,
     pub(super) dialog: Option<(super::Dialog, egui_file::FileDialog)>,
 }
