@@ -183,6 +183,7 @@ fn furnace_in_every_unbiased_mode() {
         (Mode::Stratified, 7, 64, false, Method::Strata, false),
         (Mode::Stratified, 7, 64, false, Method::MedianCut, true),
         (Mode::Stratified, 64, 4, true, Method::Strata, true),
+        (Mode::Stratified, 64, 4, true, Method::Visibility, true),
         (Mode::Environment, 1, 256, true, Method::MedianCut, false),
     ] {
         let run = Run {
@@ -210,7 +211,8 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
     let (reference, _) = render_seeded(&ctx, frame, Mode::Environment, 1, 2048, false, 1234);
     let mut out = Vec::new();
     // Unbiased: the mean over the objects within 1 % of the reference,
-    // whatever the regions (the strata's carry unequal energies).
+    // whatever the regions (the strata's and visibility's carry unequal
+    // energies).
     for (name, mode, regions, spp, mis, method, control_variate) in [
         (
             "stratified 64",
@@ -229,6 +231,15 @@ fn check_against_reference(frame: &Frame) -> Vec<(String, f64)> {
             false,
             Method::Strata,
             false,
+        ),
+        (
+            "stratified 64 visibility, control variate",
+            Mode::Stratified,
+            64,
+            256,
+            false,
+            Method::Visibility,
+            true,
         ),
         (
             "stratified 64, control variate, MIS",
