@@ -1,4 +1,5 @@
-// Stratified lighting: the median cut regions as strata of the map. For
+// Stratified lighting: regions of the map (any partition's: the app's
+// default cuts them for this estimator, Method::Visibility) as its strata. For
 // each camera sample, one direction is drawn inside each region from the
 // map's own distribution restricted to it (sample_region), with one shadow
 // ray, and weighted by 1 / pdf:

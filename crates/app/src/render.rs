@@ -24,8 +24,9 @@ pub enum ModeArg {
     MedianCut,
     /// The full map, importance-sampled: the ground truth, noisy at low spp.
     Environment,
-    /// The median cut regions as strata of the map, one sample in each:
-    /// unbiased like environment, with far less noise.
+    /// Regions of the map as its strata, one sample in each (cut for this
+    /// estimator unless --method says otherwise): unbiased like environment,
+    /// with far less noise.
     Stratified,
     /// What a real-time engine draws from the engine rig (`lights --sun`):
     /// the sun with its soft shadow, SH9 diffuse ambient and prefiltered

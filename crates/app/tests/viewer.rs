@@ -83,16 +83,15 @@ fn toggle_light_count_and_errors() {
     assert_eq!(strata.method, Method::Visibility);
     assert_eq!(h.state().lighting.lights.method, Method::MedianCut);
     // Stratified lighting renders with them (its lane takes them with its
-    // frame), and median cut again with its own.
+    // frame); the map panel shows the regions of the lighting shown. The
+    // rest of the test runs in stratified mode.
+    h.step();
+    h.get_by_label_contains("32 regions (median-cut)");
     h.state_mut().set_mode(Mode::Stratified);
     run_until_samples(&mut h, 1);
+    h.step();
     h.get_by_label_contains("Stratified: 32 regions");
-    // The map panel shows the regions of the lighting shown.
     h.get_by_label_contains("32 stratified regions (visibility)");
-    h.state_mut().set_mode(Mode::MedianCut);
-    run_until_samples(&mut h, 1);
-    h.get_by_label_contains("Median cut: 32 lights");
-    h.get_by_label_contains("32 regions (median-cut)");
     assert!(
         h.state().panels.error.is_none(),
         "{:?}",

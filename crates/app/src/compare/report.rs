@@ -228,7 +228,7 @@ pub fn report_html(
     html.push_str("</table>\n<p>Error maps: relative luminance error on the pixels the objects fully cover, black (none) through red and yellow to white (100 %); the background and the outline are dark.</p>\n<h2>Regions and lights</h2>\n<div class=\"grid\">\n");
     for (method, n, path) in figures {
         html.push_str(&format!(
-            "<div class=\"cell\"><img src=\"{path}\" width=\"400\"><br>{}, {n} lights</div>\n",
+            "<div class=\"cell\"><img src=\"{path}\" width=\"400\"><br>{}, {n} regions</div>\n",
             method.name()
         ));
     }

@@ -1,6 +1,7 @@
 //! What the lanes are given and what the app saves: scenes and maps
-//! opened, the lights cut again, each sent to every lane; the image and
-//! the lights written out.
+//! opened and sent to every lane, median cut's lights and stratified
+//! mode's strata cut again (each lane takes the cut its lighting reads:
+//! `ensure_lights`); the image and the lights written out.
 
 use std::path::Path;
 use std::time::Instant;
@@ -42,7 +43,8 @@ impl ViewerApp {
         self.pace.restart = true;
     }
 
-    /// Median cut again (light count, placement, map or transform changed).
+    /// Cut median cut's lights and stratified mode's strata again (light
+    /// count, placement, a method, map or transform changed).
     pub(super) fn recut(&mut self) {
         // A map has at most one light per pixel.
         let pixels = self.inputs.map.width() as usize * self.inputs.map.height() as usize;

@@ -168,7 +168,7 @@ impl ViewerApp {
             light_interleave: match mode {
                 Mode::MedianCut | Mode::Stratified => interleave_for(
                     self.max_samples(mode),
-                    self.lanes.main.renderer.light_count(),
+                    self.lane_showing(mode).renderer.light_count(),
                 ),
                 Mode::Environment | Mode::Engine => 1,
             },
@@ -181,6 +181,16 @@ impl ViewerApp {
             // Small dispatches keep the viewer responsive on slow adapters.
             dispatch_rays: INITIAL_FRAME_RAYS / 4,
             camera_rays: CameraRays::Raster,
+        }
+    }
+
+    /// The lane that shows `mode`: the other lane for the split's right-hand
+    /// lighting, else the main one (whose lights `ensure_lights` matches to
+    /// its lighting before a frame's settings are taken).
+    fn lane_showing(&self, mode: Mode) -> &Lane {
+        match &self.lanes.other {
+            Some(other) if mode != self.lighting.mode => other,
+            _ => &self.lanes.main,
         }
     }
 
@@ -259,15 +269,18 @@ impl ViewerApp {
         Ok(())
     }
 
-    /// Each lane's lights for the lighting it shows (`modes`: the main
-    /// lane's, the other's): stratified mode's strata, or median cut's
-    /// lights (which the other lightings do not read).
-    fn ensure_lights(&mut self, modes: [Mode; 2]) -> Result<(), mediancut_gpu::RenderError> {
+    /// The lights of each lane on screen for the lighting it shows
+    /// (`modes`: the main lane's, the other's, shown with the split):
+    /// stratified mode's strata, or median cut's lights (which the other
+    /// lightings do not read).
+    fn ensure_lights(
+        &mut self,
+        modes: [Mode; 2],
+        split: bool,
+    ) -> Result<(), mediancut_gpu::RenderError> {
         let lighting = &self.lighting;
-        let lanes = [
-            (Some(&mut self.lanes.main), modes[0]),
-            (self.lanes.other.as_mut(), modes[1]),
-        ];
+        let other = self.lanes.other.as_mut().filter(|_| split);
+        let lanes = [(Some(&mut self.lanes.main), modes[0]), (other, modes[1])];
         for (lane, mode) in lanes {
             let Some(lane) = lane else { continue };
             let stratified = mode == Mode::Stratified;
@@ -301,16 +314,21 @@ impl ViewerApp {
         }
         // Left (or alone) the current lighting, right of the divider the other.
         let modes = [self.lighting.mode, self.other_mode()];
-        let settings = modes.map(|m| self.settings(m));
-        let limits = modes.map(|m| self.max_samples(m));
         // With the split on, the two lightings share the frame's work;
         // without it the other lane keeps its frame but does not grow.
         let split = self.lanes.split.is_some();
-        let budget = self.pace.frame_rays / if split { 2 } else { 1 };
         if std::mem::take(&mut self.pace.restart) {
             self.lanes.iter_mut().for_each(Lane::invalidate);
         }
-        self.ensure_lights(modes)?;
+        // The lights first: a frame's interleave follows its lane's count.
+        // A failed upload is shown and not retried until the cut or the
+        // lighting changes; the lanes render on with what they hold.
+        if let Err(e) = self.ensure_lights(modes, split) {
+            self.panels.error = Some(e.to_string());
+        }
+        let settings = modes.map(|m| self.settings(m));
+        let limits = modes.map(|m| self.max_samples(m));
+        let budget = self.pace.frame_rays / if split { 2 } else { 1 };
         self.lanes.main.ensure(settings[0])?;
         self.lanes.main.step(limits[0], budget)?;
         if split && let Some(other) = &mut self.lanes.other {

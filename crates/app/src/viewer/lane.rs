@@ -28,6 +28,9 @@ pub struct Lane {
     /// The cut its lights came from (`Lighting::cut_generation`), and
     /// whether as stratified mode's strata or as median cut's lights.
     pub lights_key: Option<(u64, bool)>,
+    /// The key of an upload that failed: not tried again (each try packs
+    /// the whole map's tables) until another is asked for.
+    failed_key: Option<(u64, bool)>,
 }
 
 /// What every lane gets: the scene and the map (the lights go to each lane
@@ -60,6 +63,7 @@ impl Lane {
             begun: None,
             engine_key: None,
             lights_key: None,
+            failed_key: None,
         })
     }
 
@@ -83,17 +87,25 @@ impl Lane {
         map: &EnvMap,
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
-        if self.lights_key == Some(key) {
+        if self.lights_key == Some(key) || self.failed_key == Some(key) {
             return Ok(());
         }
         self.lights_key = None;
-        match key.1 {
-            true => self.renderer.upload_strata(set, map, sampler)?,
-            false => self.renderer.upload_lights(set)?,
-        }
-        self.lights_key = Some(key);
         self.invalidate();
-        Ok(())
+        let sent = match key.1 {
+            // Strata index the map's tables: never those of another map
+            // (a cut that failed after a new map was opened).
+            true if (set.map.width, set.map.height) != (map.width(), map.height()) => {
+                Err(RenderError::NotReady("regions cut from another map"))
+            }
+            true => self.renderer.upload_strata(set, map, sampler),
+            false => self.renderer.upload_lights(set),
+        };
+        match sent {
+            Ok(()) => self.lights_key = Some(key),
+            Err(_) => self.failed_key = Some(key),
+        }
+        sent
     }
 
     /// Add samples within `budget` rays unless `limit` samples are done:

@@ -99,7 +99,7 @@ impl ViewerApp {
                 }
             })
             .response
-            .on_hover_text("how the map is cut into stratified lighting's regions (as many as the lights): visibility by default, which splits the region of greatest energy squared times size first");
+            .on_hover_text("how the map is cut into stratified lighting's regions (as many as the lights): visibility by default, which splits the region of greatest energy squared times angular spread first");
         if self.lighting.placement != before
             || (self.lighting.method, self.lighting.strata_method) != methods_before
         {

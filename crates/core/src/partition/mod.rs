@@ -40,7 +40,7 @@ pub enum Method {
     Strata,
     /// Strata for the stratified estimator where what is left is
     /// visibility's edges (`strata`, [`Integrand::Edges`]): the region of
-    /// greatest energy squared times angular size split first.
+    /// greatest energy squared times angular spread split first.
     Visibility,
 }
 
@@ -146,18 +146,86 @@ pub trait Splitter {
     }
 }
 
+/// The most texels the methods of moments (variance, strata, visibility)
+/// build their tables over: five f64 summed-area tables and the energy's
+/// rows, 48 bytes a texel, 192 MiB here, where a 16384 x 8192 map would
+/// take 6 GiB.
+const MOMENT_TEXELS: u64 = 1 << 22;
+
 /// Partition a map into exactly `n` regions with the given method.
+///
+/// The methods of moments cut a map of more than `MOMENT_TEXELS` texels at
+/// a coarser resolution: blocks of f x f texels (f a power of two, the
+/// least that fits, but never fewer blocks than regions) averaged into one,
+/// the regions scaled back by f. They tile the map as any partition does
+/// (each region still holds whole texels, so stratified mode stays
+/// unbiased); their borders lie on block edges. Median cut, whose table is
+/// one f64 a texel, always cuts the map itself.
 pub fn partition_map(
     map: &EnvMap,
     method: Method,
     n: usize,
 ) -> Result<Vec<Region>, PartitionError> {
-    match method {
+    partition_within(map, method, n, MOMENT_TEXELS)
+}
+
+fn partition_within(
+    map: &EnvMap,
+    method: Method,
+    n: usize,
+    moment_texels: u64,
+) -> Result<Vec<Region>, PartitionError> {
+    let direct = |map: &EnvMap| match method {
         Method::MedianCut => partition(&EnergyTable::new(map), n),
         Method::Variance => partition(&MomentTables::new(map), n),
         Method::Strata => partition(&StrataTables::new(map, Integrand::Smooth), n),
         Method::Visibility => partition(&StrataTables::new(map, Integrand::Edges), n),
+    };
+    let (w, h) = (map.width(), map.height());
+    let blocks = |f: u32| w.div_ceil(f) as u64 * h.div_ceil(f) as u64;
+    let mut f = 1u32;
+    while method != Method::MedianCut && blocks(f) > moment_texels && blocks(2 * f) >= n as u64 {
+        f *= 2;
     }
+    if f == 1 {
+        return direct(map);
+    }
+    let coarse = coarsened(map, f);
+    let regions = direct(&coarse)?;
+    Ok(regions
+        .into_iter()
+        .map(|r| Region {
+            x0: r.x0 * f,
+            y0: r.y0 * f,
+            x1: (r.x1 * f).min(w),
+            y1: (r.y1 * f).min(h),
+        })
+        .collect())
+}
+
+/// `map` with each block of `f` x `f` texels (fewer at the right and
+/// bottom edges) averaged into one.
+fn coarsened(map: &EnvMap, f: u32) -> EnvMap {
+    let (w, h) = (map.width(), map.height());
+    let (cw, ch) = (w.div_ceil(f), h.div_ceil(f));
+    let mut texels = vec![[0.0f32; 3]; cw as usize * ch as usize];
+    for cy in 0..ch {
+        for cx in 0..cw {
+            let mut sum = [0.0f64; 3];
+            let mut count = 0u32;
+            for y in cy * f..((cy + 1) * f).min(h) {
+                for x in cx * f..((cx + 1) * f).min(w) {
+                    let t = map.texel(x, y);
+                    for c in 0..3 {
+                        sum[c] += t[c] as f64;
+                    }
+                    count += 1;
+                }
+            }
+            texels[(cy * cw + cx) as usize] = sum.map(|s| (s / count as f64) as f32);
+        }
+    }
+    EnvMap::from_texels(&map.name, cw, ch, texels)
 }
 
 /// The recursive partition every method shares (see the module docs for
@@ -225,4 +293,68 @@ pub fn partition(splitter: &impl Splitter, n: usize) -> Result<Vec<Region>, Part
         priorities.insert(index + 1, priority(&b));
     }
     Ok(regions)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A map of `w` x `h` with a gradient and a bright spot.
+    fn sunny(w: u32, h: u32) -> EnvMap {
+        let texels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let sun = if (x, y) == (w / 3, h / 4) { 400.0 } else { 0.0 };
+                [0.2 + 0.01 * x as f32 + sun, 0.3 + 0.02 * y as f32, 0.5]
+            })
+            .collect();
+        EnvMap::from_texels("sunny", w, h, texels)
+    }
+
+    fn tiles(regions: &[Region], w: u32, h: u32) -> bool {
+        let mut owner = vec![0u8; (w * h) as usize];
+        for r in regions {
+            for y in r.y0..r.y1 {
+                for x in r.x0..r.x1 {
+                    owner[(y * w + x) as usize] += 1;
+                }
+            }
+        }
+        owner.iter().all(|&o| o == 1)
+    }
+
+    #[test]
+    fn a_large_map_is_cut_by_moments_at_a_coarser_resolution() {
+        for (w, h) in [(64u32, 32u32), (66, 33)] {
+            let map = sunny(w, h);
+            for method in [Method::Variance, Method::Strata, Method::Visibility] {
+                // 256 texels at most: blocks of 4 x 4 (17 x 9 of them for 66 x 33).
+                let regions = partition_within(&map, method, 40, 256).unwrap();
+                assert_eq!(regions.len(), 40, "{method}");
+                assert!(tiles(&regions, w, h), "{method} {w}x{h}");
+                let on_blocks = |v: u32, side: u32| v.is_multiple_of(4) || v == side;
+                assert!(
+                    regions.iter().all(|r| on_blocks(r.x0, w)
+                        && on_blocks(r.x1, w)
+                        && on_blocks(r.y0, h)
+                        && on_blocks(r.y1, h)),
+                    "{method}: a border off the 4-texel blocks"
+                );
+                // Within the limit, the map itself is cut.
+                assert_eq!(
+                    partition_within(&map, method, 40, u64::MAX).unwrap(),
+                    partition_map(&map, method, 40).unwrap()
+                );
+            }
+            // Never fewer blocks than regions: 200 regions keep blocks of 2.
+            let regions = partition_within(&map, Method::Visibility, 200, 64).unwrap();
+            assert_eq!(regions.len(), 200);
+            assert!(tiles(&regions, w, h));
+            // Median cut always cuts the map itself.
+            assert_eq!(
+                partition_within(&map, Method::MedianCut, 40, 16).unwrap(),
+                partition_map(&map, Method::MedianCut, 40).unwrap()
+            );
+        }
+    }
 }

@@ -30,7 +30,8 @@
 //! costs little, and what is left is where a shadow's edge crosses a
 //! region: its term then varies by O(1) (`V` is 0 on one side, 1 on the
 //! other) whatever the region's size, and the chance that an edge crosses
-//! it grows as its angular size `sigma_j`. So the term's variance is
+//! it grows as its angular spread `sigma_j` (the energy-weighted standard
+//! deviation of direction). So the term's variance is
 //! about `E_j^2 sigma_j`, and the regions are split by that bound
 //! instead: between median cut (which ignores size) and the smooth
 //! bound's `E_j^2 sigma_j^2` (which leaves a small bright region whole,
@@ -39,7 +40,7 @@
 //!
 //! The bound is for one draw a region. The renderer draws a region
 //! brighter than its share several times (`mediancut_gpu`'s
-//! `PackedStrata`: copies in proportion to energy), which these unequal
+//! `PackedStrata`: `round(sqrt(n x share))` copies), which these unequal
 //! regions call for often: more shadow rays, and a lower variance than
 //! the bound's (docs/performance.md measures both).
 

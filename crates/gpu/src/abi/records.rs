@@ -140,7 +140,8 @@ pub struct GpuLight {
     /// axis (xyz) and the sine of its half-angle (w), or w = 2 where the
     /// cone would be wider than a hemisphere: a surface with map-space
     /// normal n has the whole region below its horizon where
-    /// `n . axis <= -w` (`PackedStrata::new`). Zero for median cut.
+    /// `n . axis <= -w` (`PackedStrata::new`). For median cut `[0, 0, 0,
+    /// 2]`, a cone that skips nothing.
     pub cone: [f32; 4],
 }
 

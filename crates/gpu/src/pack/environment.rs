@@ -285,7 +285,9 @@ fn region_cone(uv: [f64; 2], texels: [u32; 4], width: u32, height: u32) -> [f32;
     // at most, along a meridian pi dv.
     let arc = (2.0 * PI * (u1 - u0)).max(PI * (v1 - v0)) / STEPS as f64;
     let half_angle = widest + 0.5 * arc + 1e-4;
-    if half_angle >= 0.5 * PI {
+    // Near a hemisphere the margin, in angle, would shrink below f32's
+    // rounding of the sine and of the shader's dot product: no skip there.
+    if half_angle >= 0.5 * PI - 1e-2 {
         return wider;
     }
     [axis[0], axis[1], axis[2], half_angle.sin()].map(|c| c as f32)
@@ -327,6 +329,7 @@ fn region_moment(
 mod tests {
     use super::*;
     use mediancut_core::lights::{CutOptions, cut_lights};
+    use mediancut_core::partition::Method;
 
     /// `map` cut by median cut into `lights` regions.
     fn cut(map: &EnvMap, lights: usize) -> LightSet {
@@ -611,10 +614,24 @@ mod tests {
             }
         }
         *map.texel_mut(40, 6) = [900.0; 3];
-        let sampler = EnvSampler::new(&map);
         let mut narrow = 0;
-        for lights in [1, 2, 7, 64, 200] {
-            let set = cut(&map, lights);
+        let cases = [1u32, 2].into_iter().flat_map(|cell| {
+            [Method::MedianCut, Method::Visibility, Method::Strata]
+                .into_iter()
+                .flat_map(move |method| [1, 2, 7, 64, 200].map(|lights| (cell, method, lights)))
+        });
+        for (cell, method, lights) in cases {
+            let sampler = EnvSampler::with_cell(&map, cell);
+            let set = cut_lights(
+                &map,
+                &Default::default(),
+                &CutOptions {
+                    lights,
+                    method,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             let strata = PackedStrata::new(&set, &map, &sampler);
             for l in strata.lights.iter().filter(|l| l.mass > 0.0) {
                 let axis = [l.cone[0] as f64, l.cone[1] as f64, l.cone[2] as f64];
@@ -629,7 +646,8 @@ mod tests {
                 }
                 narrow += 1;
                 let half_angle = sine.asin();
-                let [x0, y0, x1, y1] = l.region;
+                // The region in texels (it is in sampling cells).
+                let [x0, y0, x1, y1] = l.region.map(|c| c * cell);
                 let mut farthest = 0.0f64;
                 for y in y0..=y1 {
                     for x in x0..=x1 {
@@ -638,7 +656,7 @@ mod tests {
                         let angle = c.clamp(-1.0, 1.0).acos();
                         assert!(
                             angle <= half_angle + 1e-6,
-                            "{lights} lights, region {:?}: corner ({x}, {y}) at {angle} rad, cone {half_angle}",
+                            "{method}, {lights} lights, cells of {cell}, region {:?}: corner ({x}, {y}) at {angle} rad, cone {half_angle}",
                             l.region
                         );
                         farthest = farthest.max(angle);
@@ -649,11 +667,11 @@ mod tests {
                     0.5 * (2.0 * std::f64::consts::PI * du).max(std::f64::consts::PI * dv) / 32.0;
                 assert!(
                     half_angle <= farthest + margin + 2e-4,
-                    "region {:?}: cone {half_angle} rad, farthest corner {farthest}",
+                    "{method}, cells of {cell}, region {:?}: cone {half_angle} rad, farthest corner {farthest}",
                     l.region
                 );
             }
         }
-        assert!(narrow > 200, "{narrow} cones narrower than a hemisphere");
+        assert!(narrow > 1000, "{narrow} cones narrower than a hemisphere");
     }
 }

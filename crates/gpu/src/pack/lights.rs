@@ -25,7 +25,9 @@ pub fn pack_lights(set: &LightSet) -> Vec<GpuLight> {
             },
             region: [l.region.x0, l.region.y0, l.region.x1, l.region.y1],
             moment: [[0.0; 4]; 3],
-            cone: [0.0; 4],
+            // Wider than a hemisphere: never skipped, should these ever
+            // be drawn as strata.
+            cone: [0.0, 0.0, 0.0, 2.0],
         })
         .collect()
 }

@@ -19,8 +19,10 @@ pub enum Mode {
     MedianCut,
     /// The full map, importance-sampled (the ground truth).
     Environment,
-    /// The median cut regions as strata of the map: one importance sample
-    /// inside each region, unbiased like `Environment`, with far less noise.
+    /// Regions of the map as its strata (any partition's; by default the
+    /// app cuts them with `Method::STRATIFIED_DEFAULT`): one importance
+    /// sample inside each region, unbiased like `Environment`, with far
+    /// less noise.
     Stratified,
     /// What a real-time engine draws from the engine rig: the sun with its
     /// soft shadow, SH9 diffuse ambient and prefiltered glossy ambient

@@ -149,6 +149,7 @@ impl Renderer {
         map: &EnvMap,
         sampler: &EnvSampler,
     ) -> Result<(), RenderError> {
+        self.check_lost()?;
         let strata = PackedStrata::new(set, map, sampler);
         self.send_lights(&strata.lights, &strata.tables, true)
     }
