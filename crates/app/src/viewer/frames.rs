@@ -13,8 +13,8 @@ use mediancut_gpu::{CameraRays, Mode, RenderSettings};
 use super::lane::{Lane, Upload};
 use super::state::Split;
 use super::{
-    INITIAL_FRAME_RAYS, MAX_SAMPLES_ENVIRONMENT, MAX_SAMPLES_MEDIAN_CUT, TARGET_FRAME_SECONDS,
-    ViewerApp,
+    INITIAL_FRAME_RAYS, MAX_SAMPLES_ENVIRONMENT, MAX_SAMPLES_MEDIAN_CUT, STRATIFIED_CYCLE,
+    TARGET_FRAME_SECONDS, ViewerApp,
 };
 
 impl ViewerApp {
@@ -165,10 +165,23 @@ impl ViewerApp {
             seed: 0,
             // Median cut's lights are spread over the samples it stops at,
             // so the first frames show the image and the last one completes it.
+            // Stratified mode's regions go round in cycles of at most
+            // STRATIFIED_CYCLE samples: a frame shows whole cycles but for
+            // the last few samples, where a long cycle left part drawn
+            // showed a sun's few copies unevenly (as grain) for hundreds
+            // of samples; and each sample's several draws give the control
+            // variate's beta others to count.
             light_interleave: match mode {
-                Mode::MedianCut | Mode::Stratified => interleave_for(
+                Mode::MedianCut => interleave_for(
                     self.max_samples(mode),
                     self.lane_showing(mode).renderer.light_count(),
+                ),
+                Mode::Stratified => interleave_for(
+                    self.max_samples(mode),
+                    self.lane_showing(mode)
+                        .renderer
+                        .light_count()
+                        .min(STRATIFIED_CYCLE),
                 ),
                 Mode::Environment | Mode::Engine => 1,
             },

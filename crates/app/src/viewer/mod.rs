@@ -45,6 +45,9 @@ use crate::prepared::Inputs;
 
 /// Samples at which accumulation stops (per lighting).
 const MAX_SAMPLES_ENVIRONMENT: u32 = 4096;
+/// Stratified lighting's cycle of samples at most (`settings`): every
+/// region once per cycle.
+const STRATIFIED_CYCLE: u32 = 16;
 const MAX_SAMPLES_MEDIAN_CUT: u32 = 64;
 /// Rays of GPU work submitted per frame before adapting to the adapter's speed.
 const INITIAL_FRAME_RAYS: u64 = 1 << 18;
