@@ -38,24 +38,16 @@ fn sunny_map() -> (EnvMap, Vec<(u32, u32)>) {
 /// renderer also draws a bright region several times; this is the
 /// partition's own measure, one draw a region.)
 fn stratified_variance(map: &EnvMap, regions: &[Region], normals: &[DVec3]) -> f64 {
-    let (w, h) = (map.width(), map.height());
     let mut total = 0.0;
     for r in regions {
+        let texels = texels_of(map, r);
         for n in normals {
             let (mut e, mut g, mut g2) = (0.0, 0.0, 0.0);
-            for y in r.y0..r.y1 {
-                let omega = map.row_solid_angle(y);
-                for x in r.x0..r.x1 {
-                    let et = luminance(map.texel(x, y)) as f64 * omega;
-                    let d = DVec3::from(uv_to_direction_f64(
-                        (x as f64 + 0.5) / w as f64,
-                        (y as f64 + 0.5) / h as f64,
-                    ));
-                    let c = n.dot(d).max(0.0);
-                    e += et;
-                    g += et * c;
-                    g2 += et * c * c;
-                }
+            for &(et, d) in &texels {
+                let c = n.dot(d).max(0.0);
+                e += et;
+                g += et * c;
+                g2 += et * c * c;
             }
             if e > 0.0 {
                 // E^2 (E[g^2] - E[g]^2) with E[.] over the odds et / E.
@@ -64,6 +56,21 @@ fn stratified_variance(map: &EnvMap, regions: &[Region], normals: &[DVec3]) -> f
         }
     }
     total / normals.len() as f64
+}
+
+/// Each texel of `r`: its energy (luminance x solid angle, the odds the
+/// renderer draws it with) and the direction of its centre.
+fn texels_of(map: &EnvMap, r: &Region) -> Vec<(f64, DVec3)> {
+    let (w, h) = (map.width(), map.height());
+    let mut texels = Vec::new();
+    for y in r.y0..r.y1 {
+        let omega = map.row_solid_angle(y);
+        for x in r.x0..r.x1 {
+            let d = uv_to_direction_f64((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+            texels.push((luminance(map.texel(x, y)) as f64 * omega, DVec3::from(d)));
+        }
+    }
+    texels
 }
 
 fn normals(count: usize) -> Vec<DVec3> {
@@ -178,23 +185,15 @@ fn the_strata_against_median_cut_on_real_maps() {
 /// visible side under the renderer's odds. What the control variate
 /// leaves of stratified mode's noise (`Method::Visibility`'s model).
 fn edge_variance(map: &EnvMap, regions: &[Region], edges: &[(DVec3, f64)]) -> f64 {
-    let (w, h) = (map.width(), map.height());
     let mut total = 0.0;
     for r in regions {
+        let texels = texels_of(map, r);
         for &(m, c) in edges {
             let (mut e, mut seen) = (0.0, 0.0);
-            for y in r.y0..r.y1 {
-                let omega = map.row_solid_angle(y);
-                for x in r.x0..r.x1 {
-                    let et = luminance(map.texel(x, y)) as f64 * omega;
-                    let d = DVec3::from(uv_to_direction_f64(
-                        (x as f64 + 0.5) / w as f64,
-                        (y as f64 + 0.5) / h as f64,
-                    ));
-                    e += et;
-                    if m.dot(d) > c {
-                        seen += et;
-                    }
+            for &(et, d) in &texels {
+                e += et;
+                if m.dot(d) > c {
+                    seen += et;
                 }
             }
             if e > 0.0 {

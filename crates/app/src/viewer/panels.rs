@@ -82,24 +82,18 @@ impl ViewerApp {
                 }
             });
         let methods_before = (self.lighting.method, self.lighting.strata_method);
-        egui::ComboBox::from_label("method")
-            .selected_text(self.lighting.method.name())
-            .show_ui(ui, |ui| {
-                for m in Method::ALL {
-                    ui.selectable_value(&mut self.lighting.method, m, m.name());
-                }
-            })
-            .response
-            .on_hover_text("how the map is cut into median cut's lights");
-        egui::ComboBox::from_label("strata")
-            .selected_text(self.lighting.strata_method.name())
-            .show_ui(ui, |ui| {
-                for m in Method::ALL {
-                    ui.selectable_value(&mut self.lighting.strata_method, m, m.name());
-                }
-            })
-            .response
-            .on_hover_text("how the map is cut into stratified lighting's regions (as many as the lights): visibility by default, which splits the region of greatest energy squared times angular spread first");
+        method_box(
+            ui,
+            "method",
+            &mut self.lighting.method,
+            "how the map is cut into median cut's lights",
+        );
+        method_box(
+            ui,
+            "strata",
+            &mut self.lighting.strata_method,
+            "how the map is cut into stratified lighting's regions (as many as the lights): visibility by default, which splits the region of greatest energy squared times angular spread first",
+        );
         if self.lighting.placement != before
             || (self.lighting.method, self.lighting.strata_method) != methods_before
         {
@@ -327,4 +321,17 @@ impl ViewerApp {
             ));
         }
     }
+}
+
+/// A box choosing a partition method, labelled `label`.
+fn method_box(ui: &mut egui::Ui, label: &str, method: &mut Method, hover: &str) {
+    egui::ComboBox::from_label(label)
+        .selected_text(method.name())
+        .show_ui(ui, |ui| {
+            for m in Method::ALL {
+                ui.selectable_value(method, m, m.name());
+            }
+        })
+        .response
+        .on_hover_text(hover);
 }
